@@ -1,0 +1,62 @@
+cmake_minimum_required(VERSION 3.21)
+project(gyrogonio VERSION 0.1.0 LANGUAGES CXX
+        DESCRIPTION "Absolute knee angle and angular velocity from two accelerometer + rate-gyro clusters")
+
+include(GNUInstallDirs)
+include(CMakePackageConfigHelpers)
+
+option(GYROGONIO_BUILD_TESTS "Build the tests" ${PROJECT_IS_TOP_LEVEL})
+option(GYROGONIO_BUILD_TOOLS "Build the gyrogonio command-line tool" ${PROJECT_IS_TOP_LEVEL})
+option(GYROGONIO_BUILD_LCM "Build the LCM bridge (needs LCM 1.5.3 from the project's .venv)" ${PROJECT_IS_TOP_LEVEL})
+option(GYROGONIO_BUILD_BENCH "Build the Google Benchmark benchmarks" OFF)
+option(GYROGONIO_INSTALL "Generate the install target" ${PROJECT_IS_TOP_LEVEL})
+option(GYROGONIO_WARNINGS_AS_ERRORS "Treat compiler warnings as errors" OFF)
+
+find_package(Eigen3 3.4 CONFIG)
+if(NOT Eigen3_FOUND)
+  message(FATAL_ERROR "gyrogonio needs Eigen 3.4: run scripts/install-deps (Debian: apt-get install libeigen3-dev)")
+endif()
+
+# --- the header-only library -------------------------------------------------
+add_library(gyrogonio INTERFACE)
+add_library(gyrogonio::gyrogonio ALIAS gyrogonio)
+target_include_directories(gyrogonio INTERFACE
+  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
+  $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
+target_compile_features(gyrogonio INTERFACE cxx_std_20)
+target_link_libraries(gyrogonio INTERFACE Eigen3::Eigen)
+
+# Warning flags for the project's own targets (never added to CMAKE_CXX_FLAGS).
+add_library(gyrogonio_warnings INTERFACE)
+target_compile_options(gyrogonio_warnings INTERFACE
+  $<$<CXX_COMPILER_ID:GNU,Clang>:-Wall -Wextra -Wpedantic -Wshadow -Wconversion -Wno-sign-conversion>
+  $<$<AND:$<CXX_COMPILER_ID:GNU,Clang>,$<BOOL:${GYROGONIO_WARNINGS_AS_ERRORS}>>:-Werror>)
+
+if(GYROGONIO_BUILD_LCM)
+  include(cmake/gyrogonio_lcm.cmake OPTIONAL RESULT_VARIABLE _gyrogonio_lcm_cmake)
+endif()
+if(GYROGONIO_BUILD_TOOLS)
+  add_subdirectory(tools)
+endif()
+if(GYROGONIO_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()
+if(GYROGONIO_BUILD_BENCH)
+  add_subdirectory(bench)
+endif()
+
+# --- install / package -------------------------------------------------------
+if(GYROGONIO_INSTALL)
+  set(GYROGONIO_CMAKE_DIR ${CMAKE_INSTALL_DATADIR}/cmake/gyrogonio)
+  install(DIRECTORY include/gyrogonio DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+  install(TARGETS gyrogonio EXPORT gyrogonioTargets)
+  install(EXPORT gyrogonioTargets NAMESPACE gyrogonio:: DESTINATION ${GYROGONIO_CMAKE_DIR})
+  configure_package_config_file(cmake/gyrogonioConfig.cmake.in
+    ${CMAKE_CURRENT_BINARY_DIR}/gyrogonioConfig.cmake INSTALL_DESTINATION ${GYROGONIO_CMAKE_DIR})
+  write_basic_package_version_file(${CMAKE_CURRENT_BINARY_DIR}/gyrogonioConfigVersion.cmake
+    COMPATIBILITY SameMajorVersion ARCH_INDEPENDENT)
+  install(FILES ${CMAKE_CURRENT_BINARY_DIR}/gyrogonioConfig.cmake
+                ${CMAKE_CURRENT_BINARY_DIR}/gyrogonioConfigVersion.cmake
+          DESTINATION ${GYROGONIO_CMAKE_DIR})
+endif()

@@ -1,0 +1,21 @@
+find_package(Catch2 3 CONFIG)
+if(NOT Catch2_FOUND)
+  message(FATAL_ERROR "the tests need Catch2 v3: run scripts/install-deps "
+                      "(Debian: apt-get install -t bookworm-backports catch2)")
+endif()
+include(Catch)
+
+# Each area has its own folder and CMakeLists; they share this helper.
+function(gyrogonio_add_test name)
+  add_executable(${name} ${ARGN})
+  target_link_libraries(${name} PRIVATE gyrogonio::gyrogonio gyrogonio_warnings Catch2::Catch2WithMain)
+  target_compile_definitions(${name} PRIVATE
+    GYROGONIO_SOURCE_DIR="${PROJECT_SOURCE_DIR}" GYROGONIO_BINARY_DIR="${PROJECT_BINARY_DIR}")
+  catch_discover_tests(${name} DISCOVERY_MODE PRE_TEST)
+endfunction()
+
+foreach(area lib consumer sim cli lcm robust reliability)
+  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${area}/CMakeLists.txt)
+    add_subdirectory(${area})
+  endif()
+endforeach()
