@@ -105,33 +105,32 @@ inline Sos design(Band band, int order, double cutoff_hz, double sample_rate_hz)
     const double a0 = 1.0 + w;
     Biquad s;
     s.a1 = (w - 1.0) / a0;
-    if (band == Band::kLow) {
-      s.b0 = w / a0;
-      s.b1 = w / a0;
-    } else {
-      s.b0 = 1.0 / a0;
-      s.b1 = -1.0 / a0;
-    }
+    // Gain from the rounded a1 (see below): w / (1 + w) == (1 + a1) / 2 exactly in reals.
+    const double g = band == Band::kLow ? 0.5 * (1.0 + s.a1) : 0.5 * (1.0 - s.a1);
+    s.b0 = g;
+    s.b1 = band == Band::kLow ? g : -g;
     sos.sections[static_cast<std::size_t>(idx++)] = s;
   }
   // Pole pairs of the prototype: s^2 + 2 c s + 1 with c = sin((2k-1) pi / 2N),
   // k = 1 .. N/2. Larger k means larger c (more damping), so walk k downwards.
-  for (int k = order / 2; k >= 1; --k) {
+  // (The idx bound is already implied by the validated order; it lets the
+  // compiler see that the fixed-size array cannot overflow.)
+  for (int k = order / 2; k >= 1 && idx < static_cast<int>(sos.sections.size()); --k) {
     const double c = std::sin(static_cast<double>(2 * k - 1) * std::numbers::pi / (2.0 * order));
     const double w2 = w * w;
     const double a0 = 1.0 + 2.0 * c * w + w2;
     Biquad s;
     s.a1 = 2.0 * (w2 - 1.0) / a0;
     s.a2 = (1.0 - 2.0 * c * w + w2) / a0;
-    if (band == Band::kLow) {
-      s.b0 = w2 / a0;
-      s.b1 = 2.0 * w2 / a0;
-      s.b2 = w2 / a0;
-    } else {
-      s.b0 = 1.0 / a0;
-      s.b1 = -2.0 / a0;
-      s.b2 = 1.0 / a0;
-    }
+    // In reals the gain is w^2 / a0 (low-pass) or 1 / a0 (high-pass). Taking it
+    // from the rounded a1, a2 instead makes the *realised* passband gain 1 to
+    // within an ulp: with w^2 ~ 1e-4 (3 Hz at 1 kHz) 1 + a1 + a2 is a small
+    // difference of O(1) numbers, and the textbook form leaves a DC gain error
+    // of order 1e-12, i.e. a tilt bias on a still segment.
+    const double g = band == Band::kLow ? 0.25 * (1.0 + s.a1 + s.a2) : 0.25 * (1.0 - s.a1 + s.a2);
+    s.b0 = g;
+    s.b1 = band == Band::kLow ? 2.0 * g : -2.0 * g;
+    s.b2 = g;
     sos.sections[static_cast<std::size_t>(idx++)] = s;
   }
   sos.n_sections = idx;
