@@ -1,0 +1,92 @@
+#pragma once
+/// @file accel_only.hpp
+/// The accelerometer used as a tilt meter, the comparison of Williamson & Andrews 2001 (Table 2):
+/// the accelerometer tilt low-passed by a causal Butterworth (second order in the paper) at a chosen
+/// cut-off, or unfiltered, and its rate by differentiation.
+
+#include "gyrogonio/butterworth.hpp"
+#include "gyrogonio/sample.hpp"
+#include "gyrogonio/segment.hpp"
+#include "gyrogonio/tilt.hpp"
+
+#include <cmath>
+#include <cstdint>
+#include <sstream>
+#include <stdexcept>
+#include <type_traits>
+
+namespace gyrogonio {
+
+struct AccelOnlyParams {
+  double cutoff_hz{0.0};  ///< low-pass cut-off; 0 = unfiltered. Default 0 (the paper's best, Table 2)
+  int order{2};           ///< Butterworth order. Default 2 (the paper's)
+
+  void validate(double sample_rate_hz) const {
+    if (!(std::isfinite(cutoff_hz) && cutoff_hz >= 0.0 && cutoff_hz < sample_rate_hz / 2)) {
+      std::ostringstream os;
+      os << "accel.cutoff_hz = " << cutoff_hz << " is out of range: 0 (unfiltered) <= cutoff_hz < "
+         << sample_rate_hz / 2 << " (half the sample rate)";
+      throw std::invalid_argument(os.str());
+    }
+    if (order < 1 || order > 8) {
+      throw std::invalid_argument("accel.order = " + std::to_string(order) + " is out of range: 1 <= order <= 8");
+    }
+  }
+};
+
+/// One segment's tilt from its accelerometer alone. rate_dps is the backward difference of the
+/// (filtered) tilt with each sample's own dt (eq. 10); it is 0 on the first sample. null_dps is 0.
+template <class Scalar>
+class AccelOnlySegmentEstimator {
+  static_assert(std::is_floating_point_v<Scalar>, "AccelOnlySegmentEstimator needs a floating-point Scalar");
+
+ public:
+  using scalar_type = Scalar;
+  AccelOnlySegmentEstimator(const AccelOnlyParams& p, double sample_rate_hz) : params_(p) {
+    p.validate(sample_rate_hz);
+    if (p.cutoff_hz > 0.0) filter_ = SosFilter<double>(butterworth_lowpass(p.order, p.cutoff_hz, sample_rate_hz));
+  }
+
+  SegmentOutput<Scalar> update(double t_s, const ClusterSample<Scalar>& s) noexcept {
+    std::uint32_t flags = 0;
+    if (!std::isfinite(t_s) || (have_ && !(t_s > t_prev_s_))) {
+      return out(flags | kTimeNonIncreasing, rate_);
+    }
+    const double ax = static_cast<double>(s.ax_g), ay = static_cast<double>(s.ay_g);
+    if (!(std::isfinite(ax) && std::isfinite(ay))) {
+      t_prev_s_ = t_s;  // the tilt is held over the bad sample; the next dt spans it
+      return out(flags | kInputNonFinite | (have_ ? 0u : kInitialising), 0.0);
+    }
+    double a = std::atan2(-ay, ax) * kDegPerRad;
+    if (have_) a = unwrap_near_deg(a, raw_prev_deg_);
+    raw_prev_deg_ = a;
+    double tilt = a;
+    if (params_.cutoff_hz > 0.0) {
+      if (!have_) filter_.reset(a);
+      tilt = filter_.update(a);
+    }
+    rate_ = have_ ? (tilt - tilt_) / (t_s - t_prev_s_) : 0.0;
+    if (!have_) flags |= kInitialising;
+    tilt_ = tilt;
+    t_prev_s_ = t_s;
+    have_ = true;
+    return out(flags, rate_);
+  }
+
+  void reset() noexcept { have_ = false; tilt_ = rate_ = 0.0; }
+  double tilt_deg() const noexcept { return tilt_; }
+
+ private:
+  SegmentOutput<Scalar> out(std::uint32_t flags, double rate) const noexcept {
+    return {static_cast<Scalar>(tilt_), static_cast<Scalar>(rate), Scalar{0}, Scalar{0}, flags};
+  }
+  AccelOnlyParams params_;
+  SosFilter<double> filter_{};
+  bool have_{false};
+  double t_prev_s_{0.0};
+  double raw_prev_deg_{0.0};
+  double tilt_{0.0};
+  double rate_{0.0};
+};
+
+}  // namespace gyrogonio

@@ -1,0 +1,132 @@
+#pragma once
+/// @file knee.hpp
+/// Knee flexion and angular velocity from a thigh and a shank segment estimator (eq. 5 of
+/// Williamson & Andrews 2001, with the signs of conventions.md).
+
+#include "gyrogonio/accel_only.hpp"
+#include "gyrogonio/butterworth.hpp"
+#include "gyrogonio/params.hpp"
+#include "gyrogonio/sample.hpp"
+#include "gyrogonio/segment.hpp"
+#include "gyrogonio/tilt.hpp"
+
+#include <cmath>
+#include <cstdint>
+#include <sstream>
+#include <stdexcept>
+
+namespace gyrogonio {
+
+struct KneeParams {
+  SegmentParams thigh{};
+  SegmentParams shank{};
+  /// Optional second-order Butterworth low-pass on the velocity output (the paper's 10 Hz option,
+  /// section 4.3). 0 = off. Default 0.
+  double velocity_lowpass_hz{0.0};
+
+  void validate(double sample_rate_hz) const {
+    thigh.validate(sample_rate_hz, "thigh");
+    shank.validate(sample_rate_hz, "shank");
+    if (!(std::isfinite(velocity_lowpass_hz) && velocity_lowpass_hz >= 0.0 &&
+          velocity_lowpass_hz < sample_rate_hz / 2)) {
+      std::ostringstream os;
+      os << "velocity_lowpass_hz = " << velocity_lowpass_hz << " is out of range: 0 (off) <= velocity_lowpass_hz < "
+         << sample_rate_hz / 2;
+      throw std::invalid_argument(os.str());
+    }
+  }
+};
+
+template <class Scalar>
+struct KneeOutput {
+  double t_s{};
+  Scalar knee_deg{};      ///< flexion = shank tilt − thigh tilt, wrapped to [−180, 180), degrees
+  Scalar knee_vel_dps{};  ///< shank rate − thigh rate (nulled gyros), optionally low-passed, °/s
+  SegmentOutput<Scalar> thigh{};
+  SegmentOutput<Scalar> shank{};
+  std::uint32_t flags{};  ///< thigh flags in bits 0–15, shank flags in bits 16–31
+};
+
+namespace detail {
+inline SosFilter<double> velocity_filter(double hz, double rate) {
+  return hz > 0.0 ? SosFilter<double>(butterworth_lowpass(2, hz, rate)) : SosFilter<double>{};
+}
+}  // namespace detail
+
+/// Two segment estimators of any kind with the same update() (SegmentEstimator,
+/// AccelOnlySegmentEstimator, ...) combined into a knee.
+template <class Segment>
+class BasicKneeEstimator {
+ public:
+  using segment_type = Segment;
+  using scalar_type = typename Segment::scalar_type;
+  using Scalar = scalar_type;
+
+  BasicKneeEstimator(Segment thigh, Segment shank, double velocity_lowpass_hz, double sample_rate_hz)
+      : thigh_(std::move(thigh)), shank_(std::move(shank)), velocity_lowpass_hz_(velocity_lowpass_hz),
+        velocity_filter_(detail::velocity_filter(velocity_lowpass_hz, sample_rate_hz)) {}
+
+  KneeOutput<Scalar> update(double t_s, const ClusterSample<Scalar>& thigh,
+                            const ClusterSample<Scalar>& shank) noexcept {
+    KneeOutput<Scalar> o;
+    o.t_s = t_s;
+    o.thigh = thigh_.update(t_s, thigh);
+    o.shank = shank_.update(t_s, shank);
+    o.knee_deg = static_cast<Scalar>(
+        wrap_deg(static_cast<double>(o.shank.tilt_deg) - static_cast<double>(o.thigh.tilt_deg)));
+    double vel = static_cast<double>(o.shank.rate_dps) - static_cast<double>(o.thigh.rate_dps);
+    if (velocity_lowpass_hz_ > 0.0) {
+      if (!velocity_started_) {
+        velocity_filter_.reset(vel);
+        velocity_started_ = true;
+      }
+      vel = velocity_filter_.update(vel);
+    }
+    o.knee_vel_dps = static_cast<Scalar>(vel);
+    o.flags = o.thigh.flags | (o.shank.flags << kShankShift);
+    return o;
+  }
+
+  void reset() noexcept {
+    thigh_.reset();
+    shank_.reset();
+    velocity_started_ = false;
+  }
+
+  const Segment& thigh() const noexcept { return thigh_; }
+  const Segment& shank() const noexcept { return shank_; }
+  Segment& thigh() noexcept { return thigh_; }
+  Segment& shank() noexcept { return shank_; }
+
+ private:
+  Segment thigh_;
+  Segment shank_;
+  double velocity_lowpass_hz_{0.0};
+  SosFilter<double> velocity_filter_{};
+  bool velocity_started_{false};
+};
+
+/// The knee from two SegmentEstimator<Scalar, Nuller, Resetter>: methods A–F (methods.hpp).
+template <class Scalar, class Nuller, class Resetter>
+class KneeEstimator : public BasicKneeEstimator<SegmentEstimator<Scalar, Nuller, Resetter>> {
+  using Base = BasicKneeEstimator<SegmentEstimator<Scalar, Nuller, Resetter>>;
+
+ public:
+  KneeEstimator(const KneeParams& p, double sample_rate_hz)
+      : Base((p.validate(sample_rate_hz), SegmentEstimator<Scalar, Nuller, Resetter>(p.thigh, sample_rate_hz, "thigh")),
+             SegmentEstimator<Scalar, Nuller, Resetter>(p.shank, sample_rate_hz, "shank"), p.velocity_lowpass_hz,
+             sample_rate_hz) {}
+};
+
+/// The knee from the two accelerometers alone (the paper's comparison, Table 2).
+template <class Scalar>
+class AccelOnlyKneeEstimator : public BasicKneeEstimator<AccelOnlySegmentEstimator<Scalar>> {
+  using Base = BasicKneeEstimator<AccelOnlySegmentEstimator<Scalar>>;
+
+ public:
+  AccelOnlyKneeEstimator(const AccelOnlyParams& p, double sample_rate_hz)
+      : Base(AccelOnlySegmentEstimator<Scalar>(p, sample_rate_hz), AccelOnlySegmentEstimator<Scalar>(p, sample_rate_hz),
+             0.0, sample_rate_hz) {}
+};
+
+}  // namespace gyrogonio

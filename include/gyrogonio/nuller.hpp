@@ -1,0 +1,117 @@
+#pragma once
+/// @file nuller.hpp
+/// Gyro null (zero-rate offset) policies of Williamson & Andrews 2001: the null measured on a
+/// previous day (methods A, D), at the start of the trial (eq. 3; methods B, E), and auto-nulling
+/// whenever the accelerometer tilt is still (eqs. 6–7; methods C, F).
+///
+/// A policy is a plain class the SegmentEstimator owns and calls; no virtual calls:
+///   double initial_null(double start_mean_dps) const  — the null used after initialisation
+///   void push(double acc_tilt_deg, double gyro_dps, bool acc_ok, bool gyro_ok)  — every sample
+///   void invalidate()                                  — a time gap: windows restart
+///   bool check(double& null_dps)                       — at check samples; true if re-estimated
+///   void reset()                                       — back to the state after construction
+
+#include "gyrogonio/detail/ring.hpp"
+#include "gyrogonio/params.hpp"
+
+#include <cmath>
+#include <cstddef>
+
+namespace gyrogonio {
+
+/// Methods A and D: a null measured on a previous day, passed in through
+/// SegmentParams::previous_null_dps (and changeable with set_stored_null_dps()).
+class PreviousDayNuller {
+ public:
+  PreviousDayNuller() = default;
+  PreviousDayNuller(const SegmentParams& p, const SegmentCoefficients&) : stored_(p.previous_null_dps) {}
+  double initial_null(double /*start_mean_dps*/) const noexcept { return stored_; }
+  void push(double, double, bool, bool) noexcept {}
+  void invalidate() noexcept {}
+  bool check(double&) noexcept { return false; }
+  void reset() noexcept {}
+  double stored_null_dps() const noexcept { return stored_; }
+  void set_stored_null_dps(double v) noexcept { stored_ = v; }
+
+ private:
+  double stored_{0.0};
+};
+
+/// Methods B and E: the mean gyro output over the initialisation window, eq. (3).
+class StartOfTrialNuller {
+ public:
+  StartOfTrialNuller() = default;
+  StartOfTrialNuller(const SegmentParams&, const SegmentCoefficients&) {}
+  double initial_null(double start_mean_dps) const noexcept { return start_mean_dps; }
+  void push(double, double, bool, bool) noexcept {}
+  void invalidate() noexcept {}
+  bool check(double&) noexcept { return false; }
+  void reset() noexcept {}
+};
+
+/// Methods C and F: auto-nulling, eqs. (6)–(7) of Williamson & Andrews 2001. Starts from the
+/// start-of-trial null; at each check, if the population SD (divide by N) of the accelerometer tilt
+/// over the last null_window_s (ending at and including the current sample) is below
+/// still_sigma_deg, the null becomes the mean gyro output over the same window.
+/// A window is used only when every sample in it had finite accelerometer and gyro values and no
+/// time gap lies inside it.
+class AutoNuller {
+ public:
+  AutoNuller() = default;
+  AutoNuller(const SegmentParams& p, const SegmentCoefficients& c)
+      : sigma_deg_(p.still_sigma_deg), window_(static_cast<std::size_t>(c.null_samples)),
+        acc_(window_), gyro_(window_) {}
+
+  double initial_null(double start_mean_dps) const noexcept { return start_mean_dps; }
+
+  void push(double acc_tilt_deg, double gyro_dps, bool acc_ok, bool gyro_ok) noexcept {
+    if (!(acc_ok && gyro_ok)) {
+      invalidate();
+      return;
+    }
+    acc_.push(acc_tilt_deg);
+    gyro_.push(gyro_dps);
+  }
+
+  void invalidate() noexcept {
+    acc_.clear();
+    gyro_.clear();
+  }
+
+  bool check(double& null_dps) noexcept {
+    if (acc_.size() < window_) return false;
+    const double n = static_cast<double>(window_);
+    // Two passes: the SD of a tilt near 90° over 0.1° is cancellation-prone as Σx² − (Σx)².
+    double mean = 0.0;
+    for (std::size_t i = 0; i < window_; ++i) mean += acc_.back(i);
+    mean /= n;
+    double ss = 0.0;
+    for (std::size_t i = 0; i < window_; ++i) {
+      const double d = acc_.back(i) - mean;
+      ss += d * d;
+    }
+    last_sd_deg_ = std::sqrt(ss / n);
+    if (!(last_sd_deg_ < sigma_deg_)) return false;
+    double g = 0.0;
+    for (std::size_t i = 0; i < window_; ++i) g += gyro_.back(i);
+    null_dps = g / n;
+    return true;
+  }
+
+  void reset() noexcept {
+    invalidate();
+    last_sd_deg_ = 0.0;
+  }
+
+  /// The accelerometer-tilt SD found at the last check with a full window, in degrees.
+  double last_sd_deg() const noexcept { return last_sd_deg_; }
+
+ private:
+  double sigma_deg_{0.1};
+  std::size_t window_{45};
+  detail::Ring<double> acc_{45};
+  detail::Ring<double> gyro_{45};
+  double last_sd_deg_{0.0};
+};
+
+}  // namespace gyrogonio

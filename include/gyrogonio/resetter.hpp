@@ -1,0 +1,120 @@
+#pragma once
+/// @file resetter.hpp
+/// Integrator reset policies of Williamson & Andrews 2001: none (methods A–C) and auto-resetting
+/// against the low-passed accelerometer tilt (eqs. 8–9; methods D–F).
+///
+/// A policy is a plain class the SegmentEstimator owns and calls; no virtual calls:
+///   void push(double acc_tilt_deg, bool acc_ok, double gyro_tilt_deg)  — every sample
+///   void invalidate()                        — a time gap: windows restart
+///   bool check(double& correction_deg)       — at check samples; true if the tilt must change
+///   void apply(double correction_deg)        — the estimator subtracted it from the tilt
+///   void reset()
+
+#include "gyrogonio/butterworth.hpp"
+#include "gyrogonio/detail/ring.hpp"
+#include "gyrogonio/params.hpp"
+#include "gyrogonio/tilt.hpp"
+
+#include <cmath>
+#include <cstddef>
+
+namespace gyrogonio {
+
+/// Methods A–C: the integral is never reset.
+class NoResetter {
+ public:
+  NoResetter() = default;
+  NoResetter(const SegmentParams&, const SegmentCoefficients&) {}
+  void push(double, bool, double) noexcept {}
+  void invalidate() noexcept {}
+  bool check(double&) noexcept { return false; }
+  void apply(double) noexcept {}
+  void reset() noexcept {}
+};
+
+/// Methods D–F: auto-resetting, eqs. (8)–(9) of Williamson & Andrews 2001.
+///
+/// The accelerometer tilt (unwrapped) is low-passed by a Butterworth of accel_filter_order at
+/// accel_filter_hz whose state starts in steady state at the first accelerometer tilt. At each check,
+/// the mean over the last reset_window_s of (gyro tilt gd samples earlier − low-passed accelerometer
+/// tilt), each difference wrapped to ±180°, is compared with λ = reset_threshold_deg; above it the
+/// mean is the correction. gd is the filter's low-frequency group delay (16 samples at 100 Hz).
+///
+/// ResetRule::kCumulative also subtracts the correction from the stored gyro-tilt history, so the
+/// next checks see corrected values; kLiteral does not, and is unstable (see ResetRule).
+/// After a non-finite accelerometer sample or a gap, the filter restarts in steady state at the next
+/// valid tilt and no check is made until the window again holds only valid samples.
+class AutoResetter {
+ public:
+  AutoResetter() = default;
+  AutoResetter(const SegmentParams& p, const SegmentCoefficients& c)
+      : threshold_deg_(p.reset_threshold_deg), literal_(p.reset_rule == ResetRule::kLiteral),
+        window_(static_cast<std::size_t>(c.reset_samples)), gd_(static_cast<std::size_t>(c.group_delay_samples)),
+        filter_(c.accel_filter), gyro_tilt_(window_ + gd_), acc_lp_(window_) {}
+
+  void push(double acc_tilt_deg, bool acc_ok, double gyro_tilt_deg) noexcept {
+    gyro_tilt_.push(gyro_tilt_deg);
+    if (!acc_ok) {
+      restart_ = true;
+      acc_lp_.clear();
+      valid_run_ = 0;
+      return;
+    }
+    if (restart_) {
+      filter_.reset(acc_tilt_deg);
+      restart_ = false;
+    }
+    last_lp_deg_ = filter_.update(acc_tilt_deg);
+    acc_lp_.push(last_lp_deg_);
+    ++valid_run_;
+  }
+
+  void invalidate() noexcept {
+    restart_ = true;
+    acc_lp_.clear();
+    gyro_tilt_.clear();
+    valid_run_ = 0;
+  }
+
+  bool check(double& correction_deg) noexcept {
+    // The delayed gyro-tilt window must lie inside the valid accelerometer run as well.
+    if (valid_run_ < window_ + gd_ || gyro_tilt_.size() < window_ + gd_) return false;
+    double sum = 0.0;
+    for (std::size_t i = 0; i < window_; ++i) sum += wrap_deg(gyro_tilt_.back(i + gd_) - acc_lp_.back(i));
+    const double mean = sum / static_cast<double>(window_);
+    if (!(std::abs(mean) > threshold_deg_)) return false;
+    correction_deg = mean;
+    return true;
+  }
+
+  void apply(double correction_deg) noexcept {
+    if (literal_) {
+      // Eq. (9) literally: only the current value (already corrected by the estimator's own state);
+      // the stored history keeps the pre-reset value of this sample too.
+      return;
+    }
+    for (std::size_t i = 0; i < gyro_tilt_.size(); ++i) gyro_tilt_.back(i) -= correction_deg;
+  }
+
+  void reset() noexcept {
+    invalidate();
+    last_lp_deg_ = 0.0;
+  }
+
+  /// The low-passed accelerometer tilt of the last valid sample, in degrees.
+  double filtered_accel_tilt_deg() const noexcept { return last_lp_deg_; }
+
+ private:
+  double threshold_deg_{1.0};
+  bool literal_{false};
+  std::size_t window_{30};
+  std::size_t gd_{16};
+  SosFilter<double> filter_{};
+  detail::Ring<double> gyro_tilt_{46};
+  detail::Ring<double> acc_lp_{30};
+  std::size_t valid_run_{0};
+  bool restart_{true};
+  double last_lp_deg_{0.0};
+};
+
+}  // namespace gyrogonio

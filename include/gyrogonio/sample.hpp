@@ -1,0 +1,41 @@
+#pragma once
+/// @file sample.hpp
+/// Input samples and the status flags every estimator reports.
+
+#include <cstdint>
+#include <type_traits>
+
+namespace gyrogonio {
+
+/// One sample of one sensor cluster, in the cluster axes of conventions.md: x along the segment
+/// pointing proximally, y in the plane of motion, z = x × y. Units are in the names.
+template <class Scalar>
+struct ClusterSample {
+  static_assert(std::is_floating_point_v<Scalar>, "ClusterSample needs a floating-point Scalar");
+  Scalar ax_g{};    ///< specific force along x, in g
+  Scalar ay_g{};    ///< specific force along y, in g
+  Scalar gz_dps{};  ///< angular rate about z, in degrees per second
+};
+
+using ClusterSamplef = ClusterSample<float>;
+using ClusterSampled = ClusterSample<double>;
+
+/// Status flags of one segment's sample. A knee output packs the thigh's flags in bits 0–15 and
+/// the shank's in bits 16–31 (see kShankShift).
+enum Flag : std::uint32_t {
+  kInitialising = 1u << 0,        ///< inside the initialisation window: tilt is the running initial estimate
+  kNullUpdated = 1u << 1,         ///< the gyro null was re-estimated at this sample (auto-nulling)
+  kResetApplied = 1u << 2,        ///< the integral was snapped back at this sample (auto-resetting)
+  kInputNonFinite = 1u << 3,      ///< a sensor value was NaN/Inf: not used, the tilt was held
+  kTimeGap = 1u << 4,             ///< dt exceeded max_gap_s: integrated over one nominal period only
+  kTimeNonIncreasing = 1u << 5,   ///< t did not increase (or was not finite): sample dropped
+  kGyroSaturated = 1u << 6,       ///< |gz| at or beyond gyro_range_dps
+  kAccelSaturated = 1u << 7,      ///< |ax| or |ay| at or beyond accel_range_g
+  kUncertain = 1u << 8,           ///< the tilt is not trusted (robust method: after saturation, until re-converged)
+  kAtRest = 1u << 9,              ///< the segment is detected at rest (robust method)
+};
+
+/// Bit position of the shank's flags inside a knee output's flags.
+inline constexpr unsigned kShankShift = 16;
+
+}  // namespace gyrogonio

@@ -1,0 +1,185 @@
+#pragma once
+/// @file segment.hpp
+/// One segment's tilt from its accelerometer and rate gyroscope: Williamson & Andrews 2001,
+/// section 2, with a nulling and a resetting policy.
+
+#include "gyrogonio/nuller.hpp"
+#include "gyrogonio/params.hpp"
+#include "gyrogonio/resetter.hpp"
+#include "gyrogonio/sample.hpp"
+#include "gyrogonio/tilt.hpp"
+
+#include <cmath>
+#include <cstdint>
+#include <type_traits>
+
+namespace gyrogonio {
+
+/// What a segment estimator reports for one sample.
+template <class Scalar>
+struct SegmentOutput {
+  Scalar tilt_deg{};    ///< tilt of the segment from vertical (conventions.md), degrees
+  Scalar rate_dps{};    ///< nulled gyro rate used for this sample (gz − null), °/s
+  Scalar null_dps{};    ///< gyro null after this sample (its new value when kNullUpdated), °/s
+  Scalar reset_deg{};   ///< correction subtracted at this sample when kResetApplied, else 0, degrees
+  std::uint32_t flags{};  ///< Flag bits
+};
+
+/// Tilt of one segment: initial tilt and null from the initialisation window (eqs. 2–3), then the
+/// integral of the nulled gyro with each sample's own dt (eq. 4), nulled by `Nuller` and reset by
+/// `Resetter` (nuller.hpp, resetter.hpp).
+///
+/// Semantics where the paper is ambiguous (the `paper` behaviour, fixed so results reproduce):
+/// - During the initialisation window (init_window_s, counted in samples with finite accelerometer
+///   and gyro values) the tilt output is the running mean of the accelerometer tilt and the null the
+///   running mean of the gyro; integration starts at the first sample after it.
+/// - Checks run when the number of samples since the end of initialisation is a multiple of the
+///   check period (the first post-initialisation sample is checked); windows end at and include the
+///   current sample. Null first, then reset.
+/// - The accelerometer tilt is unwrapped sample to sample before it is averaged or filtered.
+/// - Time: dt = t − t_prev. A sample whose t is not finite or does not increase is dropped and flagged
+///   kTimeNonIncreasing (the output repeats the last state). A dt above max_gap_s is flagged kTimeGap,
+///   integrated over one nominal period (the motion in the gap is unknown), and restarts the windows.
+/// - A non-finite gyro value is replaced by the null (the tilt is held for that sample); a non-finite
+///   accelerometer value is left out of every window; both are flagged kInputNonFinite.
+/// - Before the first valid sample the tilt is 0 and flagged kInitialising: outputs are always finite.
+template <class Scalar, class Nuller, class Resetter>
+class SegmentEstimator {
+  static_assert(std::is_floating_point_v<Scalar>, "SegmentEstimator needs a floating-point Scalar");
+
+ public:
+  using scalar_type = Scalar;
+  using nuller_type = Nuller;
+  using resetter_type = Resetter;
+
+  /// Validates `params` (std::invalid_argument names the parameter and its range).
+  SegmentEstimator(const SegmentParams& params, double sample_rate_hz, const char* name = "segment")
+      : params_(params), coeffs_(params, sample_rate_hz, name), nuller_(params_, coeffs_),
+        resetter_(params_, coeffs_) {
+    null_ = nuller_.initial_null(0.0);
+  }
+
+  SegmentOutput<Scalar> update(double t_s, const ClusterSample<Scalar>& s) noexcept {
+    std::uint32_t flags = 0;
+    double dt = coeffs_.nominal_dt_s;
+    if (!std::isfinite(t_s) || (have_time_ && !(t_s > t_prev_s_))) {
+      return output(flags | kTimeNonIncreasing | (initialising() ? kInitialising : 0u), last_rate_, 0.0);
+    }
+    if (have_time_) {
+      dt = t_s - t_prev_s_;
+      if (dt > params_.max_gap_s) {
+        flags |= kTimeGap;
+        dt = coeffs_.nominal_dt_s;
+        nuller_.invalidate();
+        resetter_.invalidate();
+      }
+    }
+    t_prev_s_ = t_s;
+    have_time_ = true;
+
+    const double ax = static_cast<double>(s.ax_g), ay = static_cast<double>(s.ay_g);
+    const double gz = static_cast<double>(s.gz_dps);
+    const bool gyro_ok = std::isfinite(gz);
+    const bool acc_ok = std::isfinite(ax) && std::isfinite(ay);
+    if (!gyro_ok || !acc_ok) flags |= kInputNonFinite;
+    if (gyro_ok && std::abs(gz) >= params_.gyro_range_dps) flags |= kGyroSaturated;
+    if (acc_ok && (std::abs(ax) >= params_.accel_range_g || std::abs(ay) >= params_.accel_range_g)) {
+      flags |= kAccelSaturated;
+    }
+
+    double acc_tilt = 0.0;
+    if (acc_ok) {
+      acc_tilt = std::atan2(-ay, ax) * kDegPerRad;
+      if (have_acc_) acc_tilt = unwrap_near_deg(acc_tilt, acc_prev_deg_);
+      acc_prev_deg_ = acc_tilt;
+      have_acc_ = true;
+    }
+
+    double rate = 0.0;
+    bool check_now = false;
+    if (initialising()) {
+      flags |= kInitialising;
+      if (acc_ok && gyro_ok) {
+        acc_sum_ += acc_tilt;
+        gyro_sum_ += gz;
+        ++init_count_;
+        tilt_ = acc_sum_ / static_cast<double>(init_count_);
+        null_ = nuller_.initial_null(gyro_sum_ / static_cast<double>(init_count_));
+        rate = gz - null_;
+      }
+    } else {
+      rate = gyro_ok ? gz - null_ : 0.0;
+      tilt_ += rate * dt;  // eq. (4)
+      check_now = since_init_ % coeffs_.check_samples == 0;
+      ++since_init_;
+    }
+
+    nuller_.push(acc_tilt, gz, acc_ok, gyro_ok);
+    resetter_.push(acc_tilt, acc_ok, tilt_);
+
+    double correction = 0.0;
+    if (check_now) {
+      double new_null = 0.0;
+      if (nuller_.check(new_null)) {
+        null_ = new_null;
+        flags |= kNullUpdated;
+      }
+      if (resetter_.check(correction)) {
+        tilt_ -= correction;  // eq. (9)
+        resetter_.apply(correction);
+        flags |= kResetApplied;
+      } else {
+        correction = 0.0;
+      }
+    }
+    last_rate_ = rate;
+    return output(flags, rate, correction);
+  }
+
+  /// Back to the start: the next sample begins a new initialisation window.
+  void reset() noexcept {
+    nuller_.reset();
+    resetter_.reset();
+    have_time_ = have_acc_ = false;
+    acc_sum_ = gyro_sum_ = tilt_ = last_rate_ = 0.0;
+    init_count_ = since_init_ = 0;
+    null_ = nuller_.initial_null(0.0);
+  }
+
+  bool initialising() const noexcept { return init_count_ < coeffs_.init_samples; }
+  double tilt_deg() const noexcept { return tilt_; }
+  double null_dps() const noexcept { return null_; }
+  /// Overrides the current null (e.g. a value stored from an earlier session).
+  void set_null_dps(double v) noexcept { null_ = v; }
+  const SegmentParams& params() const noexcept { return params_; }
+  const SegmentCoefficients& coefficients() const noexcept { return coeffs_; }
+  const Nuller& nuller() const noexcept { return nuller_; }
+  Nuller& nuller() noexcept { return nuller_; }
+  const Resetter& resetter() const noexcept { return resetter_; }
+
+ private:
+  SegmentOutput<Scalar> output(std::uint32_t flags, double rate, double correction) const noexcept {
+    return {static_cast<Scalar>(tilt_), static_cast<Scalar>(rate), static_cast<Scalar>(null_),
+            static_cast<Scalar>(correction), flags};
+  }
+
+  SegmentParams params_;
+  SegmentCoefficients coeffs_;
+  Nuller nuller_;
+  Resetter resetter_;
+  // State. The integral, the null and the time stay double in the float build: a day at 100 Hz
+  // adds 8.6 M increments, which float would round away.
+  double t_prev_s_{0.0};
+  bool have_time_{false};
+  bool have_acc_{false};
+  double acc_prev_deg_{0.0};
+  double acc_sum_{0.0};
+  double gyro_sum_{0.0};
+  long init_count_{0};
+  long since_init_{0};
+  double tilt_{0.0};
+  double null_{0.0};
+  double last_rate_{0.0};
+};
+
+}  // namespace gyrogonio

@@ -1,0 +1,153 @@
+#pragma once
+/// @file tilt.hpp
+/// Accelerometer tilt, angle wrapping, ±1 g calibration and per-cluster axis mapping.
+
+#include "gyrogonio/sample.hpp"
+
+#include <Eigen/Core>
+
+#include <cmath>
+#include <numbers>
+#include <stdexcept>
+#include <string>
+#include <string_view>
+#include <type_traits>
+
+namespace gyrogonio {
+
+inline constexpr double kDegPerRad = 180.0 / std::numbers::pi;
+inline constexpr double kRadPerDeg = std::numbers::pi / 180.0;
+
+/// Tilt of a segment from its accelerometer, in degrees: θ = atan2(−ay, ax).
+/// A still segment at tilt θ reads ax = cos θ, ay = −sin θ (conventions.md). atan2 rather than
+/// asin: defined for any input and less sensitive to noise, eq. (1) of Williamson & Andrews 2001.
+template <class Scalar>
+Scalar accel_tilt_deg(Scalar ax_g, Scalar ay_g) noexcept {
+  static_assert(std::is_floating_point_v<Scalar>, "accel_tilt_deg needs a floating-point Scalar");
+  return static_cast<Scalar>(std::atan2(-static_cast<double>(ay_g), static_cast<double>(ax_g)) * kDegPerRad);
+}
+
+/// Wraps an angle to [−180, 180).
+inline double wrap_deg(double a) noexcept {
+  if (a >= -180.0 && a < 180.0) return a;  // the common case costs one compare
+  double w = std::fmod(a + 180.0, 360.0);
+  if (w < 0.0) w += 360.0;
+  return w - 180.0;
+}
+
+/// Continues `a` (any branch) to the branch nearest `reference`: unwrapping one step.
+inline double unwrap_near_deg(double a, double reference) noexcept {
+  return reference + wrap_deg(a - reference);
+}
+
+/// One accelerometer axis calibrated at ±1 g: calibrated = (raw − offset) / scale.
+struct AxisCalibration {
+  double offset{0.0};  ///< reading at 0 g, in the raw unit
+  double scale{1.0};   ///< raw units per g
+
+  /// From the readings with the axis pointing up (+1 g) and down (−1 g), in any raw unit
+  /// (the paper's bench calibration, section 3.1).
+  static AxisCalibration from_plus_minus_1g(double reading_at_plus_1g, double reading_at_minus_1g) {
+    if (!std::isfinite(reading_at_plus_1g) || !std::isfinite(reading_at_minus_1g)) {
+      throw std::invalid_argument("AxisCalibration: the ±1 g readings must be finite");
+    }
+    const double scale = 0.5 * (reading_at_plus_1g - reading_at_minus_1g);
+    if (!(std::abs(scale) > 0.0)) {
+      throw std::invalid_argument("AxisCalibration: the +1 g and −1 g readings are equal (" +
+                                  std::to_string(reading_at_plus_1g) + "); the axis cannot be calibrated");
+    }
+    return {0.5 * (reading_at_plus_1g + reading_at_minus_1g), scale};
+  }
+
+  double apply(double raw) const noexcept { return (raw - offset) / scale; }
+};
+
+/// General linear calibration of a cluster's accelerometer, a = M (raw − offset), so that
+/// cross-axis sensitivity and misalignment can be expressed; from_axes() gives the diagonal case.
+struct AccelCalibration {
+  Eigen::Matrix2d matrix{Eigen::Matrix2d::Identity()};
+  Eigen::Vector2d offset{Eigen::Vector2d::Zero()};
+
+  static AccelCalibration from_axes(const AxisCalibration& x, const AxisCalibration& y) {
+    AccelCalibration c;
+    c.matrix << 1.0 / x.scale, 0.0, 0.0, 1.0 / y.scale;
+    c.offset << x.offset, y.offset;
+    return c;
+  }
+
+  template <class Scalar>
+  void apply(Scalar& ax, Scalar& ay) const noexcept {
+    const Eigen::Vector2d a =
+        matrix * (Eigen::Vector2d(static_cast<double>(ax), static_cast<double>(ay)) - offset);
+    ax = static_cast<Scalar>(a.x());
+    ay = static_cast<Scalar>(a.y());
+  }
+};
+
+/// Maps a mounted cluster's sensor axes onto the segment axes of conventions.md:
+/// each of x and y is ±ax or ±ay of the sensor, z is ±gz. Mounting is configuration, not code.
+struct AxisMap {
+  enum class Source : unsigned char { kAx, kAy };
+  Source x_from{Source::kAx};
+  Source y_from{Source::kAy};
+  double x_sign{1.0};
+  double y_sign{1.0};
+  double z_sign{1.0};
+
+  /// Parses "x=-ay,y=ax,z=-gz" (any order, spaces allowed; missing terms keep the identity).
+  static AxisMap parse(std::string_view text) {
+    AxisMap m;
+    bool seen_x = false, seen_y = false;
+    auto trim = [](std::string_view s) {
+      while (!s.empty() && (s.front() == ' ' || s.front() == '\t')) s.remove_prefix(1);
+      while (!s.empty() && (s.back() == ' ' || s.back() == '\t')) s.remove_suffix(1);
+      return s;
+    };
+    auto fail = [&](std::string_view why) {
+      throw std::invalid_argument("axis map '" + std::string(text) + "': " + std::string(why) +
+                                  " (expected e.g. x=-ay,y=ax,z=-gz)");
+    };
+    std::string_view rest = text;
+    while (!rest.empty()) {
+      const auto comma = rest.find(',');
+      std::string_view term = trim(rest.substr(0, comma));
+      rest = comma == std::string_view::npos ? std::string_view{} : rest.substr(comma + 1);
+      const auto eq = term.find('=');
+      if (eq == std::string_view::npos) fail("term '" + std::string(term) + "' has no '='");
+      const std::string_view lhs = trim(term.substr(0, eq));
+      std::string_view rhs = trim(term.substr(eq + 1));
+      double sign = 1.0;
+      if (!rhs.empty() && (rhs.front() == '-' || rhs.front() == '+')) {
+        sign = rhs.front() == '-' ? -1.0 : 1.0;
+        rhs.remove_prefix(1);
+      }
+      if (lhs == "x" || lhs == "y") {
+        Source src{};
+        if (rhs == "ax") src = Source::kAx;
+        else if (rhs == "ay") src = Source::kAy;
+        else fail("'" + std::string(lhs) + "' must come from ax or ay, not '" + std::string(rhs) + "'");
+        if (lhs == "x") { m.x_from = src; m.x_sign = sign; seen_x = true; }
+        else { m.y_from = src; m.y_sign = sign; seen_y = true; }
+      } else if (lhs == "z") {
+        if (rhs != "gz") fail("'z' must come from gz, not '" + std::string(rhs) + "'");
+        m.z_sign = sign;
+      } else {
+        fail("unknown axis '" + std::string(lhs) + "'");
+      }
+    }
+    if (seen_x && seen_y && m.x_from == m.y_from) fail("x and y come from the same sensor axis");
+    if (seen_x != seen_y && (seen_x ? m.x_from == Source::kAy : m.y_from == Source::kAx)) {
+      fail("x and y come from the same sensor axis");
+    }
+    return m;
+  }
+
+  template <class Scalar>
+  ClusterSample<Scalar> apply(const ClusterSample<Scalar>& s) const noexcept {
+    auto pick = [&](Source src) { return src == Source::kAx ? s.ax_g : s.ay_g; };
+    return {static_cast<Scalar>(x_sign * pick(x_from)), static_cast<Scalar>(y_sign * pick(y_from)),
+            static_cast<Scalar>(z_sign * s.gz_dps)};
+  }
+};
+
+}  // namespace gyrogonio
