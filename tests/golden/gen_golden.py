@@ -221,7 +221,7 @@ def main() -> None:
 
     # Reference (goniometer) processing: sosfiltfilt 2nd order 2.5 Hz, then eq. (10)
     # with each sample's own dt; a NaN gap splits the record into runs filtered apart.
-    mr = 160
+    mr = 161  # 160 intervals: an even count exercises the two-middle median
     tr = np.cumsum(np.r_[0.0, 0.01 + rng.uniform(-0.001, 0.001, mr - 1)])
     ang = 30.0 * np.sin(2 * np.pi * 0.5 * tr) + rng.standard_normal(mr) * 0.5
     ang[70:74] = np.nan
