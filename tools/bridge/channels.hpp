@@ -1,0 +1,29 @@
+#pragma once
+/// @file channels.hpp
+/// LCM channel names of the bridge: UPPER_SNAKE, all sharing one configurable prefix.
+#include <string>
+#include <string_view>
+
+namespace gyrogonio::bridge {
+
+inline constexpr std::string_view kDefaultPrefix = "GYROGONIO";
+
+struct Channels {
+  std::string raw_thigh, raw_shank, raw_pair;  ///< inputs: raw_cluster_t, raw_cluster_t, raw_pair_t
+  std::string knee, event, status;             ///< outputs: knee_t, knee_event_t, bridge_status_t
+
+  /// True when `prefix` is UPPER_SNAKE: [A-Z0-9_]+ starting with a letter. LCM subscriptions are
+  /// regular expressions, so this also keeps the names literal.
+  static bool valid_prefix(std::string_view prefix) noexcept {
+    if (prefix.empty() || prefix.front() < 'A' || prefix.front() > 'Z') return false;
+    for (char c : prefix)
+      if (!((c >= 'A' && c <= 'Z') || (c >= '0' && c <= '9') || c == '_')) return false;
+    return true;
+  }
+  static Channels from_prefix(std::string_view prefix) {
+    const std::string p(prefix);
+    return Channels{p + "_RAW_THIGH", p + "_RAW_SHANK", p + "_RAW", p + "_KNEE", p + "_EVENT", p + "_STATUS"};
+  }
+};
+
+}  // namespace gyrogonio::bridge

@@ -1,0 +1,126 @@
+// `gyrogonio bridge`: raw sensor messages in, knee estimates, events and health out, over LCM.
+#include "bridge/estimator_options.hpp"
+#include "bridge/lcm_bridge.hpp"
+#include "bridge/lcm_url.hpp"
+#include "bridge/signals.hpp"
+#include "gyrogonio/registry.hpp"
+
+#include <fmt/core.h>
+
+#include <cmath>
+#include <cstdint>
+#include <memory>
+#include <string>
+
+namespace gyrogonio::bridge {
+namespace {
+
+struct BridgeOptions {
+  std::string lcm_url;      ///< empty: LCM_DEFAULT_URL, then LCM's default
+  std::string publish_url;  ///< empty: the same LCM instance as the input
+  std::string prefix{kDefaultPrefix};
+  EstimatorOptions est;
+  double pair_tolerance_ms{-1.0};
+  double reorder_window_ms{-1.0};
+  double timeout_s{0.5};
+  double status_period_s{1.0};
+  double duration_s{0.0};
+  bool quiet{false};
+};
+
+void run_bridge(const BridgeOptions& o) {
+  if (!Channels::valid_prefix(o.prefix))
+    throw cli::Error{cli::kUsage, fmt::format("--prefix '{}' is not UPPER_SNAKE ([A-Z][A-Z0-9_]*)", o.prefix)};
+  BridgeParams bp;
+  bp.rate_hz = o.est.rate_hz;
+  bp.pair_tolerance_us = o.pair_tolerance_ms < 0 ? -1 : std::llround(o.pair_tolerance_ms * 1e3);
+  bp.reorder_window_us = o.reorder_window_ms < 0 ? -1 : std::llround(o.reorder_window_ms * 1e3);
+  bp.timeout_s = o.timeout_s;
+  bp.status_period_s = o.status_period_s;
+  try {
+    bp.validate();
+  } catch (const std::invalid_argument& e) {
+    throw cli::Error{cli::kUsage, e.what()};
+  }
+  auto est = make_estimator(o.est);
+  const std::string method(method_name(est.method()));
+
+  const std::string in_url = resolve_lcm_url(o.lcm_url);
+  LcmHandle in(in_url);
+  std::unique_ptr<LcmHandle> out;
+  if (!o.publish_url.empty()) out = std::make_unique<LcmHandle>(o.publish_url);
+  const bool from_log = is_file_url(in_url);
+  if (from_log && !out)
+    throw cli::Error{cli::kUsage, "a file:// input log cannot be published to: give --publish-url "
+                                  "(e.g. 'file:///tmp/estimates.lcmlog?mode=w')"};
+
+  LcmBridge<AnyKneeEstimator<double>> bridge(in.get(), out ? out->get() : in.get(), Channels::from_prefix(o.prefix),
+                                             method, std::move(est), bp,
+                                             from_log ? ClockMode::kLog : ClockMode::kWall);
+  const auto& ch = bridge.channels();
+  if (!o.quiet)
+    fmt::print(stderr, "gyrogonio bridge: method {}, {} + {} or {} -> {}, {}, {} (url '{}')\n", method,
+               ch.raw_thigh, ch.raw_shank, ch.raw_pair, ch.knee, ch.event, ch.status,
+               in_url.empty() ? "LCM default" : in_url);
+
+  StopOnSignals stop;
+  const std::int64_t t_end = o.duration_s > 0 ? wall_utime_us() + std::llround(o.duration_s * 1e6) : INT64_MAX;
+  bool end_of_log = false;
+  while (!stop.requested() && wall_utime_us() < t_end) {
+    const int r = bridge.step(100);
+    if (r < 0) {
+      if (stop.requested()) break;  // select() interrupted by the signal
+      if (from_log) { end_of_log = true; break; }
+      throw cli::Error{cli::kIo, fmt::format("LCM receive failed on '{}'", in_url)};
+    }
+  }
+  bridge.publish_status();
+  const auto& c = bridge.core();
+  if (!o.quiet) {
+    auto line = [](const char* name, const ClusterHealth& h) {
+      fmt::print(stderr,
+                 "  {}: received {}, dropped {}, duplicates {}, reordered {}, late {}, unpaired {}\n", name,
+                 h.received, h.dropped, h.duplicates, h.reordered, h.late, h.unpaired);
+    };
+    fmt::print(stderr, "gyrogonio bridge: stopped ({}): {} estimates, {} re-initialisations, {} malformed, "
+                       "{} publish failures\n",
+               end_of_log ? "end of log" : stop.requested() ? stop.signal_name() : "duration", c.estimates(),
+               c.reinits(), bridge.counters().malformed, bridge.counters().publish_failures);
+    line("thigh", c.health(Cluster::kThigh));
+    line("shank", c.health(Cluster::kShank));
+  }
+  if (bridge.counters().publish_failures > 0)
+    throw cli::Error{cli::kIo, fmt::format("{} messages could not be published", bridge.counters().publish_failures)};
+}
+
+void setup_bridge(CLI::App& app) {
+  auto o = std::make_shared<BridgeOptions>();
+  auto* sub = app.add_subcommand(
+      "bridge",
+      "Live knee estimates over LCM: subscribes to <PREFIX>_RAW_THIGH + <PREFIX>_RAW_SHANK (raw_cluster_t, "
+      "paired by utime) and <PREFIX>_RAW (raw_pair_t); publishes <PREFIX>_KNEE, <PREFIX>_EVENT and "
+      "<PREFIX>_STATUS (1 Hz). Stops on SIGINT/SIGTERM (exit 0) or at the end of a file:// log.");
+  sub->add_option("--lcm-url", o->lcm_url,
+                  "LCM URL of the raw channels (default: $LCM_DEFAULT_URL, else LCM's udpm default)");
+  sub->add_option("--publish-url", o->publish_url,
+                  "LCM URL to publish on, if not the input's (needed when the input is a file:// log)");
+  sub->add_option("--prefix", o->prefix, "Channel name prefix (UPPER_SNAKE)")->capture_default_str();
+  add_estimator_options(sub, o->est);
+  sub->add_option("--pair-tolerance-ms", o->pair_tolerance_ms,
+                  "Max utime difference of a thigh/shank pair, ms (-1: 0.4 sample periods)")
+      ->capture_default_str();
+  sub->add_option("--reorder-window-ms", o->reorder_window_ms,
+                  "How long a sample waits for a late partner before it is unpaired, ms (-1: 2 sample periods)")
+      ->capture_default_str();
+  sub->add_option("--timeout-s", o->timeout_s, "A cluster silent this long is timed out, s")->capture_default_str();
+  sub->add_option("--status-period-s", o->status_period_s, "Period of <PREFIX>_STATUS, s")->capture_default_str();
+  sub->add_option("--duration-s", o->duration_s, "Stop after this long, s (0: run until a signal)")
+      ->capture_default_str();
+  sub->add_flag("-q,--quiet", o->quiet, "No summary on stderr");
+  sub->callback([o] { run_bridge(*o); });
+}
+
+const cli::Registrar registrar{80, setup_bridge};
+
+}  // namespace
+}  // namespace gyrogonio::bridge

@@ -1,0 +1,203 @@
+#pragma once
+/// @file lcm_bridge.hpp
+/// The LCM transport around BridgeCore: subscribes to the raw channels, decodes into members,
+/// feeds BridgeCore, encodes its estimates, events and status into a fixed buffer and publishes
+/// them. Uses LCM's C subscription API (the C++ one builds a std::string per message) so that,
+/// after the first messages, this code allocates nothing per message.
+#include "bridge/bridge_core.hpp"
+#include "bridge/channels.hpp"
+
+#include <gyrogonio/bridge_status_t.hpp>
+#include <gyrogonio/knee_event_t.hpp>
+#include <gyrogonio/knee_t.hpp>
+#include <gyrogonio/raw_cluster_t.hpp>
+#include <gyrogonio/raw_pair_t.hpp>
+#include <lcm/lcm.h>
+
+#include <array>
+#include <chrono>
+#include <cstdint>
+#include <stdexcept>
+#include <string>
+#include <utility>
+
+namespace gyrogonio::bridge {
+
+/// Microseconds since the epoch, the clock LCM stamps received messages with.
+inline std::int64_t wall_utime_us() noexcept {
+  return std::chrono::duration_cast<std::chrono::microseconds>(
+             std::chrono::system_clock::now().time_since_epoch())
+      .count();
+}
+
+/// Which clock drives timeouts and the status period.
+enum class ClockMode {
+  kWall,  ///< host clock (live buses: udpm, memq)
+  kLog,   ///< receive stamps of the messages (a file:// log read as fast as possible)
+};
+
+/// Counters of the transport itself (BridgeCore counts the stream problems).
+struct TransportCounters {
+  std::int64_t malformed{0};        ///< messages that did not decode as their channel's type
+  std::int64_t publish_failures{0}; ///< lcm_publish() returned an error
+  std::int64_t published{0};        ///< messages published (estimates + events + status)
+};
+
+template <class Estimator>
+class LcmBridge {
+ public:
+  using Core = BridgeCore<Estimator>;
+
+  /// `in` receives the raw channels, `out` gets the published ones (the same instance on a live
+  /// bus; a file:// log opened for reading cannot publish, so then another one). Neither is owned.
+  LcmBridge(lcm_t* in, lcm_t* out, Channels channels, std::string method, Estimator estimator,
+            const BridgeParams& params, ClockMode clock)
+      : in_(in), out_(out), ch_(std::move(channels)), core_(std::move(estimator), params), clock_(clock) {
+    if (in_ == nullptr || out_ == nullptr) throw std::invalid_argument("LcmBridge: null lcm_t");
+    knee_.method = std::move(method);
+    status_.method = knee_.method;
+    subs_[0] = lcm_subscribe(in_, ch_.raw_thigh.c_str(), &LcmBridge::on_thigh, this);
+    subs_[1] = lcm_subscribe(in_, ch_.raw_shank.c_str(), &LcmBridge::on_shank, this);
+    subs_[2] = lcm_subscribe(in_, ch_.raw_pair.c_str(), &LcmBridge::on_pair, this);
+    for (auto* s : subs_) {
+      if (s == nullptr) throw std::runtime_error("lcm_subscribe failed");
+      // Keep more than LCM's default 30 queued messages: at 1 kHz a 100 ms stall would lose data.
+      lcm_subscription_set_queue_capacity(s, 1000);
+    }
+  }
+  ~LcmBridge() {
+    for (auto* s : subs_)
+      if (s != nullptr) lcm_unsubscribe(in_, s);
+  }
+  LcmBridge(const LcmBridge&) = delete;
+  LcmBridge& operator=(const LcmBridge&) = delete;
+
+  /// Waits up to `timeout_ms` for messages and handles them, then checks timeouts and the status
+  /// period. Returns lcm_handle_timeout()'s value: > 0 handled, 0 timed out, < 0 error or the end
+  /// of a file:// log.
+  int step(int timeout_ms) {
+    const int r = lcm_handle_timeout(in_, timeout_ms);
+    if (r >= 0) poll();
+    return r;
+  }
+
+  /// Timeouts and status at the bridge's clock.
+  void poll() { core_.poll(now(), sink_); }
+  /// Publishes a status now (used when stopping).
+  void publish_status() { core_.publish_status(now(), sink_); }
+
+  const Core& core() const noexcept { return core_; }
+  const TransportCounters& counters() const noexcept { return counters_; }
+  const Channels& channels() const noexcept { return ch_; }
+
+ private:
+  struct Sink {
+    LcmBridge* self;
+    void estimate(const Estimate& e) noexcept { self->send_estimate(e); }
+    void event(const Event& e) noexcept { self->send_event(e); }
+    void status(const Status& s) noexcept { self->send_status(s); }
+  };
+
+  std::int64_t now() const noexcept { return clock_ == ClockMode::kLog ? last_recv_us_ : wall_utime_us(); }
+
+  static void on_thigh(const lcm_recv_buf_t* rb, const char*, void* user) {
+    static_cast<LcmBridge*>(user)->on_cluster(Cluster::kThigh, rb);
+  }
+  static void on_shank(const lcm_recv_buf_t* rb, const char*, void* user) {
+    static_cast<LcmBridge*>(user)->on_cluster(Cluster::kShank, rb);
+  }
+  static void on_pair(const lcm_recv_buf_t* rb, const char*, void* user) {
+    auto* self = static_cast<LcmBridge*>(user);
+    self->last_recv_us_ = rb->recv_utime;
+    if (self->pair_msg_.decode(rb->data, 0, static_cast<int>(rb->data_size)) < 0) {
+      ++self->counters_.malformed;
+      return;
+    }
+    const auto& m = self->pair_msg_;
+    self->core_.on_pair(m.utime, m.seq, ClusterSample<double>{m.thigh_ax_g, m.thigh_ay_g, m.thigh_gz_dps},
+                        ClusterSample<double>{m.shank_ax_g, m.shank_ay_g, m.shank_gz_dps}, rb->recv_utime,
+                        self->sink_);
+  }
+  void on_cluster(Cluster c, const lcm_recv_buf_t* rb) {
+    last_recv_us_ = rb->recv_utime;
+    if (cluster_msg_.decode(rb->data, 0, static_cast<int>(rb->data_size)) < 0) {
+      ++counters_.malformed;
+      return;
+    }
+    const auto& m = cluster_msg_;
+    core_.on_sample(c, RawSample{m.utime, m.seq, ClusterSample<double>{m.ax_g, m.ay_g, m.gz_dps}}, rb->recv_utime,
+                    sink_);
+  }
+
+  template <class Msg>
+  void send(const std::string& channel, const Msg& msg) noexcept {
+    const int n = msg.encode(buf_.data(), 0, static_cast<int>(buf_.size()));
+    if (n < 0 || lcm_publish(out_, channel.c_str(), buf_.data(), static_cast<unsigned>(n)) != 0) {
+      ++counters_.publish_failures;
+      return;
+    }
+    ++counters_.published;
+  }
+  void send_estimate(const Estimate& e) noexcept {
+    knee_.utime = e.utime_us;
+    knee_.seq = e.seq;
+    knee_.knee_deg = e.knee_deg;
+    knee_.knee_vel_dps = e.knee_vel_dps;
+    knee_.thigh_tilt_deg = e.thigh_tilt_deg;
+    knee_.thigh_rate_dps = e.thigh_rate_dps;
+    knee_.shank_tilt_deg = e.shank_tilt_deg;
+    knee_.shank_rate_dps = e.shank_rate_dps;
+    knee_.thigh_null_dps = e.thigh_null_dps;
+    knee_.shank_null_dps = e.shank_null_dps;
+    knee_.flags = static_cast<std::int64_t>(e.flags);
+    send(ch_.knee, knee_);
+  }
+  void send_event(const Event& e) noexcept {
+    event_.utime = e.utime_us;
+    event_.type = static_cast<std::int8_t>(e.type);
+    event_.cluster = static_cast<std::int8_t>(e.cluster);
+    event_.value = e.value;
+    send(ch_.event, event_);
+  }
+  static void fill(gyrogonio::cluster_health_t& m, const ClusterHealth& h) noexcept {
+    m.utime = h.utime_us;
+    m.rate_hz = h.rate_hz;
+    m.last_seen_age_s = h.last_seen_age_s;
+    m.timed_out = h.timed_out;
+    m.received = h.received;
+    m.dropped = h.dropped;
+    m.duplicates = h.duplicates;
+    m.reordered = h.reordered;
+    m.late = h.late;
+    m.unpaired = h.unpaired;
+  }
+  void send_status(const Status& s) noexcept {
+    status_.utime = s.utime_us;
+    status_.state = static_cast<std::int8_t>(s.state);
+    status_.estimate_rate_hz = s.estimate_rate_hz;
+    status_.estimates = s.estimates;
+    status_.reinits = s.reinits;
+    status_.malformed = counters_.malformed;
+    fill(status_.thigh, s.thigh);
+    fill(status_.shank, s.shank);
+    send(ch_.status, status_);
+  }
+
+  lcm_t* in_;
+  lcm_t* out_;
+  Channels ch_;
+  Core core_;
+  ClockMode clock_;
+  Sink sink_{this};
+  std::array<lcm_subscription_t*, 3> subs_{};
+  std::int64_t last_recv_us_{0};
+  TransportCounters counters_{};
+  gyrogonio::raw_cluster_t cluster_msg_{};
+  gyrogonio::raw_pair_t pair_msg_{};
+  gyrogonio::knee_t knee_{};
+  gyrogonio::knee_event_t event_{};
+  gyrogonio::bridge_status_t status_{};
+  std::array<std::uint8_t, 2048> buf_{};
+};
+
+}  // namespace gyrogonio::bridge

@@ -1,0 +1,159 @@
+// ".lcmlog" trials: an LCM event log (LCM's EventLog API, lcm::LogFile) of raw messages read as a
+// trial, so `estimate` and `eval` take what a rig recorded with lcm-logger. Registered with
+// io::register_trial_loader; the pairing is the bridge's own (BridgeCore), so a log gives the
+// estimator exactly the samples the live bridge would have.
+//
+// Reads raw_cluster_t on <P>_RAW_THIGH / <P>_RAW_SHANK and raw_pair_t on <P>_RAW for a single
+// prefix <P> (found in the log; several prefixes are an error). t_s counts from the whole second
+// at or before the first paired utime. The samples are already in cluster axes, g and deg/s:
+// --axes and tilt offsets apply; unit, column-map and calibration options do not.
+#include "bridge/bridge_core.hpp"
+#include "io/errors.hpp"
+#include "io/trial.hpp"
+
+#include <gyrogonio/knee.hpp>
+#include <gyrogonio/raw_cluster_t.hpp>
+#include <gyrogonio/raw_pair_t.hpp>
+#include <lcm/lcm-cpp.hpp>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdint>
+#include <limits>
+#include <set>
+#include <string>
+#include <string_view>
+#include <vector>
+
+namespace gyrogonio::bridge {
+namespace {
+
+constexpr double kRadPerDeg = 0.017453292519943295;
+
+/// Not an estimator: records each pair BridgeCore forms, in order.
+struct PairRecorder {
+  io::Trial* trial;
+  KneeOutput<double> update(double t_s, const ClusterSample<double>& th, const ClusterSample<double>& sh) {
+    trial->t_s.push_back(t_s);
+    trial->thigh.push_back(th);
+    trial->shank.push_back(sh);
+    return {};
+  }
+  void reset() noexcept {}
+};
+
+struct NullSink {
+  void estimate(const Estimate&) noexcept {}
+  void event(const Event&) noexcept {}
+  void status(const Status&) noexcept {}
+};
+
+bool ends_with(std::string_view s, std::string_view suffix, std::string_view& prefix) {
+  if (s.size() <= suffix.size() || !s.ends_with(suffix)) return false;
+  prefix = s.substr(0, s.size() - suffix.size());
+  return true;
+}
+
+ClusterSample<double> to_segment(const ClusterSample<double>& s, const AxisMap& axes, double offset_deg) {
+  ClusterSample<double> o = axes.apply(s);
+  if (offset_deg != 0.0) {  // the cluster reads the segment tilt plus the offset: rotate back
+    const double c = std::cos(offset_deg * kRadPerDeg), sn = std::sin(offset_deg * kRadPerDeg);
+    const double ax = o.ax_g, ay = o.ay_g;
+    o.ax_g = ax * c - ay * sn;
+    o.ay_g = ay * c + ax * sn;
+  }
+  return o;
+}
+
+io::Trial load_lcmlog_trial(const std::string& path, const io::TrialOptions& opts) {
+  if (!opts.column_map.empty() || opts.calibration || opts.accel_unit != io::AccelUnit::kG ||
+      opts.gyro_unit != io::GyroUnit::kDps)
+    throw io::InputError(path, 1, 1,
+                         "an .lcmlog holds raw_cluster_t/raw_pair_t messages in g and deg/s: column maps, "
+                         "unit options and calibration files do not apply");
+  // Pass 1: which prefix, and the sample rate (from the first 1000 thigh or pair utimes), which
+  // sets the pairing tolerances as in the bridge.
+  std::set<std::string> prefixes;
+  std::vector<double> first_t_s;
+  {
+    lcm::LogFile log(path, "r");
+    if (!log.good()) io::throw_io_error("cannot open LCM log", path);
+    gyrogonio::raw_cluster_t cm{};
+    gyrogonio::raw_pair_t pm{};
+    while (const lcm::LogEvent* ev = log.readNextEvent()) {
+      std::string_view p;
+      const bool thigh = ends_with(ev->channel, "_RAW_THIGH", p);
+      const bool pair = !thigh && ends_with(ev->channel, "_RAW", p);
+      if (thigh || pair || ends_with(ev->channel, "_RAW_SHANK", p)) prefixes.emplace(p);
+      if (first_t_s.size() >= 1000) continue;
+      if (thigh && cm.decode(ev->data, 0, ev->datalen) >= 0) first_t_s.push_back(static_cast<double>(cm.utime) * 1e-6);
+      if (pair && pm.decode(ev->data, 0, ev->datalen) >= 0) first_t_s.push_back(static_cast<double>(pm.utime) * 1e-6);
+    }
+  }
+  if (prefixes.empty())
+    throw io::InputError(path, 1, 1, "no raw channels (<PREFIX>_RAW_THIGH, <PREFIX>_RAW_SHANK or <PREFIX>_RAW) in the log");
+  if (prefixes.size() > 1) {
+    std::string list;
+    for (const auto& p : prefixes) list += (list.empty() ? "" : ", ") + p;
+    throw io::InputError(path, 1, 1, "raw channels of several prefixes in one log (" + list + "): split it with lcm-logfilter");
+  }
+  const std::string prefix = *prefixes.begin();
+  const std::string ch_thigh = prefix + "_RAW_THIGH", ch_shank = prefix + "_RAW_SHANK", ch_pair = prefix + "_RAW";
+
+  io::Trial trial;
+  trial.path = path;
+  BridgeParams bp;
+  std::sort(first_t_s.begin(), first_t_s.end());
+  const double rate = io::median_rate_hz(first_t_s);
+  bp.rate_hz = std::isfinite(rate) && rate > 0 && rate <= 1e6 ? rate : 100.0;
+  // A log has no deadline: wait as long as the queue allows for a late partner.
+  bp.reorder_window_us = std::llround(100e6 / bp.rate_hz);
+  BridgeCore<PairRecorder> core(PairRecorder{&trial}, bp);
+  NullSink sink;
+  gyrogonio::raw_cluster_t cm{};
+  gyrogonio::raw_pair_t pm{};
+  lcm::LogFile log(path, "r");
+  if (!log.good()) io::throw_io_error("cannot open LCM log", path);
+  std::size_t event_no = 0, malformed = 0;
+  while (const lcm::LogEvent* ev = log.readNextEvent()) {
+    ++event_no;
+    if (ev->channel == ch_thigh || ev->channel == ch_shank) {
+      if (cm.decode(ev->data, 0, ev->datalen) < 0) { ++malformed; continue; }
+      const Cluster c = ev->channel == ch_thigh ? Cluster::kThigh : Cluster::kShank;
+      core.on_sample(c, RawSample{cm.utime, cm.seq, {cm.ax_g, cm.ay_g, cm.gz_dps}}, ev->timestamp, sink);
+    } else if (ev->channel == ch_pair) {
+      if (pm.decode(ev->data, 0, ev->datalen) < 0) { ++malformed; continue; }
+      core.on_pair(pm.utime, pm.seq, {pm.thigh_ax_g, pm.thigh_ay_g, pm.thigh_gz_dps},
+                   {pm.shank_ax_g, pm.shank_ay_g, pm.shank_gz_dps}, ev->timestamp, sink);
+    }
+  }
+  if (malformed > 0)
+    throw io::InputError(path, event_no, 1, std::to_string(malformed) + " raw messages did not decode (wrong type on the channel?)");
+  if (trial.t_s.empty()) throw io::InputError(path, 1, 1, "no thigh/shank pairs in the log");
+
+  auto& st = trial.stats;
+  st.rows = trial.t_s.size();
+  for (std::size_t i = 0; i < trial.t_s.size(); ++i) {
+    trial.thigh[i] = to_segment(trial.thigh[i], opts.thigh_axes, opts.thigh_tilt_offset_deg);
+    trial.shank[i] = to_segment(trial.shank[i], opts.shank_axes, opts.shank_tilt_offset_deg);
+    for (const auto* s : {&trial.thigh[i], &trial.shank[i]})
+      if (!std::isfinite(s->ax_g) || !std::isfinite(s->ay_g) || !std::isfinite(s->gz_dps)) ++st.nonfinite;
+    if (i > 0) {
+      const double dt = trial.t_s[i] - trial.t_s[i - 1];
+      st.min_dt_s = std::min(st.min_dt_s, dt);
+      if (dt > opts.max_gap_s) {
+        if (st.gaps++ == 0) st.first_gap = path + ": pair " + std::to_string(i + 1);
+        st.max_gap_s = std::max(st.max_gap_s, dt);
+      }
+    }
+  }
+  return trial;  // load_trial itself reports a required reference as missing
+}
+
+const bool registered = [] {
+  io::register_trial_loader(".lcmlog", &load_lcmlog_trial);
+  return true;
+}();
+
+}  // namespace
+}  // namespace gyrogonio::bridge
