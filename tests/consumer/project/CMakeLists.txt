@@ -1,0 +1,13 @@
+# A downstream project that uses the *installed* gyrogonio package, as a user would.
+cmake_minimum_required(VERSION 3.21)
+project(gyrogonio_consumer LANGUAGES CXX)
+
+find_package(gyrogonio 0.1 CONFIG REQUIRED)
+
+# The README's library example.
+add_executable(example ${CMAKE_CURRENT_SOURCE_DIR}/../example.cpp)
+target_link_libraries(example PRIVATE gyrogonio::gyrogonio)
+
+# Every installed header compiles on its own, with the offline DSP/eval parts too.
+add_executable(headers ${CMAKE_CURRENT_SOURCE_DIR}/headers.cpp)
+target_link_libraries(headers PRIVATE gyrogonio::gyrogonio)

@@ -1,0 +1,55 @@
+# ctest driver: configure gyrogonio's own source tree as a plain library (no tests,
+# tools or LCM), `cmake --install` it into a fresh prefix, then configure, build and
+# run a consumer project that only knows find_package(gyrogonio CONFIG REQUIRED).
+# Starting from the source tree rather than the developer's build keeps the test
+# independent of which optional parts that build has enabled.
+#
+# Inputs (-D): SOURCE_DIR, WORK_DIR, CONSUMER_DIR, GENERATOR, CXX_COMPILER, BUILD_TYPE.
+foreach(v SOURCE_DIR WORK_DIR CONSUMER_DIR GENERATOR CXX_COMPILER)
+  if(NOT DEFINED ${v})
+    message(FATAL_ERROR "run_consumer_test.cmake: -D${v}=... is required")
+  endif()
+endforeach()
+if(NOT BUILD_TYPE)
+  set(BUILD_TYPE Release)
+endif()
+
+file(REMOVE_RECURSE "${WORK_DIR}")
+set(lib_build "${WORK_DIR}/gyrogonio-build")
+set(prefix "${WORK_DIR}/prefix")
+set(app_build "${WORK_DIR}/consumer-build")
+
+function(step what)
+  execute_process(COMMAND ${ARGN} RESULT_VARIABLE rc OUTPUT_VARIABLE out ERROR_VARIABLE err)
+  if(NOT rc EQUAL 0)
+    message(FATAL_ERROR "consumer test: ${what} failed (${rc})\n${out}\n${err}")
+  endif()
+  message(STATUS "consumer test: ${what}: ok")
+  set(step_output "${out}" PARENT_SCOPE)
+endfunction()
+
+step("configure gyrogonio"
+  "${CMAKE_COMMAND}" -S "${SOURCE_DIR}" -B "${lib_build}" -G "${GENERATOR}"
+  "-DCMAKE_CXX_COMPILER=${CXX_COMPILER}" "-DCMAKE_BUILD_TYPE=${BUILD_TYPE}"
+  -DGYROGONIO_BUILD_TESTS=OFF -DGYROGONIO_BUILD_TOOLS=OFF -DGYROGONIO_BUILD_LCM=OFF
+  -DGYROGONIO_BUILD_BENCH=OFF -DGYROGONIO_INSTALL=ON)
+step("cmake --install" "${CMAKE_COMMAND}" --install "${lib_build}" --prefix "${prefix}")
+
+foreach(f include/gyrogonio/gyrogonio.hpp include/gyrogonio/butterworth.hpp include/gyrogonio/eval.hpp)
+  if(NOT EXISTS "${prefix}/${f}")
+    message(FATAL_ERROR "consumer test: ${f} was not installed under ${prefix}")
+  endif()
+endforeach()
+
+step("configure consumer"
+  "${CMAKE_COMMAND}" -S "${CONSUMER_DIR}" -B "${app_build}" -G "${GENERATOR}"
+  "-DCMAKE_CXX_COMPILER=${CXX_COMPILER}" "-DCMAKE_BUILD_TYPE=${BUILD_TYPE}"
+  "-DCMAKE_PREFIX_PATH=${prefix}" -DCMAKE_FIND_USE_PACKAGE_REGISTRY=OFF)
+step("build consumer" "${CMAKE_COMMAND}" --build "${app_build}")
+
+step("run headers" "${app_build}/headers")
+step("run example" "${app_build}/example")
+message(STATUS "example output:\n${step_output}")
+if(NOT step_output MATCHES "knee_deg=")
+  message(FATAL_ERROR "consumer test: the example printed no knee_deg:\n${step_output}")
+endif()
