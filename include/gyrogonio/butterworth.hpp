@@ -1,4 +1,3 @@
-// SPDX-License-Identifier: MIT
 /// @file butterworth.hpp
 /// Butterworth low/high-pass design as second-order sections, a streaming
 /// section cascade, and scipy-compatible offline sosfilt / sosfiltfilt.
@@ -28,9 +27,10 @@
 
 namespace gyrogonio {
 
-/// One second-order section, a0 == 1, run in direct form II transposed.
-/// DF2T keeps the two state variables near the signal's scale, which is why
-/// scipy's sosfilt uses it too; first-order sections have b2 == a2 == 0.
+/// One second-order section, a0 == 1, run in direct form II transposed, the
+/// form scipy's sosfilt uses, so a state vector (sosfilt_zi) means the same in
+/// both and golden vectors can be compared state for state. First-order
+/// sections have b2 == a2 == 0.
 struct Biquad {
   double b0{0.0}, b1{0.0}, b2{0.0}, a1{0.0}, a2{0.0};
 };
@@ -42,9 +42,11 @@ struct Sos {
   int n_sections{0};
 
   /// Gain at 0 Hz (z = 1): 1 for a Butterworth low-pass, 0 for a high-pass.
+  /// (An n_sections outside 0..4 counts only the sections that exist.)
   [[nodiscard]] double dc_gain() const {
     double g = 1.0;
-    for (int i = 0; i < n_sections; ++i) {
+    const int n = n_sections < 0 ? 0 : (n_sections > 4 ? 4 : n_sections);
+    for (int i = 0; i < n; ++i) {
       const Biquad& s = sections[static_cast<std::size_t>(i)];
       g *= (s.b0 + s.b1 + s.b2) / (1.0 + s.a1 + s.a2);
     }
@@ -77,6 +79,13 @@ inline void validate_butterworth(std::string_view where, int order, double cutof
   if (!(std::isfinite(cutoff_hz) && cutoff_hz > 0.0 && cutoff_hz < nyquist))
     throw_param(where, "cutoff_hz", format_value(cutoff_hz),
                 "0 < cutoff_hz < sample_rate_hz/2 = " + format_value(nyquist) + " Hz");
+}
+
+// Sos is a plain aggregate anyone can fill in; an n_sections outside 0..4 would
+// index past the fixed array, so every entry point that loops over sections checks it.
+inline void validate_sos(std::string_view where, const Sos& sos) {
+  if (sos.n_sections < 0 || sos.n_sections > static_cast<int>(sos.sections.size()))
+    throw_param(where, "n_sections", std::to_string(sos.n_sections), "0..4");
 }
 
 enum class Band { kLow, kHigh };
@@ -188,6 +197,7 @@ inline double poly_dc_delay(double c0, double c1, double c2) {
 /// For a section with a zero at DC (high-pass) the zero's constant half-sample
 /// delay is used in place of the undefined 0/0 ratio.
 inline double group_delay_samples(const Sos& sos) {
+  detail::validate_sos("group_delay_samples", sos);
   double gd = 0.0;
   for (int i = 0; i < sos.n_sections; ++i) {
     const Biquad& s = sos.sections[static_cast<std::size_t>(i)];
@@ -203,6 +213,7 @@ inline double group_delay_samples(const Sos& sos) {
 /// a start-up transient that would otherwise look like a real movement to the
 /// auto-resetting rule.
 inline std::array<std::array<double, 2>, 4> sosfilt_zi(const Sos& sos) {
+  detail::validate_sos("sosfilt_zi", sos);
   std::array<std::array<double, 2>, 4> zi{};
   double in = 1.0;  // steady input level reaching this section
   for (int i = 0; i < sos.n_sections; ++i) {
@@ -216,9 +227,12 @@ inline std::array<std::array<double, 2>, 4> sosfilt_zi(const Sos& sos) {
 }
 
 /// Streaming cascade of second-order sections for the real-time estimators.
-/// State is double whatever Scalar is: a 2.5 Hz pole pair at 100 Hz sits at
-/// |z| ~ 0.9, and float state would add noise and bias comparable to the
-/// paper's 1 deg reset threshold.
+/// State and arithmetic are double whatever Scalar is: rounding in the
+/// recursion is amplified roughly by 1 / (1 - |p|)^2, which grows fast as the
+/// poles approach z = 1 (2.5 Hz at 100 Hz puts |p| near 0.9, at 1 kHz near
+/// 0.99), so a float recursion would lose digits the float *output* can still
+/// hold. With double state the float build stays within float rounding of the
+/// double one.
 template <class Scalar>
 class SosFilter {
   static_assert(std::is_floating_point_v<Scalar>, "SosFilter<Scalar>: Scalar must be float or double");
@@ -226,6 +240,8 @@ class SosFilter {
  public:
   /// Pass-through (no sections).
   SosFilter() = default;
+  /// Starts in the zero state; call reset(x0) to start in steady state.
+  /// @throws std::invalid_argument if sos.n_sections is outside 0..4.
   explicit SosFilter(const Sos& sos) : sos_(sos), zi_(sosfilt_zi(sos)) {}
 
   /// Steady state for a constant input x0: update(x0) then returns x0 times
@@ -274,7 +290,7 @@ using SosFilterd = SosFilter<double>;
 namespace detail {
 
 inline void sosfilt_inplace(const Sos& sos, std::vector<double>& x, double x0_steady) {
-  auto z = sosfilt_zi(sos);
+  auto z = sosfilt_zi(sos);  // also rejects a bad n_sections
   for (auto& zi : z) {
     zi[0] *= x0_steady;
     zi[1] *= x0_steady;
@@ -316,6 +332,7 @@ inline std::vector<double> sosfilt(const Sos& sos, std::span<const double> x, do
 /// m = min(#sections with b2 == 0, #sections with a2 == 0), so a first-order
 /// section counts as one tap fewer.
 inline int sosfiltfilt_default_padlen(const Sos& sos) {
+  detail::validate_sos("sosfiltfilt_default_padlen", sos);
   int nb = 0, na = 0;
   for (int i = 0; i < sos.n_sections; ++i) {
     const Biquad& s = sos.sections[static_cast<std::size_t>(i)];
@@ -336,6 +353,7 @@ inline int sosfiltfilt_default_padlen(const Sos& sos) {
 /// The magnitude response is |H|^2, so the -3 dB point of the single pass
 /// becomes -6 dB.
 inline std::vector<double> sosfiltfilt(const Sos& sos, std::span<const double> x) {
+  detail::validate_sos("sosfiltfilt", sos);
   const std::size_t n = x.size();
   if (n < 2 || sos.n_sections == 0) return {x.begin(), x.end()};
   const std::size_t edge = std::min<std::size_t>(static_cast<std::size_t>(sosfiltfilt_default_padlen(sos)), n - 1);

@@ -1,4 +1,3 @@
-// SPDX-License-Identifier: MIT
 /// @file eval.hpp
 /// Offline evaluation as in Williamson & Andrews 2001: RMS differences against
 /// the goniometer (Tables 2-4), paired t-tests between methods, the goniometer

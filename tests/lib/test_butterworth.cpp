@@ -237,7 +237,8 @@ TEST_CASE("sosfiltfilt on signals shorter than the default pad", "[butterworth][
 
 TEMPLATE_TEST_CASE("SosFilter streams like sosfilt", "[butterworth][SosFilter]", float, double) {
   using T = TestType;
-  const double tol = std::is_same_v<T, float> ? 2e-6 : 1e-13;  // relative to the signal's scale
+  // Relative to the signal's scale: float output rounding (state is double either way).
+  const double tol = std::is_same_v<T, float> ? 1e-6 : 1e-13;
 
   SECTION("update() and reset() are noexcept") {
     gyrogonio::SosFilter<T> f;
@@ -285,7 +286,7 @@ TEMPLATE_TEST_CASE("SosFilter streams like sosfilt", "[butterworth][SosFilter]",
       f.reset(static_cast<T>(kSignal[0]));
       std::vector<double> y;
       for (double x : kSignal) y.push_back(static_cast<double>(f.update(static_cast<T>(x))));
-      CHECK(max_dev(y, g.sosfilt_ss) <= tol * max_abs(kSignal) * 10.0);
+      CHECK(max_dev(y, g.sosfilt_ss) <= tol * max_abs(std::span<const double>(g.sosfilt_ss)));
     }
   }
   SECTION("a non-finite sample returns NaN and leaves the state alone") {
@@ -337,6 +338,18 @@ TEST_CASE("Bad design parameters throw, naming the parameter", "[butterworth][va
       REQUIRE_THROWS_AS(butterworth_lowpass(2, 2.5, fs), std::invalid_argument);
       REQUIRE_THROWS_WITH(butterworth_lowpass(2, 2.5, fs), ContainsSubstring("sample_rate_hz"));
     }
+  }
+  SECTION("a hand-made Sos with n_sections outside 0..4") {
+    Sos bad;
+    bad.n_sections = 5;
+    const std::vector<double> x{1.0, 2.0, 3.0};
+    REQUIRE_THROWS_WITH(gyrogonio::SosFilter<double>(bad), ContainsSubstring("n_sections = 5") && ContainsSubstring("0..4"));
+    REQUIRE_THROWS_WITH(gyrogonio::sosfilt(bad, x), ContainsSubstring("n_sections"));
+    REQUIRE_THROWS_WITH(gyrogonio::sosfiltfilt(bad, x), ContainsSubstring("n_sections"));
+    REQUIRE_THROWS_WITH(gyrogonio::group_delay_samples(bad), ContainsSubstring("n_sections"));
+    bad.n_sections = -1;
+    REQUIRE_THROWS_WITH(gyrogonio::sosfilt_zi(bad), ContainsSubstring("n_sections = -1"));
+    REQUIRE_THROWS_WITH(gyrogonio::sosfiltfilt_default_padlen(bad), ContainsSubstring("n_sections"));
   }
   SECTION("valid extremes do not throw") {
     REQUIRE_NOTHROW(butterworth_lowpass(1, 49.99, 100.0));
