@@ -1,7 +1,7 @@
 /// @file eval.hpp
 /// Offline evaluation as in Williamson & Andrews 2001: RMS differences against
 /// the goniometer (Tables 2-4), paired t-tests between methods, the goniometer
-/// reference processing of section 2.4 (zero-phase 2nd-order 2.5 Hz, then the
+/// reference processing of section 3.1 (zero-phase 2nd-order 2.5 Hz, then the
 /// simple difference of eq. (10)), and the high-frequency residual of Table 5.
 ///
 /// None of this runs in the real-time path, so it allocates freely.
@@ -174,7 +174,7 @@ inline MeanSd mean_sd(std::span<const double> x) {
 struct TTest {
   double t;          ///< t statistic of mean(a - b)
   double p;          ///< two-sided p-value
-  int df;            ///< n - 1
+  int df;            ///< n - 1 (0 when no pair is left)
   double mean_diff;  ///< mean of a - b
 };
 
@@ -191,7 +191,7 @@ inline TTest paired_ttest(std::span<const double> a, std::span<const double> b) 
   for (std::size_t i = 0; i < a.size(); ++i)
     if (!std::isnan(a[i]) && !std::isnan(b[i])) d.push_back(a[i] - b[i]);
   const MeanSd ms = mean_sd(d);
-  TTest r{detail::kNaN, detail::kNaN, ms.n - 1, ms.mean};
+  TTest r{detail::kNaN, detail::kNaN, ms.n > 0 ? ms.n - 1 : 0, ms.mean};
   if (ms.n < 2) return r;
   if (ms.sd == 0.0) {
     if (ms.mean != 0.0) {
@@ -226,7 +226,7 @@ struct Reference {
   std::vector<double> velocity_dps;
 };
 
-/// The paper's goniometer processing (section 2.4): a Butterworth low-pass
+/// The paper's goniometer processing (section 3.1): a Butterworth low-pass
 /// (2nd order, 2.5 Hz by default) run forwards and backwards to cancel its
 /// phase, then eq. (10). The sample rate for the design is 1 / median(dt), the
 /// median being indifferent to occasional jitter or gaps. Each contiguous
@@ -256,9 +256,9 @@ inline Reference process_reference(std::span<const double> t_s, std::span<const 
   return r;
 }
 
-/// Table 5's high-frequency residual: the signal x is first filtered causally
-/// by a 2nd-order Butterworth at cutoff_hz (0 = left unfiltered, the "open
-/// bandwidth" column), as a real-time system would; the residual is that
+/// Table 5's high-frequency residual (sections 3.5 and 4.3): the signal x is
+/// first filtered causally by a 2nd-order Butterworth at cutoff_hz (0 = left
+/// unfiltered, the "open bandwidth" column), as a real-time system would; the residual is that
 /// signal minus its own zero-phase 2nd-order 2.5 Hz low-pass, i.e. what the
 /// first filter let through above the movement band (the paper's FES pick-up
 /// near 20 Hz). Returns the RMS of the residual.

@@ -134,6 +134,8 @@ TEST_CASE("paired_ttest", "[eval][golden]") {
     CHECK(std::isnan(same.p));
     const std::vector<double> one{1.0}, other{2.0};
     CHECK(std::isnan(gyrogonio::paired_ttest(one, other).p));
+    CHECK(gyrogonio::paired_ttest(one, other).df == 0);
+    CHECK(gyrogonio::paired_ttest({}, {}).df == 0);
     REQUIRE_THROWS_AS(gyrogonio::paired_ttest(a, one), std::invalid_argument);
   }
 }
