@@ -5,6 +5,7 @@
 /// cut-off, or unfiltered, and its rate by differentiation.
 
 #include "gyrogonio/butterworth.hpp"
+#include "gyrogonio/fast_math.hpp"
 #include "gyrogonio/sample.hpp"
 #include "gyrogonio/segment.hpp"
 #include "gyrogonio/tilt.hpp"
@@ -20,6 +21,7 @@ namespace gyrogonio {
 struct AccelOnlyParams {
   double cutoff_hz{0.0};  ///< low-pass cut-off; 0 = unfiltered. Default 0 (the paper's best, Table 2)
   int order{2};           ///< Butterworth order. Default 2 (the paper's)
+  bool fast_atan2{false};  ///< tilt by fast_atan2 (fast_math.hpp) instead of std::atan2. Default false
 
   void validate(double sample_rate_hz) const {
     if (!(std::isfinite(cutoff_hz) && cutoff_hz >= 0.0 && cutoff_hz < sample_rate_hz / 2)) {
@@ -57,7 +59,7 @@ class AccelOnlySegmentEstimator {
       t_prev_s_ = t_s;  // the tilt is held over the bad sample; the next dt spans it
       return out(flags | kInputNonFinite | (have_ ? 0u : kInitialising), 0.0);
     }
-    double a = std::atan2(-ay, ax) * kDegPerRad;
+    double a = (params_.fast_atan2 ? fast_atan2(-ay, ax) : std::atan2(-ay, ax)) * kDegPerRad;
     if (have_) a = unwrap_near_deg(a, raw_prev_deg_);
     raw_prev_deg_ = a;
     double tilt = a;

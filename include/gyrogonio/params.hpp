@@ -41,6 +41,9 @@ struct SegmentParams {
   double max_gap_s{0.25};             ///< a dt above this is a gap (kTimeGap). Default 0.25 s
   double gyro_range_dps{std::numeric_limits<double>::infinity()};  ///< full scale (paper: 100 °/s). Default: none
   double accel_range_g{std::numeric_limits<double>::infinity()};   ///< full scale (paper: 2 g). Default: none
+  /// Accelerometer tilt by the polynomial fast_atan2 (fast_math.hpp, |error| <= 3.4e-7°) instead of
+  /// std::atan2. Default false: std::atan2, the paper-faithful mode.
+  bool fast_atan2{false};
 
   /// Throws std::invalid_argument naming the parameter, its value and the allowed range.
   void validate(double sample_rate_hz, const char* segment = "segment") const;

@@ -3,6 +3,7 @@
 /// One segment's tilt from its accelerometer and rate gyroscope: Williamson & Andrews 2001,
 /// section 2, with a nulling and a resetting policy.
 
+#include "gyrogonio/fast_math.hpp"
 #include "gyrogonio/nuller.hpp"
 #include "gyrogonio/params.hpp"
 #include "gyrogonio/resetter.hpp"
@@ -89,7 +90,7 @@ class SegmentEstimator {
 
     double acc_tilt = 0.0;
     if (acc_ok) {
-      acc_tilt = std::atan2(-ay, ax) * kDegPerRad;
+      acc_tilt = (params_.fast_atan2 ? fast_atan2(-ay, ax) : std::atan2(-ay, ax)) * kDegPerRad;
       if (have_acc_) acc_tilt = unwrap_near_deg(acc_tilt, acc_prev_deg_);
       acc_prev_deg_ = acc_tilt;
       have_acc_ = true;
