@@ -351,7 +351,8 @@ inline int sosfiltfilt_default_padlen(const Sos& sos) {
 /// (the longest odd extension the signal supports), and signals of fewer than
 /// two samples are returned unchanged since no slope can be extended.
 /// The magnitude response is |H|^2, so the -3 dB point of the single pass
-/// becomes -6 dB.
+/// becomes -6 dB. As in scipy, one NaN spreads over the whole output (the
+/// backward pass carries it to the start); eval.hpp filters finite runs apart.
 inline std::vector<double> sosfiltfilt(const Sos& sos, std::span<const double> x) {
   detail::validate_sos("sosfiltfilt", sos);
   const std::size_t n = x.size();
