@@ -1,0 +1,191 @@
+// The paper's qualitative findings on the shipped simulated trials (Williamson & Andrews 2001,
+// §4): gyro methods with reset beat the accelerometer tilt meter on angle, the gyro beats the
+// differentiated accelerometers on velocity by a wide margin, and a previous-day null without
+// resets (method A) drifts by tens of degrees.
+#include "gyrogonio/gyrogonio.hpp"
+#include "sim.hpp"
+
+#include <catch2/catch_test_macros.hpp>
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <map>
+#include <string>
+#include <vector>
+
+namespace gs = gyrogonio::sim;
+namespace gg = gyrogonio;
+
+namespace {
+
+struct Errors {
+  std::map<gg::Method, double> knee_rms_deg;      ///< vs true knee angle
+  std::map<gg::Method, double> knee_gonio_rms_deg;  ///< vs the processed goniometer, as in the paper
+  std::map<gg::Method, double> moving_tilt_rms_deg;  ///< tilt of the moving (thigh) segment vs truth
+  std::map<gg::Method, double> manoeuvre_rms_deg;    ///< knee vs truth over the manoeuvres only (±0.5 s)
+  double gyro_vel_rms_dps{0}, acc_vel_rms_dps{0};    ///< knee velocity vs truth
+  double a_max_knee_err_deg{0}, a_max_tilt_err_deg{0};
+};
+
+double rms(const std::vector<double>& a, const std::vector<double>& b, std::size_t from,
+           const std::vector<char>* mask = nullptr) {
+  double s = 0;
+  std::size_t n = 0;
+  for (std::size_t i = from; i < a.size(); ++i) {
+    if (mask && !(*mask)[i]) continue;
+    s += (a[i] - b[i]) * (a[i] - b[i]);
+    ++n;
+  }
+  return std::sqrt(s / static_cast<double>(n));
+}
+
+Errors run_methods(const gs::SimConfig& c) {
+  const gs::Trial tr = gs::simulate(c);
+  const std::size_t n = tr.rows.size();
+  std::vector<double> t(n), knee(n), vel(n), thigh(n), ref(n);
+  for (std::size_t i = 0; i < n; ++i) {
+    t[i] = tr.rows[i].t_s;
+    knee[i] = tr.rows[i].true_knee_deg;
+    vel[i] = tr.rows[i].true_knee_vel_dps;
+    thigh[i] = tr.rows[i].true_thigh_tilt_deg;
+    ref[i] = tr.rows[i].ref_knee_deg;
+  }
+  const gg::Reference gonio = gg::process_reference(t, ref);
+  // The paper's sit-stand errors are over "the standing routine": the manoeuvres themselves.
+  std::vector<char> manoeuvre(n, 0);
+  for (const auto& iv : gs::make_motion(c).moving)
+    for (std::size_t i = 0; i < n; ++i)
+      if (t[i] >= iv.t0_s - 0.5 && t[i] <= iv.t1_s + 0.5) manoeuvre[i] = 1;
+  gg::KneeParams p;
+  for (auto* s : {&p.thigh, &p.shank}) {
+    s->gyro_range_dps = c.gyro_range_dps > 0 ? c.gyro_range_dps : s->gyro_range_dps;
+    s->accel_range_g = c.accel_range_g > 0 ? c.accel_range_g : s->accel_range_g;
+  }
+  p.thigh.previous_null_dps = tr.thigh_previous_day_null_dps;
+  p.shank.previous_null_dps = tr.shank_previous_day_null_dps;
+  // Skip the initialisation window: the paper's errors are over the estimated part of the trial.
+  const auto from = static_cast<std::size_t>(std::ceil(p.thigh.init_window_s * c.rate_hz)) + 1;
+  Errors e;
+  for (const gg::Method m : gg::kAllMethods) {
+    gg::AnyKneeEstimator<double> est(m, p, c.rate_hz);
+    std::vector<double> k(n), v(n), th(n);
+    for (std::size_t i = 0; i < n; ++i) {
+      const auto& r = tr.rows[i];
+      const auto o = est.update(r.t_s, {r.thigh_ax_g, r.thigh_ay_g, r.thigh_gz_dps}, {r.shank_ax_g, r.shank_ay_g, r.shank_gz_dps});
+      k[i] = o.knee_deg;
+      v[i] = o.knee_vel_dps;
+      th[i] = o.thigh.tilt_deg;
+    }
+    e.knee_rms_deg[m] = rms(k, knee, from);
+    e.knee_gonio_rms_deg[m] = rms(k, gonio.angle_deg, from);
+    e.moving_tilt_rms_deg[m] = rms(th, thigh, from);
+    e.manoeuvre_rms_deg[m] = rms(k, knee, from, &manoeuvre);
+    if (m == gg::Method::E) e.gyro_vel_rms_dps = rms(v, vel, from);
+    if (m == gg::Method::Acc) e.acc_vel_rms_dps = rms(gg::difference_velocity(t, k), vel, from);
+    if (m == gg::Method::A) {
+      for (std::size_t i = from; i < n; ++i) {
+        e.a_max_knee_err_deg = std::max(e.a_max_knee_err_deg, std::abs(k[i] - knee[i]));
+        e.a_max_tilt_err_deg = std::max(e.a_max_tilt_err_deg, std::abs(th[i] - thigh[i]));
+      }
+    }
+  }
+  return e;
+}
+
+struct Group {
+  std::string name;
+  std::vector<Errors> trials;
+  double mean(double Errors::*f) const {
+    double s = 0;
+    for (const auto& e : trials) s += e.*f;
+    return s / static_cast<double>(trials.size());
+  }
+  double mean(std::map<gg::Method, double> Errors::*f, gg::Method m) const {
+    double s = 0;
+    for (const auto& e : trials) s += (e.*f).at(m);
+    return s / static_cast<double>(trials.size());
+  }
+  double min(double Errors::*f) const {
+    double s = 1e300;
+    for (const auto& e : trials) s = std::min(s, e.*f);
+    return s;
+  }
+};
+void print_table(const std::map<std::string, Group>& groups) {
+  const auto row = [&](const char* title, std::map<gg::Method, double> Errors::*f) {
+    fmt::print("\n{}\n{:<26}", title, "group (trials)");
+    for (const auto m : gg::kAllMethods) fmt::print(" {:>6}", gg::method_name(m));
+    fmt::print("\n");
+    for (const auto& [name, g] : groups) {
+      fmt::print("{:<26}", fmt::format("{} ({})", name, g.trials.size()));
+      for (const auto m : gg::kAllMethods) fmt::print(" {:>6.2f}", g.mean(f, m));
+      fmt::print("\n");
+    }
+  };
+  fmt::print("\n== gyrogonio simulate --set shipped: methods A-F and accelerometer-only (mean over trials) ==");
+  row("Knee angle RMS error vs truth, whole trial after initialisation (deg)", &Errors::knee_rms_deg);
+  row("Knee angle RMS error vs truth, manoeuvres only (+/-0.5 s) (deg)", &Errors::manoeuvre_rms_deg);
+  row("Knee angle RMS difference vs goniometer (2.5 Hz zero-phase), whole trial (deg)", &Errors::knee_gonio_rms_deg);
+  row("Moving (thigh) segment tilt RMS error vs truth (deg)", &Errors::moving_tilt_rms_deg);
+  fmt::print("\n{:<26} {:>12} {:>12} {:>14} {:>14}\n", "group (trials)", "vel gyro E", "vel acc d/dt",
+             "A max knee err", "A max tilt err");
+  for (const auto& [name, g] : groups)
+    fmt::print("{:<26} {:>12.2f} {:>12.2f} {:>14.1f} {:>14.1f}\n", fmt::format("{} ({})", name, g.trials.size()),
+               g.mean(&Errors::gyro_vel_rms_dps), g.mean(&Errors::acc_vel_rms_dps),
+               g.mean(&Errors::a_max_knee_err_deg), g.mean(&Errors::a_max_tilt_err_deg));
+  fmt::print("(velocities: knee, RMS vs truth, deg/s; A: maximum absolute error, deg)\n\n");
+}
+
+const std::map<std::string, Group>& shipped_results() {
+  static const std::map<std::string, Group> groups = [] {
+    std::map<std::string, Group> g;
+    for (const auto& entry : gs::scenario_set("shipped")) {
+      const std::string name = entry.file.substr(0, entry.file.rfind('_'));
+      if (name != "model_sweep" && name != "model_sit_stand" && name != "able_sit_stand_sit" &&
+          name != "fes_sit_stand_sit")
+        continue;
+      g[name].name = name;
+      g[name].trials.push_back(run_methods(entry.config));
+    }
+    print_table(g);
+    return g;
+  }();
+  return groups;
+}
+
+}  // namespace
+
+TEST_CASE("findings: gyro methods with reset beat accelerometer-only on angle in sit-stand-sit", "[sim][findings]") {
+  const auto& groups = shipped_results();
+  REQUIRE(groups.size() == 4);
+  for (const char* name : {"able_sit_stand_sit", "fes_sit_stand_sit", "model_sit_stand"}) {
+    CAPTURE(name);
+    const auto& g = groups.at(name);
+    const double acc = g.mean(&Errors::manoeuvre_rms_deg, gg::Method::Acc);
+    CHECK(g.mean(&Errors::manoeuvre_rms_deg, gg::Method::E) < acc);
+    CHECK(g.mean(&Errors::manoeuvre_rms_deg, gg::Method::F) < acc);
+  }
+}
+
+TEST_CASE("findings: the gyro beats differentiated accelerometers on velocity by a wide margin", "[sim][findings]") {
+  for (const auto& [name, g] : shipped_results()) {
+    CAPTURE(name);
+    CHECK(3.0 * g.mean(&Errors::gyro_vel_rms_dps) < g.mean(&Errors::acc_vel_rms_dps));
+  }
+}
+
+TEST_CASE("findings: single-segment sweep, resets tame a previous-day null", "[sim][findings]") {
+  const auto& sw = shipped_results().at("model_sweep");
+  CHECK(sw.mean(&Errors::moving_tilt_rms_deg, gg::Method::D) < sw.mean(&Errors::moving_tilt_rms_deg, gg::Method::A));
+  for (const auto m : {gg::Method::B, gg::Method::C, gg::Method::E, gg::Method::F})
+    CHECK(sw.mean(&Errors::moving_tilt_rms_deg, m) < sw.mean(&Errors::moving_tilt_rms_deg, gg::Method::A));
+}
+
+TEST_CASE("findings: a previous-day null without resets (method A) drifts by tens of degrees", "[sim][findings]") {
+  for (const char* name : {"able_sit_stand_sit", "fes_sit_stand_sit"}) {
+    CAPTURE(name);
+    CHECK(shipped_results().at(name).min(&Errors::a_max_tilt_err_deg) >= 20.0);
+  }
+}

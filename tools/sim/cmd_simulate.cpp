@@ -1,0 +1,189 @@
+// `gyrogonio simulate`: write simulated trials with ground truth, one at a time, as a scenario
+// set with its manifest, or regenerated from a manifest.
+#include "gyrogonio/registry.hpp"
+#include "sim.hpp"
+
+#include <fmt/format.h>
+
+#include <filesystem>
+#include <fstream>
+#include <memory>
+#include <sstream>
+#include <stdexcept>
+
+namespace gyrogonio::cli {
+
+namespace {
+
+namespace fs = std::filesystem;
+namespace gs = gyrogonio::sim;
+
+struct SimulateOptions {
+  gs::SimConfig config;
+  std::string output;
+  std::string set;
+  std::string out_dir;
+  std::string manifest;
+  bool ideal{false};
+};
+
+/// The per-trial options, shared by the subcommand and the manifest-line parser.
+void add_trial_options(CLI::App& app, SimulateOptions& o) {
+  for (const auto& p : gs::param_table()) {
+    std::visit(
+        [&](const auto& ref) {
+          CLI::Option* opt = app.add_option(p.flag, ref(o.config), p.help)->capture_default_str()->group(p.group);
+          if (p.flag == "--scenario") {
+            std::vector<std::string> names;
+            for (const auto& s : gs::scenarios()) names.push_back(s.first);
+            opt->check(CLI::IsMember(names));
+          } else if (p.flag == "--profile") {
+            opt->check(CLI::IsMember({"able", "paraplegic"}));
+          } else if (p.flag == "--fes") {
+            opt->check(CLI::IsMember({"off", "stand", "on"}));
+          }
+        },
+        p.ref);
+  }
+  app.add_option("-o,--output", o.output, "trial CSV to write (its previous-day nulls go to <stem>.nulls.csv)")
+      ->group("Output");
+}
+
+void write_file(const fs::path& path, const std::string& text) {
+  std::ofstream f(path, std::ios::binary);
+  if (!f) throw Error{kIo, fmt::format("cannot write {}", path.string())};
+  f.write(text.data(), static_cast<std::streamsize>(text.size()));
+  if (!f) throw Error{kIo, fmt::format("error writing {}", path.string())};
+}
+
+fs::path nulls_path(const fs::path& csv) {
+  fs::path p = csv;
+  p.replace_extension();
+  return fs::path(p.string() + ".nulls.csv");
+}
+
+gs::Trial run_one(const gs::SimConfig& c) {
+  try {
+    return gs::simulate(c);
+  } catch (const std::invalid_argument& e) {
+    throw Error{kUsage, e.what()};
+  }
+}
+
+void write_trial(const gs::SimConfig& c, const fs::path& path) {
+  const gs::Trial t = run_one(c);
+  if (path.has_parent_path()) {
+    std::error_code ec;
+    fs::create_directories(path.parent_path(), ec);
+  }
+  write_file(path, gs::trial_csv(t));
+  write_file(nulls_path(path), gs::nulls_csv(t));
+}
+
+fs::path prepare_dir(const std::string& dir) {
+  if (dir.empty()) throw Error{kUsage, "--out DIR is required with --set and --from-manifest"};
+  std::error_code ec;
+  fs::create_directories(dir, ec);
+  if (ec) throw Error{kIo, fmt::format("cannot create {}: {}", dir, ec.message())};
+  return fs::path(dir);
+}
+
+void run_from_manifest(const std::string& manifest, const fs::path& dir) {
+  std::ifstream f(manifest);
+  if (!f) throw Error{kIo, fmt::format("cannot read {}", manifest)};
+  std::string line;
+  int lineno = 0, n = 0;
+  while (std::getline(f, line)) {
+    ++lineno;
+    const auto first = line.find_first_not_of(" \t\r");
+    if (first == std::string::npos || line[first] == '#') continue;
+    const std::string prefix = "gyrogonio simulate ";
+    if (line.compare(first, prefix.size(), prefix) != 0)
+      throw Error{kInputData, fmt::format("{}:{}:{}: expected a line starting with '{}'", manifest, lineno, first + 1,
+                                          prefix)};
+    SimulateOptions o;
+    CLI::App app{"manifest line"};
+    add_trial_options(app, o);
+    try {
+      app.parse(line.substr(first + prefix.size()), false);
+    } catch (const CLI::ParseError& e) {
+      throw Error{kInputData, fmt::format("{}:{}: {}", manifest, lineno, e.what())};
+    }
+    if (o.output.empty() || fs::path(o.output).is_absolute() || o.output.find("..") != std::string::npos)
+      throw Error{kInputData, fmt::format("{}:{}: -o must name a file inside the output directory", manifest, lineno)};
+    write_trial(o.config, dir / o.output);
+    ++n;
+  }
+  fmt::print("wrote {} trials from {} to {}\n", n, manifest, dir.string());
+}
+
+void run_set(const std::string& name, const fs::path& dir) {
+  std::vector<gs::SetEntry> set;
+  try {
+    set = gs::scenario_set(name);
+  } catch (const std::invalid_argument& e) {
+    throw Error{kUsage, e.what()};
+  }
+  std::string manifest = fmt::format(
+      "# gyrogonio simulate manifest: set '{}', one complete command line per trial.\n"
+      "# Regenerate byte for byte: gyrogonio simulate --from-manifest manifest.txt --out DIR\n",
+      name);
+  for (const auto& e : set) {
+    write_trial(e.config, dir / e.file);
+    manifest += gs::command_line(e.config, e.file) + "\n";
+  }
+  write_file(dir / "manifest.txt", manifest);
+  fmt::print("wrote {} trials and manifest.txt to {}\n", set.size(), dir.string());
+}
+
+void run_simulate(const SimulateOptions& o) {
+  if (!o.manifest.empty()) return run_from_manifest(o.manifest, prepare_dir(o.out_dir));
+  if (!o.set.empty()) return run_set(o.set, prepare_dir(o.out_dir));
+  if (o.output.empty()) throw Error{kUsage, "simulate: give -o FILE.csv, --set NAME --out DIR or --from-manifest FILE --out DIR"};
+  write_trial(o.config, o.output);
+}
+
+void setup_simulate(CLI::App& app) {
+  auto opts = std::make_shared<SimulateOptions>();
+  std::string footer = "Scenarios:\n";
+  for (const auto& s : gs::scenarios()) footer += fmt::format("  {:<16} {}\n", s.first, s.second);
+  footer +=
+      "\nOutput: the canonical trial CSV (t_s, thigh_ax_g, thigh_ay_g, thigh_gz_dps, shank_ax_g, shank_ay_g,\n"
+      "shank_gz_dps, ref_knee_deg) plus fes (0/1) and the truth columns true_knee_deg, true_knee_vel_dps,\n"
+      "true_thigh_tilt_deg, true_shank_tilt_deg; and <stem>.nulls.csv with the previous-day gyro nulls.\n"
+      "Sets: 'paper' (8 sweeps, 6 model sit-stands, 6 able-bodied and 6 FES sit-stand-sit, quiet standing\n"
+      "with and without FES, stand-to-sit, pendulum, walking, a 600 s trial) and 'shipped' (the data/ subset).\n"
+      "Accelerations are derived analytically from the chain kinematics; per-cluster constants (nulls,\n"
+      "offsets, scale errors, misalignment) are drawn from the seed, each effect from its own stream.";
+  CLI::App* sub = app.add_subcommand("simulate", "Simulate thigh/shank accelerometer + gyro trials with ground truth");
+  sub->footer(footer);
+  add_trial_options(*sub, *opts);
+  auto* set = sub->add_option("--set", opts->set, "write a scenario set and its manifest into --out: paper | shipped")
+                  ->check(CLI::IsMember({"paper", "shipped"}))
+                  ->group("Output");
+  auto* man = sub->add_option("--from-manifest", opts->manifest, "regenerate every trial of a manifest into --out")
+                  ->check(CLI::ExistingFile)
+                  ->group("Output");
+  sub->add_option("--out", opts->out_dir, "output directory for --set and --from-manifest")->group("Output");
+  sub->add_flag("--ideal", opts->ideal,
+                "switch every sensor and acquisition error off except those given explicitly on this command line")
+      ->group("Output");
+  set->excludes(man);
+  sub->callback([sub, opts] {
+    SimulateOptions o = *opts;
+    if (o.ideal) {
+      gs::SimConfig clean = gs::ideal(o.config);
+      for (const auto& p : gs::param_table()) {
+        if (!p.is_error || sub->count(p.flag) > 0) continue;
+        std::visit([&](const auto& ref) { ref(o.config) = ref(clean); }, p.ref);
+      }
+    }
+    run_simulate(o);
+  });
+}
+
+const Registrar reg{10, setup_simulate};
+
+}  // namespace
+
+}  // namespace gyrogonio::cli
