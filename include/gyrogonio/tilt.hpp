@@ -7,6 +7,7 @@
 #include <Eigen/Core>
 
 #include <cmath>
+#include <initializer_list>
 #include <numbers>
 #include <stdexcept>
 #include <string>
@@ -103,9 +104,14 @@ struct AxisMap {
       while (!s.empty() && (s.back() == ' ' || s.back() == '\t')) s.remove_suffix(1);
       return s;
     };
-    auto fail = [&](std::string_view why) {
-      throw std::invalid_argument("axis map '" + std::string(text) + "': " + std::string(why) +
-                                  " (expected e.g. x=-ay,y=ax,z=-gz)");
+    // Messages are built by append(): GCC 12 at -O3 warns falsely (-Wrestrict, PR 105329) on
+    // `"literal" + std::string`.
+    auto fail = [&](std::initializer_list<std::string_view> why) {
+      std::string msg = "axis map '";
+      msg.append(text).append("': ");
+      for (std::string_view w : why) msg.append(w);
+      msg.append(" (expected e.g. x=-ay,y=ax,z=-gz)");
+      throw std::invalid_argument(msg);
     };
     std::string_view rest = text;
     while (!rest.empty()) {
@@ -113,7 +119,7 @@ struct AxisMap {
       std::string_view term = trim(rest.substr(0, comma));
       rest = comma == std::string_view::npos ? std::string_view{} : rest.substr(comma + 1);
       const auto eq = term.find('=');
-      if (eq == std::string_view::npos) fail("term '" + std::string(term) + "' has no '='");
+      if (eq == std::string_view::npos) fail({"term '", term, "' has no '='"});
       const std::string_view lhs = trim(term.substr(0, eq));
       std::string_view rhs = trim(term.substr(eq + 1));
       double sign = 1.0;
@@ -125,19 +131,19 @@ struct AxisMap {
         Source src{};
         if (rhs == "ax") src = Source::kAx;
         else if (rhs == "ay") src = Source::kAy;
-        else fail("'" + std::string(lhs) + "' must come from ax or ay, not '" + std::string(rhs) + "'");
+        else fail({"'", lhs, "' must come from ax or ay, not '", rhs, "'"});
         if (lhs == "x") { m.x_from = src; m.x_sign = sign; seen_x = true; }
         else { m.y_from = src; m.y_sign = sign; seen_y = true; }
       } else if (lhs == "z") {
-        if (rhs != "gz") fail("'z' must come from gz, not '" + std::string(rhs) + "'");
+        if (rhs != "gz") fail({"'z' must come from gz, not '", rhs, "'"});
         m.z_sign = sign;
       } else {
-        fail("unknown axis '" + std::string(lhs) + "'");
+        fail({"unknown axis '", lhs, "'"});
       }
     }
-    if (seen_x && seen_y && m.x_from == m.y_from) fail("x and y come from the same sensor axis");
+    if (seen_x && seen_y && m.x_from == m.y_from) fail({"x and y come from the same sensor axis"});
     if (seen_x != seen_y && (seen_x ? m.x_from == Source::kAy : m.y_from == Source::kAx)) {
-      fail("x and y come from the same sensor axis");
+      fail({"x and y come from the same sensor axis"});
     }
     return m;
   }
