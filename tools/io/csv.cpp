@@ -1,0 +1,242 @@
+#include "io/csv.hpp"
+
+#include <algorithm>
+#include <cerrno>
+#include <charconv>
+#include <cstring>
+#include <limits>
+
+namespace gyrogonio::io {
+
+void throw_io_error(const std::string& what, const std::string& path) {
+  const int e = errno;
+  throw IoError(what + " '" + path + "': " + (e != 0 ? std::strerror(e) : "unknown error"));
+}
+
+namespace {
+constexpr std::size_t kMaxLineBytes = std::size_t{64} << 20;
+
+bool iequals(std::string_view a, std::string_view b) noexcept {
+  if (a.size() != b.size()) return false;
+  for (std::size_t i = 0; i < a.size(); ++i) {
+    char c = a[i];
+    if (c >= 'A' && c <= 'Z') c = static_cast<char>(c - 'A' + 'a');
+    if (c != b[i]) return false;
+  }
+  return true;
+}
+}  // namespace
+
+bool parse_double(std::string_view f, double& out) noexcept {
+  if (f.empty()) {
+    out = std::numeric_limits<double>::quiet_NaN();
+    return true;
+  }
+  const char* b = f.data();
+  const char* e = b + f.size();
+  bool neg = false;
+  if (*b == '+' || *b == '-') {
+    neg = *b == '-';
+    ++b;
+    if (b == e || *b == '+' || *b == '-') return false;
+  }
+  // from_chars accepts "nan(...)" and "inf"; say what we accept ourselves.
+  const std::string_view body(b, static_cast<std::size_t>(e - b));
+  if (iequals(body, "nan")) {
+    out = std::numeric_limits<double>::quiet_NaN();
+    return true;
+  }
+  if (iequals(body, "inf") || iequals(body, "infinity")) {
+    out = neg ? -std::numeric_limits<double>::infinity() : std::numeric_limits<double>::infinity();
+    return true;
+  }
+  if (!((*b >= '0' && *b <= '9') || *b == '.')) return false;
+  double v = 0.0;
+  const auto r = std::from_chars(b, e, v, std::chars_format::general);
+  if (r.ec == std::errc::result_out_of_range) {
+    // Overflow is ±inf; an underflow to 0 or a denormal is a legitimate tiny value.
+    // from_chars leaves v unspecified here, so decide from the exponent sign.
+    const char* p = std::find_if(b, e, [](char c) { return c == 'e' || c == 'E'; });
+    const bool tiny = p != e && p + 1 != e && p[1] == '-';
+    v = tiny ? 0.0 : std::numeric_limits<double>::infinity();
+  } else if (r.ec != std::errc{} || r.ptr != e) {
+    return false;
+  }
+  out = neg ? -v : v;
+  return true;
+}
+
+std::string csv_quote(std::string_view f) {
+  if (f.find_first_of(",\"\r\n") == std::string_view::npos) return std::string(f);
+  std::string s = "\"";
+  for (char c : f) {
+    if (c == '"') s += '"';
+    s += c;
+  }
+  s += '"';
+  return s;
+}
+
+CsvReader::CsvReader(std::string path, std::size_t buffer_bytes) : path_(std::move(path)) {
+  if (path_ == "-") {
+    file_ = stdin;
+  } else {
+    errno = 0;
+    file_ = std::fopen(path_.c_str(), "rb");
+    if (file_ == nullptr) throw_io_error("cannot open", path_);
+    owns_file_ = true;
+  }
+  buf_.resize(std::max<std::size_t>(buffer_bytes, 4096));
+  std::string_view line;
+  // The header is the first non-blank line.
+  do {
+    if (!read_line(line)) {
+      fail(1, line_ == 0 ? "empty file: expected a header row (t_s,thigh_ax_g,...)"
+                         : "no header row: the file has only blank lines");
+    }
+  } while (line.find_first_not_of(" \t") == std::string_view::npos);
+  if (line_ == 1 && line.size() >= 3 && std::memcmp(line.data(), "\xEF\xBB\xBF", 3) == 0) {
+    line.remove_prefix(3);  // UTF-8 BOM
+  }
+  std::vector<std::string_view> fields;
+  split(line, fields, true);
+  header_.reserve(fields.size());
+  for (std::size_t i = 0; i < fields.size(); ++i) {
+    if (fields[i].empty()) fail(column(i), "empty column name in the header");
+    header_.emplace_back(fields[i]);
+  }
+}
+
+CsvReader::~CsvReader() {
+  if (owns_file_ && file_ != nullptr) std::fclose(file_);
+}
+
+int CsvReader::find_column(std::string_view name) const noexcept {
+  for (std::size_t i = 0; i < header_.size(); ++i) {
+    if (header_[i] == name) return static_cast<int>(i);
+  }
+  return -1;
+}
+
+void CsvReader::fail(std::size_t col, const std::string& message) const {
+  throw InputError(path_, std::max<std::size_t>(line_, 1), col, message);
+}
+
+bool CsvReader::read_line(std::string_view& out) {
+  for (;;) {
+    const char* start = buf_.data() + begin_;
+    const void* nl = std::memchr(start, '\n', end_ - begin_);
+    if (nl != nullptr) {
+      const auto len = static_cast<std::size_t>(static_cast<const char*>(nl) - start);
+      out = std::string_view(start, len);
+      begin_ += len + 1;
+      ++line_;
+      if (!out.empty() && out.back() == '\r') out.remove_suffix(1);
+      return true;
+    }
+    if (eof_) {
+      if (begin_ == end_) return false;
+      out = std::string_view(start, end_ - begin_);  // last line without a newline
+      begin_ = end_;
+      ++line_;
+      if (!out.empty() && out.back() == '\r') out.remove_suffix(1);
+      return true;
+    }
+    // Move the partial line to the front, grow if one line fills the buffer, and read more.
+    if (begin_ > 0) {
+      std::memmove(buf_.data(), buf_.data() + begin_, end_ - begin_);
+      end_ -= begin_;
+      begin_ = 0;
+    }
+    if (end_ == buf_.size()) {
+      if (buf_.size() >= kMaxLineBytes) {
+        ++line_;
+        fail(1, "line longer than 64 MiB: is this a CSV file?");
+      }
+      buf_.resize(buf_.size() * 2);
+    }
+    errno = 0;
+    const std::size_t n = std::fread(buf_.data() + end_, 1, buf_.size() - end_, file_);
+    end_ += n;
+    if (n == 0) {
+      if (std::ferror(file_)) throw_io_error("cannot read", path_);
+      eof_ = true;
+    }
+  }
+}
+
+void CsvReader::split(std::string_view line, std::vector<std::string_view>& fields, bool is_header) {
+  fields.clear();
+  starts_.clear();
+  unquoted_.clear();
+  row_length_ = line.size();
+  std::size_t pos = 0;
+  const std::size_t n = line.size();
+  const std::size_t expected = is_header ? 0 : header_.size();
+  for (;;) {
+    std::size_t s = pos;
+    while (s < n && (line[s] == ' ' || line[s] == '\t')) ++s;
+    if (s < n && line[s] == '"') {
+      // Quoted field: up to the closing quote, "" is a quote.
+      std::string value;
+      std::size_t q = s + 1;
+      bool closed = false;
+      while (q < n) {
+        if (line[q] == '"') {
+          if (q + 1 < n && line[q + 1] == '"') {
+            value += '"';
+            q += 2;
+            continue;
+          }
+          closed = true;
+          ++q;
+          break;
+        }
+        value += line[q++];
+      }
+      if (!closed) fail(s + 1, "unterminated quoted field (quoted line breaks are not supported)");
+      while (q < n && (line[q] == ' ' || line[q] == '\t')) ++q;
+      if (q < n && line[q] != ',') fail(q + 1, "expected ',' after a quoted field");
+      unquoted_.push_back(std::move(value));
+      starts_.push_back(s);
+      fields.emplace_back();  // patched below once unquoted_ stops reallocating
+      pos = q;
+    } else {
+      const void* c = std::memchr(line.data() + pos, ',', n - pos);
+      const std::size_t e = c != nullptr ? static_cast<std::size_t>(static_cast<const char*>(c) - line.data()) : n;
+      std::size_t t = e;
+      while (t > s && (line[t - 1] == ' ' || line[t - 1] == '\t')) --t;
+      starts_.push_back(s);
+      fields.emplace_back(line.data() + s, t - s);
+      pos = e;
+    }
+    if (pos >= n) break;
+    ++pos;  // the comma
+    if (expected != 0 && fields.size() >= expected) {
+      fail(pos, "ragged row: more than the header's " + std::to_string(expected) + " fields");
+    }
+  }
+  if (!unquoted_.empty()) {
+    std::size_t k = 0;
+    for (std::size_t i = 0; i < fields.size(); ++i) {
+      if (fields[i].data() == nullptr) fields[i] = unquoted_[k++];
+    }
+  }
+  if (!is_header && fields.size() != expected) {
+    fail(end_column(), "ragged row: " + std::to_string(fields.size()) + " field(s), the header has " +
+                           std::to_string(expected));
+  }
+}
+
+bool CsvReader::next(std::vector<std::string_view>& fields) {
+  std::string_view line;
+  for (;;) {
+    if (!read_line(line)) return false;
+    if (line.find_first_not_of(" \t") != std::string_view::npos) break;
+  }
+  split(line, fields, false);
+  ++rows_;
+  return true;
+}
+
+}  // namespace gyrogonio::io

@@ -1,0 +1,76 @@
+#pragma once
+/// @file csv.hpp
+/// A streaming CSV reader: fixed-size buffer (memory stays flat however long the file), one header
+/// row, comma-separated fields, hand-written splitting and std::from_chars number parsing.
+///
+/// Accepted and handled silently: a UTF-8 byte-order mark, CRLF or LF line ends, a missing final
+/// newline, blank lines (skipped), spaces or tabs around fields, double-quoted fields without
+/// embedded newlines ("" is a literal quote). Everything else malformed is an InputError with
+/// file:line:column.
+#include "io/errors.hpp"
+
+#include <cstddef>
+#include <cstdio>
+#include <memory>
+#include <string>
+#include <string_view>
+#include <vector>
+
+namespace gyrogonio::io {
+
+class CsvReader {
+ public:
+  /// Opens `path` ("-" is standard input) and reads the header row. Throws IoError when the file
+  /// cannot be opened and InputError when it is empty or the header is malformed.
+  explicit CsvReader(std::string path, std::size_t buffer_bytes = std::size_t{1} << 20);
+  ~CsvReader();
+  CsvReader(const CsvReader&) = delete;
+  CsvReader& operator=(const CsvReader&) = delete;
+
+  const std::string& path() const noexcept { return path_; }
+  const std::vector<std::string>& header() const noexcept { return header_; }
+  /// Index of the header column named `name`, or -1.
+  int find_column(std::string_view name) const noexcept;
+
+  /// Reads the next non-blank row into `fields` (views valid until the next call). Returns false at
+  /// the end of the file. A row whose field count differs from the header's is an InputError.
+  bool next(std::vector<std::string_view>& fields);
+
+  /// Line number (1-based) of the row last returned by next().
+  std::size_t line() const noexcept { return line_; }
+  /// 1-based byte column of field `i` of the row last returned by next().
+  std::size_t column(std::size_t i) const noexcept { return i < starts_.size() ? starts_[i] + 1 : 1; }
+  /// Column just past the end of the row last returned (for "missing field" messages).
+  std::size_t end_column() const noexcept { return row_length_ + 1; }
+  /// Number of data rows returned so far.
+  std::size_t rows() const noexcept { return rows_; }
+
+  [[noreturn]] void fail(std::size_t column, const std::string& message) const;
+
+ private:
+  bool read_line(std::string_view& out);
+  void split(std::string_view line, std::vector<std::string_view>& fields, bool is_header);
+
+  std::string path_;
+  std::FILE* file_{nullptr};
+  bool owns_file_{false};
+  std::vector<char> buf_;
+  std::size_t begin_{0}, end_{0};
+  bool eof_{false};
+  std::size_t line_{0};
+  std::size_t rows_{0};
+  std::size_t row_length_{0};
+  std::vector<std::size_t> starts_;
+  std::vector<std::string> header_;
+  std::vector<std::string> unquoted_;  // storage for fields that needed "" unescaping
+};
+
+/// Parses a whole field as a double: surrounding blanks were already trimmed; accepts a leading
+/// '+', "nan", "inf", "infinity" (any case). An empty field is NaN (a missing value). Returns
+/// false when the field is not a number.
+bool parse_double(std::string_view field, double& out) noexcept;
+
+/// Quotes a CSV field when it contains a comma, quote or line break.
+std::string csv_quote(std::string_view field);
+
+}  // namespace gyrogonio::io

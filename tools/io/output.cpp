@@ -1,0 +1,138 @@
+#include "io/output.hpp"
+
+#include "io/errors.hpp"
+
+#include <fcntl.h>
+#include <sys/stat.h>
+#include <unistd.h>
+
+#include <array>
+#include <atomic>
+#include <cerrno>
+#include <cstdlib>
+#include <cstring>
+
+namespace gyrogonio::io {
+
+namespace {
+// Temporaries alive right now, so that a signal handler can unlink them (fixed storage: no
+// allocation in the handler).
+constexpr std::size_t kMaxTemps = 16;
+constexpr std::size_t kMaxTempPath = 4096;
+std::array<std::array<char, kMaxTempPath>, kMaxTemps> g_temps{};
+std::array<std::atomic<bool>, kMaxTemps> g_used{};
+
+int register_temp(const std::string& p) {
+  if (p.size() >= kMaxTempPath) return -1;
+  for (std::size_t i = 0; i < kMaxTemps; ++i) {
+    bool expected = false;
+    if (g_used[i].compare_exchange_strong(expected, true)) {
+      std::memcpy(g_temps[i].data(), p.c_str(), p.size() + 1);
+      return static_cast<int>(i);
+    }
+  }
+  return -1;
+}
+void unregister_temp(int slot) {
+  if (slot >= 0) g_used[static_cast<std::size_t>(slot)] = false;
+}
+}  // namespace
+
+void remove_temporaries_on_signal() noexcept {
+  for (std::size_t i = 0; i < kMaxTemps; ++i) {
+    if (g_used[i]) ::unlink(g_temps[i].data());
+  }
+}
+
+bool same_file(const std::string& a, const std::string& b) {
+  struct stat sa {}, sb {};
+  if (::stat(a.c_str(), &sa) != 0 || ::stat(b.c_str(), &sb) != 0) return false;
+  return sa.st_dev == sb.st_dev && sa.st_ino == sb.st_ino;
+}
+
+AtomicOutput::AtomicOutput(std::string path) : path_(std::move(path)) {
+  if (is_stdout()) {
+    f_ = stdout;
+    return;
+  }
+  const auto slash = path_.find_last_of('/');
+  const std::string dir = slash == std::string::npos ? "." : (slash == 0 ? "/" : path_.substr(0, slash));
+  const std::string base = slash == std::string::npos ? path_ : path_.substr(slash + 1);
+  if (base.empty()) throw IoError("cannot write '" + path_ + "': it names a directory");
+  std::string templ = dir + "/." + base + ".tmp-XXXXXX";
+  errno = 0;
+  const int fd = ::mkstemp(templ.data());
+  if (fd < 0) throw_io_error("cannot create a temporary file in the directory of", path_);
+  // Keep the permissions a new file would get (mkstemp makes 0600).
+  const mode_t mask = ::umask(0);
+  ::umask(mask);
+  ::fchmod(fd, 0666 & ~mask);
+  tmp_ = templ;
+  slot_ = register_temp(tmp_);
+  f_ = ::fdopen(fd, "wb");
+  if (f_ == nullptr) {
+    ::close(fd);
+    ::unlink(tmp_.c_str());
+    throw_io_error("cannot write", tmp_);
+  }
+}
+
+AtomicOutput::~AtomicOutput() {
+  if (is_stdout()) {
+    std::fflush(stdout);
+    return;
+  }
+  if (!committed_) {
+    if (f_ != nullptr) std::fclose(f_);
+    ::unlink(tmp_.c_str());
+    unregister_temp(slot_);
+  }
+}
+
+void AtomicOutput::write(std::string_view data) {
+  if (data.empty()) return;
+  errno = 0;
+  if (std::fwrite(data.data(), 1, data.size(), f_) != data.size()) {
+    throw_io_error("cannot write", is_stdout() ? std::string("standard output") : path_);
+  }
+}
+
+void AtomicOutput::commit() {
+  if (committed_) return;
+  if (is_stdout()) {
+    committed_ = true;
+    if (std::fflush(stdout) != 0) throw_io_error("cannot write", "standard output");
+    return;
+  }
+  errno = 0;
+  bool ok = std::fflush(f_) == 0;
+  ok = ok && ::fsync(::fileno(f_)) == 0;
+  const int saved = errno;
+  ok = (std::fclose(f_) == 0) && ok;
+  f_ = nullptr;
+  if (!ok) {
+    errno = saved;
+    ::unlink(tmp_.c_str());
+    unregister_temp(slot_);
+    committed_ = true;
+    throw_io_error("cannot write", path_);
+  }
+  if (::rename(tmp_.c_str(), path_.c_str()) != 0) {
+    const int e = errno;
+    ::unlink(tmp_.c_str());
+    unregister_temp(slot_);
+    committed_ = true;
+    errno = e;
+    throw_io_error("cannot replace", path_);
+  }
+  unregister_temp(slot_);
+  committed_ = true;
+}
+
+void write_file_atomically(const std::string& path, std::string_view data) {
+  AtomicOutput out(path);
+  out.write(data);
+  out.commit();
+}
+
+}  // namespace gyrogonio::io

@@ -1,0 +1,45 @@
+#pragma once
+/// @file output.hpp
+/// Output that never leaves a half-written file: data go to a temporary file in the destination's
+/// directory, which replaces the destination (rename(2), atomic on POSIX) only on commit(). An
+/// error, an exception or a signal before commit() leaves any existing file untouched.
+/// "-" writes to standard output instead.
+#include <cstddef>
+#include <cstdio>
+#include <string>
+#include <string_view>
+
+namespace gyrogonio::io {
+
+class AtomicOutput {
+ public:
+  /// Creates the temporary (IoError when the directory is not writable).
+  explicit AtomicOutput(std::string path);
+  ~AtomicOutput();  ///< removes the temporary unless committed
+  AtomicOutput(const AtomicOutput&) = delete;
+  AtomicOutput& operator=(const AtomicOutput&) = delete;
+
+  void write(std::string_view data);
+  /// Flushes, fsyncs and renames over the destination. IoError on failure (the temporary is removed).
+  void commit();
+  bool is_stdout() const noexcept { return path_ == "-"; }
+  const std::string& path() const noexcept { return path_; }
+
+ private:
+  std::string path_;
+  std::string tmp_;
+  std::FILE* f_{nullptr};
+  bool committed_{false};
+  int slot_{-1};
+};
+
+/// Writes `data` to `path` atomically (or to stdout for "-").
+void write_file_atomically(const std::string& path, std::string_view data);
+
+/// True when the two paths name the same existing file (same device and inode).
+bool same_file(const std::string& a, const std::string& b);
+
+/// Removes every registered temporary (for a SIGINT handler: async-signal-safe unlink only).
+void remove_temporaries_on_signal() noexcept;
+
+}  // namespace gyrogonio::io

@@ -1,0 +1,157 @@
+#pragma once
+/// @file trial.hpp
+/// Trials: the canonical CSV of conventions.md (or a mapped layout) read row by row
+/// (TrialStream, flat memory, for `estimate`) or whole (load_trial, for `eval`, `noise`, `report`),
+/// with units, calibration, per-cluster axis map and static tilt offset applied on the way in.
+#include "io/calibration.hpp"
+#include "io/csv.hpp"
+
+#include <gyrogonio/sample.hpp>
+#include <gyrogonio/tilt.hpp>
+
+#include <functional>
+#include <limits>
+#include <optional>
+#include <string>
+#include <string_view>
+#include <utility>
+#include <vector>
+
+namespace gyrogonio::io {
+
+enum class AccelUnit { kG, kMps2 };
+enum class GyroUnit { kDps, kRads };
+inline constexpr double kStandardGravity = 9.80665;  ///< m/s² per g
+
+/// Canonical column names, in this order: t_s, the six sensor columns, then the optional ones.
+enum Column : int {
+  kT = 0, kThighAx, kThighAy, kThighGz, kShankAx, kShankAy, kShankGz,
+  kRefKnee, kFes, kTrueKnee, kTrueKneeVel, kTrueThighTilt, kTrueShankTilt, kColumnCount
+};
+inline constexpr int kRequiredColumns = 7;
+inline constexpr const char* kColumnNames[kColumnCount] = {
+    "t_s", "thigh_ax_g", "thigh_ay_g", "thigh_gz_dps", "shank_ax_g", "shank_ay_g", "shank_gz_dps",
+    "ref_knee_deg", "fes", "true_knee_deg", "true_knee_vel_dps", "true_thigh_tilt_deg", "true_shank_tilt_deg"};
+
+/// How to read a trial. Everything here is configuration of the input, never of the estimator.
+struct TrialOptions {
+  /// canonical column name → the file's column name (`--map thigh_gz_dps=gyro1`).
+  std::vector<std::pair<std::string, std::string>> column_map;
+  AccelUnit accel_unit{AccelUnit::kG};
+  GyroUnit gyro_unit{GyroUnit::kDps};
+  AxisMap thigh_axes{};             ///< sensor axes → segment axes (`x=-ay,y=ax,z=-gz`)
+  AxisMap shank_axes{};
+  double thigh_tilt_offset_deg{0};  ///< mounting angle: the cluster reads the segment tilt plus this
+  double shank_tilt_offset_deg{0};
+  std::optional<Calibration> calibration;  ///< raw → g and deg/s; replaces the unit options
+  bool require_reference{false};    ///< `ref_knee_deg` must be present
+  double max_gap_s{0.25};           ///< a dt above this is reported as a gap
+  double accel_range_g{std::numeric_limits<double>::infinity()};   ///< values at or beyond are counted
+  double gyro_range_dps{std::numeric_limits<double>::infinity()};
+};
+
+/// Parses `name=column` terms; throws std::invalid_argument for an unknown canonical name or a
+/// malformed term.
+std::vector<std::pair<std::string, std::string>> parse_column_map(const std::vector<std::string>& terms);
+AccelUnit parse_accel_unit(std::string_view);  ///< "g" | "mps2"; std::invalid_argument otherwise
+GyroUnit parse_gyro_unit(std::string_view);    ///< "dps" | "rads"
+
+/// What was tolerated while reading, reported as warnings on stderr by the tool.
+struct InputStats {
+  std::size_t rows{0};
+  std::size_t nonfinite{0};            ///< sensor cells that were empty, NaN or Inf (passed on; flagged kInputNonFinite)
+  std::string first_nonfinite;         ///< "file:line:column"
+  std::size_t gaps{0};                 ///< dt > max_gap_s
+  double max_gap_s{0};
+  std::string first_gap;
+  std::size_t out_of_range{0};         ///< sensor values at or beyond the configured range (flagged as saturated)
+  std::string first_out_of_range;
+  std::size_t implausible{0};          ///< |a| > 50 g or |gz| > 20000 °/s: wrong unit?
+  std::string first_implausible;
+  double min_dt_s{std::numeric_limits<double>::infinity()};
+};
+
+/// One warning line per kind of tolerated problem (empty when the input was clean).
+std::vector<std::string> describe(const InputStats&, const TrialOptions&);
+
+/// One converted row.
+struct TrialRow {
+  double t_s{};
+  ClusterSample<double> thigh{}, shank{};
+  double ref_knee_deg{std::numeric_limits<double>::quiet_NaN()};  ///< NaN when absent
+  double fes{std::numeric_limits<double>::quiet_NaN()};
+  double true_knee_deg{std::numeric_limits<double>::quiet_NaN()};
+  double true_knee_vel_dps{std::numeric_limits<double>::quiet_NaN()};
+  double true_thigh_tilt_deg{std::numeric_limits<double>::quiet_NaN()};
+  double true_shank_tilt_deg{std::numeric_limits<double>::quiet_NaN()};
+};
+
+/// Row-by-row reader of a CSV trial; memory does not grow with the file.
+/// Rejects (InputError): missing or duplicate columns, non-numeric cells, t_s not finite or not
+/// strictly increasing, ragged rows, no data rows.
+class TrialStream {
+ public:
+  TrialStream(const std::string& path, const TrialOptions& opts);
+  /// False at the end of the file; throws InputError at the first bad row.
+  bool next(TrialRow& row);
+  bool has(Column c) const noexcept { return index_[c] >= 0; }
+  const InputStats& stats() const noexcept { return stats_; }
+  const std::string& path() const noexcept { return csv_.path(); }
+  std::size_t line() const noexcept { return csv_.line(); }
+
+ private:
+  ClusterSample<double> convert(int cluster, double ax, double ay, double gz);
+  void check_ranges(const ClusterSample<double>& s, int first_col);
+
+  TrialOptions opts_;
+  CsvReader csv_;
+  int index_[kColumnCount];
+  std::vector<std::string_view> fields_;
+  double last_t_{-std::numeric_limits<double>::infinity()};
+  bool first_{true};
+  InputStats stats_;
+  double rot_c_[2]{1, 1}, rot_s_[2]{0, 0};
+};
+
+/// A whole trial in memory.
+struct Trial {
+  std::string path;
+  std::vector<double> t_s;
+  std::vector<ClusterSample<double>> thigh, shank;
+  std::vector<double> ref_knee_deg;        ///< empty when the trial has no reference
+  std::vector<double> fes;                 ///< empty when absent; 0/1 per sample
+  std::vector<double> true_knee_deg, true_knee_vel_dps, true_thigh_tilt_deg, true_shank_tilt_deg;  ///< empty when absent
+  std::optional<double> thigh_previous_null_dps, shank_previous_null_dps;  ///< from `<stem>.nulls.csv`
+  InputStats stats;
+
+  std::size_t size() const noexcept { return t_s.size(); }
+  bool has_reference() const noexcept { return !ref_knee_deg.empty(); }
+  bool has_truth() const noexcept { return !true_knee_deg.empty(); }
+  /// 1 / median(dt): the nominal rate the estimators' windows are sized for.
+  double sample_rate_hz() const;
+};
+
+/// 1 / median of the first (up to) `t.size()` intervals.
+double median_rate_hz(const std::vector<double>& t);
+
+/// Loads a trial, dispatching on the file's extension: ".csv" and any extension without a
+/// registered loader are read as CSV; others (e.g. ".lcmlog") by the loader registered for them.
+Trial load_trial(const std::string& path, const TrialOptions& opts);
+
+/// Extension hook: `register_trial_loader(".lcmlog", fn)` from another part of the tool.
+using TrialLoader = std::function<Trial(const std::string& path, const TrialOptions& opts)>;
+void register_trial_loader(std::string extension, TrialLoader loader);
+/// True when `path` ends in ".csv" or in an extension with a registered loader (directory expansion).
+bool is_trial_file(const std::string& path);
+/// True when `path` is read by a registered (non-CSV) loader rather than by TrialStream.
+bool has_custom_loader(const std::string& path);
+
+/// The CSV loader itself (what load_trial uses for ".csv").
+Trial load_csv_trial(const std::string& path, const TrialOptions& opts);
+
+/// `<stem>.nulls.csv` beside a trial, rows `segment,previous_day_null_dps` (methods A and D):
+/// {thigh, shank}; nullopt for a segment the file does not list or when there is no file.
+std::pair<std::optional<double>, std::optional<double>> read_previous_day_nulls(const std::string& trial_path);
+std::string sidecar_nulls_path(const std::string& trial_path);
+
+}  // namespace gyrogonio::io
