@@ -1,0 +1,156 @@
+// gyrogonio estimate: per-sample knee angle, velocity, segment tilts, rates, nulls and flags.
+// Streams: rows are converted, estimated and written one at a time, so memory stays flat.
+#include "cli/common.hpp"
+#include "io/output.hpp"
+
+#include <gyrogonio/methods.hpp>
+
+#include <fmt/format.h>
+
+#include <memory>
+
+namespace gyrogonio::cli {
+
+struct EstimateOptions {
+  std::string input;
+  std::string output{"-"};
+  std::string method{"F"};
+  std::string convention{"flexion"};
+  double accel_cutoff_hz{0.0};
+  int accel_order{2};
+  InputOptions in;
+  MethodOptions params;
+  std::string config;
+};
+
+namespace {
+
+constexpr std::size_t kRateProbeRows = 256;   // rows buffered to find the nominal rate
+constexpr std::size_t kFlushBytes = 1 << 16;
+
+void write_row(fmt::memory_buffer& b, Convention conv, const KneeOutput<double>& o) {
+  fmt::format_to(std::back_inserter(b), "{},{:.6f},{:.6f},{:.6f},{:.6f},{:.6f},{:.6f},{:.6f},{:.6f},{}\n",
+                 fmt_double(o.t_s), convert_angle(conv, o.knee_deg), convert_rate(conv, o.knee_vel_dps),
+                 o.thigh.tilt_deg, o.shank.tilt_deg, o.thigh.rate_dps, o.shank.rate_dps, o.thigh.null_dps,
+                 o.shank.null_dps, o.flags);
+}
+
+}  // namespace
+
+void run_estimate(const EstimateOptions& o) {
+  const Convention conv = parse_convention(o.convention);
+  const Method method = parse_methods({o.method}).front();
+  const io::TrialOptions topts = o.in.to_trial_options(false);
+  if (o.output != "-" && io::same_file(o.output, o.input)) {
+    throw Error{kUsage, fmt::format("-o {} is the input file: refusing to overwrite an input", o.output)};
+  }
+  const AccelOnlyParams acc{o.accel_cutoff_hz, o.accel_order};
+
+  // Rows come either from the streaming CSV reader or, for formats with a registered loader
+  // (e.g. .lcmlog), from a loaded trial.
+  std::unique_ptr<io::TrialStream> stream;
+  std::unique_ptr<io::Trial> loaded;
+  std::size_t loaded_i = 0;
+  if (io::has_custom_loader(o.input)) {
+    loaded = std::make_unique<io::Trial>(io::load_trial(o.input, topts));
+  } else {
+    stream = std::make_unique<io::TrialStream>(o.input, topts);
+  }
+  auto next = [&](io::TrialRow& r) {
+    if (stream) return stream->next(r);
+    if (loaded_i >= loaded->size()) return false;
+    r.t_s = loaded->t_s[loaded_i];
+    r.thigh = loaded->thigh[loaded_i];
+    r.shank = loaded->shank[loaded_i];
+    ++loaded_i;
+    return true;
+  };
+
+  std::vector<io::TrialRow> probe;
+  io::TrialRow row;
+  while (probe.size() < kRateProbeRows && next(row)) probe.push_back(row);
+  if (probe.empty()) throw io::InputError(o.input, 2, 1, "no data rows after the header");
+  double rate = o.params.sample_rate_hz;
+  if (rate <= 0.0) {
+    std::vector<double> t;
+    for (const auto& r : probe) t.push_back(r.t_s);
+    rate = io::median_rate_hz(t);
+    if (!std::isfinite(rate)) {
+      throw io::InputError(o.input, 2, 1, "a single data row gives no sample rate: give --sample-rate-hz");
+    }
+  }
+  std::optional<double> thigh_null, shank_null;
+  if (loaded) {
+    thigh_null = loaded->thigh_previous_null_dps;
+    shank_null = loaded->shank_previous_null_dps;
+  } else {
+    std::tie(thigh_null, shank_null) = io::read_previous_day_nulls(o.input);
+  }
+  const KneeParams kp = o.params.knee_params(thigh_null, shank_null, rate);
+  if (method == Method::Acc) {
+    try {
+      acc.validate(rate);
+    } catch (const std::invalid_argument& e) {
+      throw Error{kUsage, e.what()};
+    }
+  }
+  AnyKneeEstimator<double> est(method, kp, rate, acc);
+
+  io::AtomicOutput out(o.output);
+  fmt::memory_buffer buf;
+  const std::string_view header =
+      "t_s,knee_deg,knee_vel_dps,thigh_tilt_deg,shank_tilt_deg,thigh_rate_dps,shank_rate_dps,"
+      "thigh_null_dps,shank_null_dps,flags\n";
+  buf.append(header.data(), header.data() + header.size());
+  auto emit = [&](const io::TrialRow& r) {
+    write_row(buf, conv, est.update(r.t_s, r.thigh, r.shank));
+    if (buf.size() >= kFlushBytes) {
+      out.write({buf.data(), buf.size()});
+      buf.clear();
+    }
+  };
+  for (const auto& r : probe) emit(r);
+  probe.clear();
+  probe.shrink_to_fit();
+  while (next(row)) emit(row);
+  out.write({buf.data(), buf.size()});
+  out.commit();
+  const io::InputStats& st = stream ? stream->stats() : loaded->stats;
+  for (const auto& w : io::describe(st, topts)) warn(w);
+}
+
+void setup_estimate(CLI::App& app) {
+  auto o = std::make_shared<EstimateOptions>();
+  auto* sub = app.add_subcommand("estimate", "Per-sample knee angle and angular velocity of one trial (CSV out)");
+  sub->add_option("trial", o->input, "Trial CSV (canonical columns, or see --map); - reads standard input")
+      ->required();
+  sub->add_option("-o,--output", o->output,
+                  "Output CSV: t_s,knee_deg,knee_vel_dps,thigh_tilt_deg,shank_tilt_deg,thigh_rate_dps,"
+                  "shank_rate_dps,thigh_null_dps,shank_null_dps,flags (- = stdout; written atomically)")
+      ->capture_default_str();
+  sub->add_option("-m,--method", o->method, "A|B|C|D|E|F (null: A,D previous day; B,E start of trial; C,F auto. "
+                                            "Reset: D,E,F auto) or acc (accelerometers only)")
+      ->capture_default_str();
+  sub->add_option("--convention", o->convention, "Print knee_deg as flexion (0 = straight) or included (180 - flexion, the paper's)")
+      ->check(CLI::IsMember({"flexion", "included"}))->capture_default_str();
+  sub->add_option("--accel-cutoff-hz", o->accel_cutoff_hz, "Method acc: 2nd-order low-pass cut-off, 0 = unfiltered (Table 2)")
+      ->capture_default_str()->group("Method parameters (Williamson & Andrews 2001; the same for thigh and shank)");
+  sub->add_option("--accel-order", o->accel_order, "Method acc: Butterworth order")
+      ->capture_default_str()->group("Method parameters (Williamson & Andrews 2001; the same for thigh and shank)");
+  add_input_options(sub, o->in);
+  add_method_options(sub, o->params);
+  add_config_option(sub, o->config);
+  sub->footer(
+      "flags: bits 0-15 thigh, 16-31 shank; per segment 1 initialising, 2 null updated, 4 reset applied, "
+      "8 non-finite input, 16 time gap, 32 time not increasing, 64 gyro saturated, 128 accel saturated, "
+      "256 uncertain, 512 at rest.");
+  sub->callback([sub, o] {
+    apply_config(sub, o->config);
+    o->in.max_gap_s = o->params.seg.max_gap_s;
+    run_guarded([&] { run_estimate(*o); });
+  });
+}
+
+static const Registrar reg{20, setup_estimate};
+
+}  // namespace gyrogonio::cli

@@ -1,0 +1,110 @@
+// gyrogonio eval: RMS errors of every method against the reference on many trials, the
+// paper's summary tables, paired t-tests; optionally one JSON line per trial for `summarize`.
+#include "cli/common.hpp"
+#include "cli/results.hpp"
+#include "cli/tables.hpp"
+#include "io/output.hpp"
+
+#include <fmt/format.h>
+
+#include <memory>
+
+namespace gyrogonio::cli {
+
+struct EvalOptions {
+  std::vector<std::string> trials;
+  std::vector<std::string> methods{"A", "B", "C", "D", "E", "F", "acc"};
+  std::vector<std::string> cutoffs{"none", "10", "5", "2.5", "1.5", "1"};
+  std::string format{"text"};
+  std::string output{"-"};
+  std::string results;
+  int jobs{1};
+  double alpha{0.01};
+  double ref_cutoff_hz{2.5};
+  int ref_order{2};
+  bool no_progress{false};
+  InputOptions in;
+  MethodOptions params;
+  std::string config;
+};
+
+void run_eval(const EvalOptions& o) {
+  const Format format = parse_format(o.format);
+  if (!(o.alpha > 0.0 && o.alpha < 1.0)) throw Error{kUsage, fmt::format("--alpha = {} must be in (0, 1)", o.alpha)};
+  if (o.jobs < 0) throw Error{kUsage, "--jobs must be >= 0"};
+  EvalSettings s;
+  s.methods = parse_methods(o.methods);
+  s.cutoffs = parse_cutoffs(o.cutoffs);
+  s.params = o.params;
+  s.ref_cutoff_hz = o.ref_cutoff_hz;
+  s.ref_order = o.ref_order;
+  io::TrialOptions topts = o.in.to_trial_options(true);
+  topts.accel_range_g = o.params.seg.accel_range_g;
+  topts.gyro_range_dps = o.params.seg.gyro_range_dps;
+  const auto paths = expand_inputs(o.trials);
+  for (const auto& p : paths) {
+    for (const auto& out : {o.output, o.results}) {
+      if (!out.empty() && out != "-" && io::same_file(out, p)) {
+        throw Error{kUsage, fmt::format("output {} is an input trial: refusing to overwrite it", out)};
+      }
+    }
+  }
+  std::vector<TrialResult> results(paths.size());
+  parallel_for(paths.size(), o.jobs, !o.no_progress, [&](std::size_t i) {
+    const io::Trial t = io::load_trial(paths[i], topts);
+    results[i] = evaluate_trial(t, s);
+    results[i].warnings = io::describe(t.stats, topts);
+  });
+  for (const auto& r : results) {
+    for (const auto& w : r.warnings) warn(w);
+  }
+  sort_results(results);
+  // Write the results file before the tables, so a failure to print still leaves it complete.
+  if (!o.results.empty()) {
+    std::string lines;
+    for (const auto& r : results) lines += to_json_line(r) + "\n";
+    io::write_file_atomically(o.results, lines);
+  }
+  io::write_file_atomically(o.output, render(results, o.alpha, format));
+}
+
+void add_eval_output_options(CLI::App* sub, std::string& format, std::string& output, double& alpha) {
+  sub->add_option("--format", format, "Output format")
+      ->check(CLI::IsMember({"text", "markdown", "csv", "json"}))->capture_default_str();
+  sub->add_option("-o,--output", output, "Write the tables here (- = stdout; written atomically)")->capture_default_str();
+  sub->add_option("--alpha", alpha, "Significance level of the paired t-tests marked in the tables")->capture_default_str();
+}
+
+void setup_eval(CLI::App& app) {
+  auto o = std::make_shared<EvalOptions>();
+  auto* sub = app.add_subcommand(
+      "eval", "RMS error of every method against the reference on many trials: the paper's Tables 1-4");
+  sub->add_option("trials", o->trials, "Trial files, directories (searched recursively for *.csv) or globs")
+      ->required();
+  sub->add_option("--methods", o->methods, "Methods to evaluate (acc = accelerometers only, at every cut-off)")
+      ->delimiter(',')->capture_default_str();
+  sub->add_option("--cutoffs", o->cutoffs,
+                  "Cut-offs (Hz) of the accelerometer-only and goniometer rows (2nd-order Butterworth; none = unfiltered)")
+      ->delimiter(',')->capture_default_str();
+  add_eval_output_options(sub, o->format, o->output, o->alpha);
+  sub->add_option("--results", o->results,
+                  "Also write one JSON line of per-trial results here, for `gyrogonio summarize`");
+  sub->add_option("-j,--jobs", o->jobs, "Trials processed in parallel (0 = all cores); output is identical for any N")
+      ->capture_default_str();
+  sub->add_flag("--no-progress", o->no_progress, "No progress bar (drawn only on a terminal, for 8+ trials)");
+  sub->add_option("--ref-cutoff-hz", o->ref_cutoff_hz, "Reference processing: zero-phase Butterworth cut-off")
+      ->capture_default_str();
+  sub->add_option("--ref-order", o->ref_order, "Reference processing: its order")->capture_default_str();
+  add_input_options(sub, o->in);
+  add_method_options(sub, o->params);
+  add_config_option(sub, o->config);
+  sub->callback([sub, o] {
+    apply_config(sub, o->config);
+    o->in.max_gap_s = o->params.seg.max_gap_s;
+    run_guarded([&] { run_eval(*o); });
+  });
+}
+
+static const Registrar reg{30, setup_eval};
+
+}  // namespace gyrogonio::cli

@@ -1,0 +1,184 @@
+// gyrogonio noise: Table 5 of Williamson & Andrews 2001 — the high-frequency residual RMS of the
+// goniometer, the rate-gyro integral and the accelerometer tilt during quiet standing, with and
+// without FES, unfiltered and after a causal low-pass at each cut-off.
+#include "cli/common.hpp"
+#include "cli/results.hpp"
+#include "cli/tables.hpp"
+#include "io/output.hpp"
+
+#include <gyrogonio/eval.hpp>
+
+#include <fmt/format.h>
+
+#include <memory>
+#include <regex>
+
+namespace gyrogonio::cli {
+
+struct NoiseOptions {
+  std::vector<std::string> trials;
+  std::vector<std::string> cutoffs{"none", "10", "5", "2.5"};
+  std::string method{"B"};
+  std::string fes{"auto"};
+  std::string format{"text"};
+  std::string output{"-"};
+  int jobs{1};
+  InputOptions in;
+  MethodOptions params;
+  std::string config;
+};
+
+namespace {
+
+constexpr int kSignals = 3;  // goniometer, gyro integral, accelerometer
+constexpr const char* kSignalNames[kSignals] = {"Goniometer", "Rate gyroscope integral", "Accelerometer"};
+constexpr const char* kSignalKeys[kSignals] = {"gonio", "gyro", "accel"};
+
+struct NoiseResult {
+  bool fes{false};
+  // [quantity 0 angle / 1 velocity][signal][cutoff]
+  std::vector<double> v[2][kSignals];
+  std::vector<std::string> warnings;
+};
+
+/// With FES or not: the `fes` column (majority of samples) or, without one, the file name
+/// ("fes" as a word, but not "nofes", "no_fes", "no-fes" or "without").
+bool trial_has_fes(const io::Trial& t, const std::string& mode, std::vector<std::string>& warnings) {
+  if (mode == "on") return true;
+  if (mode == "off") return false;
+  if (!t.fes.empty() && mode != "name") {
+    std::size_t on = 0, n = 0;
+    for (double f : t.fes) {
+      if (!std::isfinite(f)) continue;
+      ++n;
+      on += f > 0.5;
+    }
+    if (on != 0 && on != n) {
+      warnings.push_back(fmt::format("{}: fes is 1 on {} of {} samples; counted as {} FES", t.path, on, n,
+                                     2 * on >= n ? "with" : "without"));
+    }
+    return n > 0 && 2 * on >= n;
+  }
+  std::string name = t.path.substr(t.path.find_last_of('/') == std::string::npos ? 0 : t.path.find_last_of('/') + 1);
+  for (auto& c : name) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+  static const std::regex no_fes("(^|[^a-z])(no[_-]?fes|without[_-]?fes|nofes)([^a-z]|$)");
+  static const std::regex fes("(^|[^a-z])fes([^a-z]|$)");
+  if (std::regex_search(name, no_fes)) return false;
+  return std::regex_search(name, fes);
+}
+
+}  // namespace
+
+void run_noise(const NoiseOptions& o) {
+  const Format format = parse_format(o.format);
+  if (format == Format::kJson) throw Error{kUsage, "noise: --format json is not supported (text, markdown or csv)"};
+  const Method gyro = parse_methods({o.method}).front();
+  if (gyro == Method::Acc) throw Error{kUsage, "noise: --method must be a rate-gyro method (A-F)"};
+  const auto cut = parse_cutoffs(o.cutoffs);
+  io::TrialOptions topts = o.in.to_trial_options(false);
+  topts.accel_range_g = o.params.seg.accel_range_g;
+  topts.gyro_range_dps = o.params.seg.gyro_range_dps;
+  const auto paths = expand_inputs(o.trials);
+  std::vector<NoiseResult> res(paths.size());
+  parallel_for(paths.size(), o.jobs, true, [&](std::size_t i) {
+    const io::Trial t = io::load_trial(paths[i], topts);
+    if (t.size() < 16) throw io::InputError(t.path, 1, 1, "too few samples for the residual analysis (need 16)");
+    NoiseResult& r = res[i];
+    r.warnings = io::describe(t.stats, topts);
+    r.fes = trial_has_fes(t, o.fes, r.warnings);
+    const double rate = trial_rate(t, o.params);
+    for (double c : cut) {
+      if (!(c < rate / 2)) throw Error{kUsage, fmt::format("--cutoffs {} Hz is not below half the sample rate", c)};
+    }
+    if (!(rate > 5.0)) throw Error{kUsage, fmt::format("{}: the 2.5 Hz residual needs a sample rate above 5 Hz", t.path)};
+    const KneeParams kp = o.params.knee_params(t.thigh_previous_null_dps, t.shank_previous_null_dps, rate);
+    const Series g = run_method(t, gyro, kp, rate);
+    const Series a = run_method(t, Method::Acc, kp, rate, AccelOnlyParams{0.0, 2});
+    std::vector<double> gonio, gonio_vel;
+    if (t.has_reference()) {
+      gonio = t.ref_knee_deg;
+      gonio_vel = difference_velocity(t.t_s, gonio);
+    }
+    const std::vector<double>* x[2][kSignals] = {{&gonio, &g.knee_deg, &a.knee_deg},
+                                                 {&gonio_vel, &g.knee_vel_dps, &a.knee_vel_dps}};
+    for (int q = 0; q < 2; ++q) {
+      for (int s = 0; s < kSignals; ++s) {
+        for (double c : cut) r.v[q][s].push_back(x[q][s]->empty() ? NAN : hf_residual_rms(*x[q][s], rate, c));
+      }
+    }
+  });
+  for (const auto& r : res) {
+    for (const auto& w : r.warnings) warn(w);
+  }
+  // Group by FES and summarise.
+  std::size_t n_fes = 0;
+  for (const auto& r : res) n_fes += r.fes;
+  std::string out;
+  if (format == Format::kCsv) {
+    out = "group,signal,quantity,cutoff_hz,mean,sd,n\n";
+  }
+  Table t;
+  t.title = fmt::format("High-frequency residual RMS during quiet standing: mean (SD); {} trial(s) without FES, {} with",
+                        res.size() - n_fes, n_fes);
+  t.header = {""};
+  for (int s = 0; s < kSignals; ++s) {
+    t.header.push_back(std::string(kSignalNames[s]) + ", without FES");
+    t.header.push_back(std::string(kSignalNames[s]) + ", with FES");
+  }
+  for (int q = 0; q < 2; ++q) {
+    for (std::size_t ci = 0; ci < cut.size(); ++ci) {
+      std::vector<std::string> cells = {std::string(q == 0 ? "Angle (deg), " : "Velocity (deg/s), ") + cutoff_label(cut[ci])};
+      for (int s = 0; s < kSignals; ++s) {
+        for (int f = 0; f < 2; ++f) {
+          std::vector<double> vals;
+          for (const auto& r : res) {
+            if (r.fes == (f == 1)) vals.push_back(r.v[q][s][ci]);
+          }
+          const MeanSd m = mean_sd(vals);
+          const int dec = q == 0 ? 3 : 2;
+          cells.push_back(m.n == 0 ? "-"
+                                   : fmt::format("{:.{}f}", m.mean, dec) +
+                                         (m.n >= 2 ? fmt::format(" ({:.{}f})", m.sd, dec) : std::string()));
+          if (format == Format::kCsv && m.n > 0) {
+            out += fmt::format("{},{},{},{},{},{},{}\n", f ? "with_fes" : "without_fes", kSignalKeys[s],
+                               q == 0 ? "angle_deg" : "velocity_dps", cut[ci] == 0 ? "none" : fmt_double(cut[ci]),
+                               fmt_double(m.mean), std::isfinite(m.sd) ? fmt_double(m.sd) : "", m.n);
+          }
+        }
+      }
+      t.rows.push_back(std::move(cells));
+    }
+  }
+  t.notes.push_back("residual: the signal (causally low-passed at the cut-off, 2nd-order Butterworth) minus its own "
+                    "zero-phase 2nd-order 2.5 Hz low-pass");
+  t.notes.push_back(fmt::format("rate-gyro integral: method {}; FES from the `fes` column, else the file name", o.method));
+  if (format == Format::kText) out = render_tables_text({t});
+  if (format == Format::kMarkdown) out = render_tables_markdown({t});
+  io::write_file_atomically(o.output, out);
+}
+
+void setup_noise(CLI::App& app) {
+  auto o = std::make_shared<NoiseOptions>();
+  auto* sub = app.add_subcommand("noise", "High-frequency residual of quiet-standing trials with and without FES: Table 5");
+  sub->add_option("trials", o->trials, "Quiet-standing trial files, directories or globs")->required();
+  sub->add_option("--cutoffs", o->cutoffs, "Causal 2nd-order low-pass cut-offs before the residual (none = open bandwidth)")
+      ->delimiter(',')->capture_default_str();
+  sub->add_option("-m,--method", o->method, "Rate-gyro method whose integral is analysed")->capture_default_str();
+  sub->add_option("--fes", o->fes, "Which trials had FES: auto (the fes column, else 'fes' in the file name), name, on, off")
+      ->check(CLI::IsMember({"auto", "name", "on", "off"}))->capture_default_str();
+  sub->add_option("--format", o->format, "Output format")->check(CLI::IsMember({"text", "markdown", "csv"}))->capture_default_str();
+  sub->add_option("-o,--output", o->output, "Write the table here (- = stdout)")->capture_default_str();
+  sub->add_option("-j,--jobs", o->jobs, "Trials processed in parallel (0 = all cores)")->capture_default_str();
+  add_input_options(sub, o->in);
+  add_method_options(sub, o->params);
+  add_config_option(sub, o->config);
+  sub->callback([sub, o] {
+    apply_config(sub, o->config);
+    o->in.max_gap_s = o->params.seg.max_gap_s;
+    run_guarded([&] { run_noise(*o); });
+  });
+}
+
+static const Registrar reg{40, setup_noise};
+
+}  // namespace gyrogonio::cli

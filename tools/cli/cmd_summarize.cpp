@@ -1,0 +1,49 @@
+// gyrogonio summarize: the eval tables from `eval --results` files, e.g. one per machine or per
+// job-array task, so a large archive is evaluated in pieces and summarised in one step.
+#include "cli/common.hpp"
+#include "cli/results.hpp"
+#include "cli/tables.hpp"
+#include "io/output.hpp"
+
+#include <memory>
+
+namespace gyrogonio::cli {
+
+void add_eval_output_options(CLI::App* sub, std::string& format, std::string& output, double& alpha);
+
+struct SummarizeOptions {
+  std::vector<std::string> files;
+  std::string format{"text"};
+  std::string output{"-"};
+  double alpha{0.01};
+  std::string config;
+};
+
+void run_summarize(const SummarizeOptions& o) {
+  const Format format = parse_format(o.format);
+  if (!(o.alpha > 0.0 && o.alpha < 1.0)) throw Error{kUsage, "--alpha must be in (0, 1)"};
+  std::vector<TrialResult> all;
+  for (const auto& f : o.files) {
+    auto part = read_json_lines(f);
+    all.insert(all.end(), std::make_move_iterator(part.begin()), std::make_move_iterator(part.end()));
+  }
+  if (all.empty()) throw Error{kInputData, "no results in the given files"};
+  sort_results(all);
+  io::write_file_atomically(o.output, render(all, o.alpha, format));
+}
+
+void setup_summarize(CLI::App& app) {
+  auto o = std::make_shared<SummarizeOptions>();
+  auto* sub = app.add_subcommand("summarize", "The eval tables from one or more `eval --results` JSON-lines files");
+  sub->add_option("results", o->files, "RESULTS.jsonl files (- = stdin)")->required();
+  add_eval_output_options(sub, o->format, o->output, o->alpha);
+  add_config_option(sub, o->config);
+  sub->callback([sub, o] {
+    apply_config(sub, o->config);
+    run_guarded([&] { run_summarize(*o); });
+  });
+}
+
+static const Registrar reg{35, setup_summarize};
+
+}  // namespace gyrogonio::cli

@@ -1,0 +1,331 @@
+#include "cli/common.hpp"
+
+#include "io/output.hpp"
+
+#include <fmt/format.h>
+
+#include <glob.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <atomic>
+#include <chrono>
+#include <exception>
+#include <thread>
+#include <csignal>
+#include <filesystem>
+#include <limits>
+
+namespace gyrogonio::cli {
+
+namespace fs = std::filesystem;
+
+void warn(const std::string& message) { fmt::print(stderr, "gyrogonio: warning: {}\n", message); }
+
+std::string fmt_double(double v) {
+  if (std::isnan(v)) return "nan";
+  if (std::isinf(v)) return v > 0 ? "inf" : "-inf";
+  return fmt::format("{}", v);
+}
+
+io::TrialOptions InputOptions::to_trial_options(bool require_reference) const {
+  io::TrialOptions t;
+  try {
+    t.column_map = io::parse_column_map(map);
+    t.accel_unit = io::parse_accel_unit(accel_unit);
+    t.gyro_unit = io::parse_gyro_unit(gyro_unit);
+    t.thigh_axes = AxisMap::parse(thigh_axes);
+    t.shank_axes = AxisMap::parse(shank_axes);
+  } catch (const std::invalid_argument& e) {
+    throw Error{kUsage, e.what()};
+  }
+  if (!std::isfinite(thigh_tilt_offset_deg) || !std::isfinite(shank_tilt_offset_deg) ||
+      std::abs(thigh_tilt_offset_deg) > 180.0 || std::abs(shank_tilt_offset_deg) > 180.0) {
+    throw Error{kUsage, "--thigh-tilt-offset-deg and --shank-tilt-offset-deg must be within [-180, 180]"};
+  }
+  if (!(max_gap_s > 0.0)) throw Error{kUsage, fmt::format("--max-gap-s = {} must be > 0", max_gap_s)};
+  t.thigh_tilt_offset_deg = thigh_tilt_offset_deg;
+  t.shank_tilt_offset_deg = shank_tilt_offset_deg;
+  t.max_gap_s = max_gap_s;
+  t.require_reference = require_reference;
+  if (!calibration.empty()) {
+    if (accel_unit != "g" || gyro_unit != "dps") {
+      throw Error{kUsage, "--calibration converts raw values to g and deg/s itself: drop --accel-unit/--gyro-unit"};
+    }
+    t.calibration = io::read_calibration(calibration);
+  }
+  return t;
+}
+
+void add_input_options(CLI::App* app, InputOptions& o) {
+  const char* g = "Input";
+  app->add_option("--map", o.map,
+                  "Read a canonical column from another header name: NAME=COLUMN, repeatable "
+                  "(e.g. --map thigh_gz_dps=gyro1 --map t_s=time)")
+      ->group(g)->type_name("NAME=COLUMN");
+  app->add_option("--accel-unit", o.accel_unit, "Unit of the accelerometer columns")
+      ->check(CLI::IsMember({"g", "mps2"}))->capture_default_str()->group(g);
+  app->add_option("--gyro-unit", o.gyro_unit, "Unit of the gyroscope columns")
+      ->check(CLI::IsMember({"dps", "rads"}))->capture_default_str()->group(g);
+  app->add_option("--thigh-axes", o.thigh_axes,
+                  "Thigh cluster mounting: segment axes from sensor axes with sign, e.g. x=-ay,y=ax,z=-gz")
+      ->capture_default_str()->group(g);
+  app->add_option("--shank-axes", o.shank_axes, "Shank cluster mounting, as --thigh-axes")->capture_default_str()->group(g);
+  app->add_option("--thigh-tilt-offset-deg", o.thigh_tilt_offset_deg,
+                  "Static mounting angle of the thigh cluster: its reading minus the segment's tilt, degrees")
+      ->capture_default_str()->group(g);
+  app->add_option("--shank-tilt-offset-deg", o.shank_tilt_offset_deg, "As --thigh-tilt-offset-deg, for the shank")
+      ->capture_default_str()->group(g);
+  app->add_option("--calibration", o.calibration,
+                  "Calibration file from `gyrogonio calibrate` for trials in raw units (ADC counts)")
+      ->check(CLI::ExistingFile)->group(g);
+}
+
+KneeParams MethodOptions::knee_params(std::optional<double> thigh_sidecar, std::optional<double> shank_sidecar,
+                                      double rate_hz) const {
+  KneeParams p;
+  p.thigh = seg;
+  p.shank = seg;
+  if (reset_rule == "cumulative") {
+    p.thigh.reset_rule = p.shank.reset_rule = ResetRule::kCumulative;
+  } else if (reset_rule == "literal") {
+    p.thigh.reset_rule = p.shank.reset_rule = ResetRule::kLiteral;
+  } else {
+    throw Error{kUsage, "--reset-rule '" + reset_rule + "': expected cumulative or literal"};
+  }
+  p.thigh.previous_null_dps = !std::isnan(thigh_previous_null_dps) ? thigh_previous_null_dps : thigh_sidecar.value_or(0.0);
+  p.shank.previous_null_dps = !std::isnan(shank_previous_null_dps) ? shank_previous_null_dps : shank_sidecar.value_or(0.0);
+  p.velocity_lowpass_hz = velocity_lowpass_hz;
+  try {
+    p.validate(rate_hz);
+  } catch (const std::invalid_argument& e) {
+    throw Error{kUsage, e.what()};
+  }
+  return p;
+}
+
+void add_method_options(CLI::App* app, MethodOptions& o) {
+  const char* g = "Method parameters (Williamson & Andrews 2001; the same for thigh and shank)";
+  auto& s = o.seg;
+  app->add_option("--init-window-s", s.init_window_s, "Initial tilt and null averaged over this, eqs. (2)-(3) [50 samples]")
+      ->capture_default_str()->group(g);
+  app->add_option("--check-period-s", s.check_period_s, "Auto-null and auto-reset checked this often [10 samples]")
+      ->capture_default_str()->group(g);
+  app->add_option("--null-window-s", s.null_window_s, "Stillness window of eq. (6), null average of eq. (7) [45 samples]")
+      ->capture_default_str()->group(g);
+  app->add_option("--still-sigma-deg", s.still_sigma_deg, "sigma of eq. (6): accelerometer-tilt SD that counts as still")
+      ->capture_default_str()->group(g);
+  app->add_option("--reset-window-s", s.reset_window_s, "Averaging window of eqs. (8)-(9) [30 samples]")
+      ->capture_default_str()->group(g);
+  app->add_option("--reset-threshold-deg", s.reset_threshold_deg, "lambda of eq. (8)")->capture_default_str()->group(g);
+  app->add_option("--accel-filter-order", s.accel_filter_order, "Butterworth order of the accelerometer tilt used for resets")
+      ->capture_default_str()->group(g);
+  app->add_option("--accel-filter-hz", s.accel_filter_hz, "Its cut-off (gd = 16 samples at 100 Hz)")
+      ->capture_default_str()->group(g);
+  app->add_option("--reset-rule", o.reset_rule, "cumulative, or literal (eq. 9 read literally: unstable)")
+      ->check(CLI::IsMember({"cumulative", "literal"}))->capture_default_str()->group(g);
+  app->add_option("--max-gap-s", s.max_gap_s, "A time step above this is a gap (flag bit 4, warning)")
+      ->capture_default_str()->group(g);
+  app->add_option("--gyro-range-dps", s.gyro_range_dps, "Gyro full scale; |gz| at or beyond is saturated (paper: 100)")
+      ->capture_default_str()->group(g);
+  app->add_option("--accel-range-g", s.accel_range_g, "Accelerometer full scale (paper: 2)")->capture_default_str()->group(g);
+  app->add_option("--velocity-lowpass-hz", o.velocity_lowpass_hz, "2nd-order low-pass on the velocity output; 0 = off (paper: 10)")
+      ->capture_default_str()->group(g);
+  app->add_option("--thigh-previous-null-dps", o.thigh_previous_null_dps,
+                  "Methods A/D: thigh gyro null from a previous day [default: <trial>.nulls.csv, else 0]")->group(g);
+  app->add_option("--shank-previous-null-dps", o.shank_previous_null_dps, "Methods A/D: shank null, as above")->group(g);
+  app->add_option("--sample-rate-hz", o.sample_rate_hz,
+                  "Nominal rate the windows are sized for; 0 = 1 / median dt of the trial (dt itself is per sample)")
+      ->capture_default_str()->group(g);
+}
+
+Convention parse_convention(const std::string& s) {
+  if (s == "flexion") return Convention::kFlexion;
+  if (s == "included") return Convention::kIncluded;
+  throw Error{kUsage, "--convention '" + s + "': expected flexion or included"};
+}
+
+std::vector<Method> parse_methods(const std::vector<std::string>& names) {
+  std::vector<Method> out;
+  for (const auto& n : names) {
+    Method m{};
+    try {
+      m = parse_method(n);
+    } catch (const std::invalid_argument& e) {
+      throw Error{kUsage, std::string("--methods: ") + e.what()};
+    }
+    if (std::find(out.begin(), out.end(), m) == out.end()) out.push_back(m);
+  }
+  if (out.empty()) throw Error{kUsage, "--methods: no method given"};
+  return out;
+}
+
+std::vector<double> parse_cutoffs(const std::vector<std::string>& items) {
+  std::vector<double> out;
+  for (const auto& s : items) {
+    double v = 0;
+    if (s == "none" || s == "0") {
+      v = 0;
+    } else {
+      std::string t = s;
+      if (t.size() > 2 && t.ends_with("Hz")) t.resize(t.size() - 2);
+      if (!io::parse_double(t, v) || !std::isfinite(v) || v <= 0.0 || t.empty()) {
+        throw Error{kUsage, "--cutoffs: '" + s + "' is neither 'none' nor a positive frequency in Hz"};
+      }
+    }
+    if (std::find(out.begin(), out.end(), v) == out.end()) out.push_back(v);
+  }
+  return out;
+}
+
+std::string cutoff_label(double hz) { return hz == 0.0 ? "unfiltered" : fmt::format("{} Hz", hz); }
+
+void add_config_option(CLI::App* app, std::string& path) {
+  app->add_option("--config", path,
+                  "Read options from an INI/TOML file: long option names as keys (optionally under [" +
+                      app->get_name() + "]); the command line wins")
+      ->check(CLI::ExistingFile)->configurable(false);
+}
+
+void apply_config(CLI::App* app, const std::string& path) {
+  if (path.empty()) return;
+  std::vector<CLI::ConfigItem> items;
+  try {
+    items = CLI::ConfigTOML().from_file(path);
+  } catch (const CLI::Error& e) {
+    throw Error{kUsage, fmt::format("--config {}: {}", path, e.what())};
+  }
+  for (const auto& item : items) {
+    if (!item.parents.empty() && !(item.parents.size() == 1 && item.parents[0] == app->get_name())) continue;
+    if (item.name == "++" || item.name == "--") continue;  // section markers
+    std::string name = item.name;
+    std::replace(name.begin(), name.end(), '_', '-');
+    CLI::Option* opt = app->get_option_no_throw("--" + name);
+    if (opt == nullptr || !opt->get_configurable()) {
+      throw Error{kUsage, fmt::format("--config {}: unknown option '{}' for `gyrogonio {}`", path, item.name,
+                                      app->get_name())};
+    }
+    if (opt->count() > 0) continue;  // given on the command line
+    try {
+      opt->add_result(item.inputs);
+      opt->run_callback();
+    } catch (const CLI::Error& e) {
+      throw Error{kUsage, fmt::format("--config {}: {}: {}", path, item.name, e.what())};
+    }
+  }
+}
+
+namespace {
+bool has_glob_chars(const std::string& s) { return s.find_first_of("*?[") != std::string::npos; }
+}  // namespace
+
+std::vector<std::string> expand_inputs(const std::vector<std::string>& args) {
+  std::vector<std::string> out;
+  for (const auto& a : args) {
+    std::error_code ec;
+    if (fs::is_directory(a, ec)) {
+      std::vector<std::string> found;
+      for (auto it = fs::recursive_directory_iterator(a, fs::directory_options::skip_permission_denied, ec);
+           !ec && it != fs::recursive_directory_iterator(); it.increment(ec)) {
+        if (it->is_regular_file(ec) && io::is_trial_file(it->path().string())) found.push_back(it->path().string());
+      }
+      if (ec) throw Error{kIo, fmt::format("cannot list '{}': {}", a, ec.message())};
+      std::sort(found.begin(), found.end());
+      if (found.empty()) throw Error{kUsage, fmt::format("no trial files (*.csv) in directory '{}'", a)};
+      out.insert(out.end(), found.begin(), found.end());
+    } else if (!fs::exists(a, ec) && has_glob_chars(a)) {
+      glob_t g{};
+      const int rc = ::glob(a.c_str(), 0, nullptr, &g);
+      std::vector<std::string> found;
+      if (rc == 0) {
+        for (std::size_t i = 0; i < g.gl_pathc; ++i) {
+          const std::string p = g.gl_pathv[i];
+          if (io::is_trial_file(p) && fs::is_regular_file(p, ec)) found.push_back(p);
+        }
+      }
+      ::globfree(&g);
+      if (found.empty()) throw Error{kUsage, fmt::format("no trial files match '{}'", a)};
+      out.insert(out.end(), found.begin(), found.end());
+    } else {
+      if (a != "-" && !fs::exists(a, ec)) throw Error{kIo, fmt::format("cannot open '{}': No such file or directory", a)};
+      out.push_back(a);
+    }
+  }
+  // Remove repeats, keeping the first occurrence.
+  std::vector<std::string> unique;
+  for (const auto& p : out) {
+    if (std::find(unique.begin(), unique.end(), p) == unique.end()) unique.push_back(p);
+  }
+  if (unique.empty()) throw Error{kUsage, "no input trials"};
+  return unique;
+}
+
+void parallel_for(std::size_t n, int jobs, bool progress, const std::function<void(std::size_t)>& fn) {
+  if (n == 0) return;
+  std::size_t threads = jobs > 0 ? static_cast<std::size_t>(jobs) : std::max(1u, std::thread::hardware_concurrency());
+  threads = std::min(threads, n);
+  std::vector<std::exception_ptr> errors(n);
+  std::atomic<std::size_t> next{0}, done{0};
+  auto worker = [&] {
+    for (;;) {
+      const std::size_t i = next.fetch_add(1);
+      if (i >= n) return;
+      try {
+        fn(i);
+      } catch (...) {
+        errors[i] = std::current_exception();
+      }
+      done.fetch_add(1);
+    }
+  };
+  const bool bar = progress && n >= 8 && ::isatty(2) == 1;
+  std::vector<std::thread> pool;
+  for (std::size_t k = 1; k < threads; ++k) pool.emplace_back(worker);
+  if (bar) {
+    // The calling thread draws; the pool (at least one thread) works.
+    if (pool.empty()) pool.emplace_back(worker);
+    std::size_t shown = static_cast<std::size_t>(-1);
+    for (;;) {
+      const std::size_t d = done.load();
+      if (d != shown) {
+        const std::size_t width = 30, filled = width * d / n;
+        fmt::print(stderr, "\r[{}{}] {}/{} trials", std::string(filled, '#'), std::string(width - filled, ' '), d, n);
+        std::fflush(stderr);
+        shown = d;
+      }
+      if (d == n) break;
+      std::this_thread::sleep_for(std::chrono::milliseconds(100));
+    }
+    fmt::print(stderr, "\r{}\r", std::string(60, ' '));
+  } else {
+    worker();
+  }
+  for (auto& t : pool) t.join();
+  for (auto& e : errors) {
+    if (e) std::rethrow_exception(e);
+  }
+}
+
+namespace {
+extern "C" void on_signal(int sig) {
+  io::remove_temporaries_on_signal();
+  ::_exit(sig == SIGINT ? kInterrupted : 128 + sig);
+}
+}  // namespace
+
+void run_guarded(const std::function<void()>& fn) {
+  std::signal(SIGINT, on_signal);
+  std::signal(SIGTERM, on_signal);
+  std::signal(SIGPIPE, SIG_IGN);
+  try {
+    fn();
+  } catch (const io::InputError& e) {
+    throw Error{kInputData, e.what()};
+  } catch (const io::IoError& e) {
+    throw Error{kIo, e.what()};
+  } catch (const std::invalid_argument& e) {
+    throw Error{kUsage, e.what()};
+  }
+}
+
+}  // namespace gyrogonio::cli

@@ -1,0 +1,94 @@
+#pragma once
+/// @file common.hpp
+/// What the subcommands share: input options (column map, units, axis maps, tilt offsets,
+/// calibration), method parameters with the paper's defaults, --config files, error mapping onto
+/// the exit codes, input expansion (directories, globs) and the printing convention.
+#include "gyrogonio/registry.hpp"
+#include "io/trial.hpp"
+
+#include <gyrogonio/knee.hpp>
+#include <gyrogonio/methods.hpp>
+
+#include <CLI/CLI.hpp>
+
+#include <functional>
+#include <string>
+#include <vector>
+
+namespace gyrogonio::cli {
+
+/// Input options shared by every subcommand that reads trials.
+struct InputOptions {
+  std::vector<std::string> map;
+  std::string accel_unit{"g"};
+  std::string gyro_unit{"dps"};
+  std::string thigh_axes{"x=ax,y=ay,z=gz"};
+  std::string shank_axes{"x=ax,y=ay,z=gz"};
+  double thigh_tilt_offset_deg{0.0};
+  double shank_tilt_offset_deg{0.0};
+  std::string calibration;
+  double max_gap_s{0.25};
+
+  /// Throws Error{kUsage} for a bad option, Error{kInputData}/Error{kIo} for a bad calibration file.
+  io::TrialOptions to_trial_options(bool require_reference) const;
+};
+void add_input_options(CLI::App* app, InputOptions& o);
+
+/// Method parameters (one set for both segments, the paper's defaults).
+struct MethodOptions {
+  SegmentParams seg{};
+  std::string reset_rule{"cumulative"};
+  double velocity_lowpass_hz{0.0};
+  double thigh_previous_null_dps{std::numeric_limits<double>::quiet_NaN()};  ///< NaN: sidecar or 0
+  double shank_previous_null_dps{std::numeric_limits<double>::quiet_NaN()};
+  double sample_rate_hz{0.0};  ///< 0: 1 / median dt of the trial
+
+  /// KneeParams for one trial, taking methods A/D's previous-day nulls from the options, then
+  /// from the trial's sidecar, else 0. Validated at `rate_hz` (Error{kUsage} when out of range).
+  KneeParams knee_params(std::optional<double> thigh_sidecar, std::optional<double> shank_sidecar,
+                         double rate_hz) const;
+};
+void add_method_options(CLI::App* app, MethodOptions& o);
+
+enum class Convention { kFlexion, kIncluded };
+Convention parse_convention(const std::string& s);
+/// Knee angle as printed: flexion, or the paper's included angle 180° − flexion.
+inline double convert_angle(Convention c, double flexion_deg) noexcept {
+  return c == Convention::kIncluded ? 180.0 - flexion_deg : flexion_deg;
+}
+inline double convert_rate(Convention c, double flexion_dps) noexcept {
+  return c == Convention::kIncluded ? -flexion_dps : flexion_dps;
+}
+
+/// Parses a --methods list such as "A,B,E,F,acc" (library parse_method); Error{kUsage} on failure.
+std::vector<Method> parse_methods(const std::vector<std::string>& names);
+/// Parses --cutoffs "none,10,5": 0 stands for none (unfiltered). Error{kUsage} on failure.
+std::vector<double> parse_cutoffs(const std::vector<std::string>& items);
+std::string cutoff_label(double hz);  ///< "unfiltered" or "10 Hz"
+
+/// Adds `--config FILE` to a subcommand: INI/TOML keys are option long names; values given on the
+/// command line win. CLI11 reads config files only for the main app, so apply_config() does it.
+void add_config_option(CLI::App* app, std::string& path);
+void apply_config(CLI::App* app, const std::string& path);
+
+/// Expands directories (recursively, trial files only: *.csv except *.nulls.csv, plus extensions
+/// with a registered loader) and globs, sorted, duplicates removed. Error{kUsage} when empty.
+std::vector<std::string> expand_inputs(const std::vector<std::string>& args);
+
+/// Runs `fn`, mapping the I/O layer's and the library's exceptions onto Error with exit codes:
+/// io::InputError → 3, io::IoError → 4, std::invalid_argument → 2. Also installs a SIGINT/SIGTERM
+/// handler that removes temporaries and exits 130.
+void run_guarded(const std::function<void()>& fn);
+
+/// Calls fn(i) for every i in [0, n) on up to `jobs` threads (0 = hardware threads). Draws a
+/// progress bar on stderr when `progress` is set, stderr is a terminal and n >= 8. When calls
+/// throw, the exception of the lowest index is rethrown, so failures are deterministic too.
+void parallel_for(std::size_t n, int jobs, bool progress, const std::function<void(std::size_t)>& fn);
+
+/// Prints "gyrogonio: warning: ..." lines to stderr.
+void warn(const std::string& message);
+
+/// Shortest round-trip decimal of a double ("nan", "inf" for non-finite).
+std::string fmt_double(double v);
+
+}  // namespace gyrogonio::cli

@@ -1,0 +1,84 @@
+#pragma once
+/// @file results.hpp
+/// Per-trial evaluation (RMS errors of every method against the reference, as in Williamson &
+/// Andrews 2001), and its JSON-lines form for `eval --results` and `summarize`.
+#include "cli/common.hpp"
+#include "io/trial.hpp"
+
+#include <gyrogonio/methods.hpp>
+
+#include <cmath>
+#include <cstdint>
+#include <string>
+#include <vector>
+
+namespace gyrogonio::cli {
+
+/// The metrics of one row (a method, the accelerometer at a cut-off, or the goniometer at a
+/// cut-off) on one trial. NaN when not available (e.g. no truth columns).
+struct RowResult {
+  std::string row;         ///< "A".."F", "acc" / "acc@10" (cut-off in Hz), "gonio" / "gonio@10"
+  double angle_ref{NAN};   ///< RMS angle error vs the processed reference (2nd-order 2.5 Hz zero-phase), deg
+  double vel_ref{NAN};     ///< RMS velocity error vs its difference (eq. 10), deg/s
+  double angle_raw{NAN};   ///< vs the unfiltered reference
+  double vel_raw{NAN};
+  double angle_true{NAN};  ///< vs true_knee_deg (simulated trials)
+  double vel_true{NAN};
+};
+inline constexpr int kMetricCount = 6;
+inline constexpr const char* kMetricNames[kMetricCount] = {"angle_ref", "vel_ref", "angle_raw",
+                                                           "vel_raw", "angle_true", "vel_true"};
+double metric(const RowResult& r, int k) noexcept;
+void set_metric(RowResult& r, int k, double v) noexcept;
+
+struct TrialResult {
+  std::string trial;        ///< the path as given
+  std::size_t samples{0};
+  double rate_hz{NAN};
+  double duration_s{NAN};
+  std::vector<RowResult> rows;
+  std::vector<std::string> warnings;  ///< not part of the JSON line
+};
+
+/// What eval computes for each trial.
+struct EvalSettings {
+  std::vector<Method> methods;
+  std::vector<double> cutoffs;  ///< accelerometer and goniometer rows; 0 = unfiltered
+  MethodOptions params;
+  double ref_cutoff_hz{2.5};
+  int ref_order{2};
+};
+
+/// One method's output over a whole trial.
+struct Series {
+  std::vector<double> knee_deg, knee_vel_dps;
+  std::vector<std::uint32_t> flags;
+};
+Series run_method(const io::Trial& t, Method m, const KneeParams& p, double rate_hz, const AccelOnlyParams& acc = {});
+
+/// The nominal rate for a trial under these settings (option, else 1 / median dt).
+double trial_rate(const io::Trial& t, const MethodOptions& p);
+
+/// Causal Butterworth low-pass of each finite run (steady state at the run's first sample), as a
+/// real-time system would filter; NaN stays NaN. cutoff 0 returns x.
+std::vector<double> causal_lowpass(std::span<const double> x, int order, double cutoff_hz, double rate_hz);
+
+/// Evaluates one loaded trial (it must have a reference).
+TrialResult evaluate_trial(const io::Trial& t, const EvalSettings& s);
+
+/// Row key for the accelerometer / goniometer at a cut-off.
+std::string row_key(const std::string& base, double cutoff_hz);
+/// Splits a key into its base ("acc", "gonio", or a method) and cut-off (0 when none).
+std::pair<std::string, double> split_row_key(const std::string& key);
+
+/// One JSON line (no trailing newline); numbers round-trip exactly; NaN is null.
+std::string to_json_line(const TrialResult& r);
+/// Reads a .jsonl file written by to_json_line; InputError with file:line:column when malformed.
+std::vector<TrialResult> read_json_lines(const std::string& path);
+
+/// JSON string literal with escapes.
+std::string json_string(std::string_view s);
+/// A number, or null for NaN/Inf.
+std::string json_number(double v);
+
+}  // namespace gyrogonio::cli
