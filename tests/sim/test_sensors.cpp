@@ -100,6 +100,7 @@ TEST_CASE("each error switch changes only the columns it is about", "[sim][senso
       {"fes vibration gyro", {{{"--fes-vib-gyro-dps", "15"}}, {}, kGyro}},
       {"fes pickup accel", {{{"--fes-pickup-accel-g", "0.3"}}, {}, kAccel}},
       {"fes pickup gyro", {{{"--fes-pickup-gyro-dps", "30"}}, {}, kGyro}},
+      {"soft-tissue impacts", {{{"--impact-g", "0.3"}}, {}, kAccel}},
       {"anti-alias filter", {{{"--aa-cutoff-hz", "40"}}, {{"--fes-vib-gyro-dps", "15"}}, kGyro}},
       {"gonio noise", {{{"--gonio-noise-deg", "0.3"}}, {}, {"ref_knee_deg"}}},
       {"gonio nonlinearity", {{{"--gonio-nonlinearity-deg", "2"}}, {}, {"ref_knee_deg"}}},

@@ -74,6 +74,8 @@ void SimConfig::validate() const {
           "in [1, 0.45 * rate_hz * oversample] Hz");
   require(fes_pickup_tau_s > 0.0 && fes_pickup_tau_s <= 0.1, "fes_pickup_tau_s", fes_pickup_tau_s, "in (0, 0.1] s");
   require(fes_shank_factor >= 0.0 && fes_shank_factor <= 10.0, "fes_shank_factor", fes_shank_factor, "in [0, 10]");
+  require(impact_hz >= 1.0 && impact_hz <= 0.45 * rate_hz * oversample, "impact_hz", impact_hz,
+          "in [1, 0.45 * rate_hz * oversample] Hz");
   require(oversample >= 1 && oversample <= 100, "oversample", oversample, "in [1, 100]");
   require(aa_cutoff_hz == 0.0 || aa_cutoff_hz < 0.5 * rate_hz * oversample, "aa_cutoff_hz", aa_cutoff_hz,
           "0 (off) or below half the internal rate (rate_hz * oversample / 2)");
@@ -134,6 +136,8 @@ const std::vector<ParamInfo>& param_table() {
       {"--fes-pickup-tau-s", "FES artefacts while stimulated (0 switches an effect off)", "decay time of a pick-up spike, s", false, D{[](SimConfig& c) -> double& { return c.fes_pickup_tau_s; }}},
       {"--fes-shank-factor", "FES artefacts while stimulated (0 switches an effect off)", "shank artefacts relative to the thigh's (the shank cluster is away from the electrodes)", false, D{[](SimConfig& c) -> double& { return c.fes_shank_factor; }}},
 
+      {"--impact-g", "Soft tissue (0 switches an effect off)", "peak wobble of a cluster on the soft tissue after a seat contact (thigh; seat-off 0.3x, shank 0.3x, paraplegic 1.5x) or heel strike (shank 2x, thigh 1x), g", true, D{[](SimConfig& c) -> double& { return c.impact_g; }}},
+      {"--impact-hz", "Soft tissue (0 switches an effect off)", "wobble frequency (damping ratio 0.3), Hz", false, D{[](SimConfig& c) -> double& { return c.impact_hz; }}},
       {"--oversample", "Acquisition (0 switches an effect off)", "internal rate of the artefact path = rate_hz x oversample", false, I{[](SimConfig& c) -> int& { return c.oversample; }}},
       {"--aa-cutoff-hz", "Acquisition (0 switches an effect off)", "4th-order Butterworth anti-alias filter on the artefact path before sampling, Hz", true, D{[](SimConfig& c) -> double& { return c.aa_cutoff_hz; }}},
       {"--jitter-s", "Acquisition (0 switches an effect off)", "timestamp jitter, RMS, s (t_s records the actual instants)", true, D{[](SimConfig& c) -> double& { return c.jitter_s; }}},

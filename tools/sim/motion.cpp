@@ -231,10 +231,12 @@ class SitStandBuilder {
       m_.shank_tilt.add_step(t0, 0.40 * T, lean);
       m_.shank_tilt.add_step(t0 + 0.40 * T, 0.55 * T, s_target - shank_ - lean);
       m_.thigh_tilt.add_step(t0 + 0.30 * T, 0.65 * T, th_target - thigh_);
+      m_.impacts.push_back({t0 + 0.30 * T, 0, 0.3});  // seat-off
     } else {
       m_.shank_tilt.add_step(t0, 0.45 * T, lean);
       m_.shank_tilt.add_step(t0 + 0.45 * T, 0.55 * T, s_target - shank_ - lean);
       m_.thigh_tilt.add_step(t0 + 0.25 * T, 0.75 * T, th_target - thigh_);
+      m_.impacts.push_back({t0 + 0.25 * T, 0, 0.3});  // seat-off
     }
     shank_ = s_target;
     thigh_ = th_target;
@@ -249,7 +251,10 @@ class SitStandBuilder {
     const double lean = deg(vary(8.0));
     m_.shank_tilt.add_step(t0, 0.5 * T, lean);
     m_.shank_tilt.add_step(t0 + 0.5 * T, 0.5 * T, s_target - shank_ - lean);
-    m_.thigh_tilt.add_step(t0, (para_ ? 0.75 : 0.85) * T, th_target - thigh_);
+    const double contact = t0 + (para_ ? 0.75 : 0.85) * T;
+    m_.thigh_tilt.add_step(t0, contact - t0, th_target - thigh_);
+    m_.impacts.push_back({contact, 0, para_ ? 1.5 : 1.0});  // seat contact (a paraplegic lands harder)
+    m_.impacts.push_back({contact, 1, 0.3});
     shank_ = s_target;
     thigh_ = th_target;
     m_.moving.push_back({t0, t0 + T});
@@ -319,7 +324,7 @@ void model_sit_stand(const SimConfig& c, Motion& m, Rng& rng) {
   const int reps = c.reps > 0 ? c.reps : 1;
   const auto tremor = [&](double t0, double dur) {  // hand tremor while moving the model
     for (auto* p : {&m.thigh_tilt, &m.shank_tilt}) {
-      p->add_sine(deg(0.3), rng.uniform(3.0, 6.0), rng.uniform(0, 2 * kPi), t0, t0 + dur, dur / 4.0);
+      p->add_sine(deg(0.15), rng.uniform(1.5, 4.0), rng.uniform(0, 2 * kPi), t0, t0 + dur, dur / 4.0);
     }
   };
   for (int i = 0; i < reps; ++i) {
@@ -398,6 +403,13 @@ void walking(const SimConfig& c, Motion& m, Rng& rng) {
   m.anchor_x.add_sine(0.01, 2.0 * f, 2.0 * ph + 1.0, on, off, ramp);
   if (c.fes == "stand") m.fes_on.push_back({on, off});
   m.moving.push_back({on, off});
+  // Heel strikes once per stride, when the thigh is furthest forward (sin(ωt + ph) = 1).
+  const double first = (kPi / 2.0 - ph) / (2.0 * kPi * f);
+  for (double th = first; th < off - ramp; th += 1.0 / f) {
+    if (th < on + ramp) continue;
+    m.impacts.push_back({th, 1, 2.0});
+    m.impacts.push_back({th, 0, 1.0});
+  }
   m.duration_s = dur;
 }
 

@@ -20,7 +20,7 @@ constexpr double kRad2Deg = 180.0 / kPi;
 enum Stream : std::uint32_t {
   kGyroNull = 10, kGyroBetweenDays, kGyroRandomWalk, kGyroThermal, kGyroNoise, kGyroScale,
   kAccelNoise = 20, kAccelOffset, kAccelScale, kAccelMisalign,
-  kFesVibration = 30, kFesPickup,
+  kFesVibration = 30, kFesPickup, kImpact,
   kJitter = 40, kDrop,
   kGonioNoise = 50, kGonioNonlinearity, kGonioCrosstalk, kGonioSlip,
 };
@@ -101,8 +101,11 @@ Artefacts make_artefacts(const SimConfig& c, const Motion& m, std::uint32_t seg,
   const double vib[3] = {c.fes_vib_accel_g * factor, c.fes_vib_accel_g * factor, c.fes_vib_gyro_dps * factor};
   const double pick[3] = {c.fes_pickup_accel_g * factor, c.fes_pickup_accel_g * factor,
                           c.fes_pickup_gyro_dps * factor};
-  const bool any_vib = vib[0] > 0 || vib[2] > 0, any_pick = pick[0] > 0 || pick[2] > 0;
-  if (m.fes_on.empty() || (!any_vib && !any_pick)) return a;
+  const bool any_vib = !m.fes_on.empty() && (vib[0] > 0 || vib[2] > 0);
+  const bool any_pick = !m.fes_on.empty() && (pick[0] > 0 || pick[2] > 0);
+  bool any_impact = false;
+  for (const auto& im : m.impacts) any_impact = any_impact || (im.segment == static_cast<int>(seg) && c.impact_g > 0);
+  if (!any_vib && !any_pick && !any_impact) return a;
   a.any = true;
   a.hr_rate = c.rate_hz * c.oversample;
   const double dt = 1.0 / a.hr_rate;
@@ -148,6 +151,25 @@ Artefacts make_artefacts(const SimConfig& c, const Motion& m, std::uint32_t seg,
           const double avg = tau * (std::exp(-(lo - tp) / tau) - std::exp(-(hi - tp) / tau)) / dt;
           for (std::size_t ch = 0; ch < 3; ++ch) a.hr[ch][i] += pa[ch] * avg;
         }
+      }
+    }
+  }
+  // Soft-tissue wobble: the cluster rings on the soft tissue after an impact, a damped
+  // translation (no rotation, so the gyro does not see it) along a random in-plane direction.
+  if (any_impact) {
+    Rng ri(c.seed, kImpact, seg);
+    const double zeta = 0.3, wn = 2.0 * kPi * c.impact_hz, wd = wn * std::sqrt(1.0 - zeta * zeta);
+    for (const auto& im : m.impacts) {
+      const double dir = ri.uniform(0, 2 * kPi), peak = c.impact_g * im.scale * ri.uniform(0.7, 1.0);
+      if (im.segment != static_cast<int>(seg)) continue;
+      const auto i0 = static_cast<std::size_t>(std::max(0.0, std::ceil(im.t_s * a.hr_rate)));
+      for (std::size_t i = i0; i < n; ++i) {
+        const double tau = static_cast<double>(i) * dt - im.t_s;
+        if (tau * zeta * wn > 12.0) break;
+        // Normalised so that the largest swing is about amp.
+        const double ring = peak * 1.2 * std::exp(-zeta * wn * tau) * std::sin(wd * tau);
+        a.hr[0][i] += ring * std::cos(dir);
+        a.hr[1][i] += ring * std::sin(dir);
       }
     }
   }

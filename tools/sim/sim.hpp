@@ -85,6 +85,13 @@ struct Motion {
   double duration_s{0};
   std::vector<Interval> fes_on;  ///< stimulated periods
   std::vector<Interval> moving;  ///< periods of deliberate movement (goniometer slip happens in one)
+  /// Seat contacts, seat-offs and heel strikes: they set the soft tissue under a cluster ringing.
+  struct Impact {
+    double t_s;
+    int segment;   ///< 0 thigh, 1 shank
+    double scale;  ///< relative to SimConfig::impact_g
+  };
+  std::vector<Impact> impacts;
 };
 
 /// Segment lengths and cluster mounting (distance along the segment from its distal joint and
@@ -133,7 +140,7 @@ struct SimConfig {
   // motion
   double sweep_deg{95.0}, sweep_s{2.0}, still_s{2.0};
   double rise_s{2.2}, rest_s{4.0};
-  double swing_deg{20.0}, swing_hz{0.75};
+  double swing_deg{15.0}, swing_hz{0.75};
   double stride_hz{0.9};
   double sway_deg{0.4};
   double variability{0.15};
@@ -167,6 +174,10 @@ struct SimConfig {
   double fes_pickup_gyro_dps{30.0};
   double fes_pickup_tau_s{0.002};
   double fes_shank_factor{0.3};
+
+  // soft tissue under the clusters
+  double impact_g{0.3};   ///< peak wobble acceleration after a seat contact or heel strike (×scale)
+  double impact_hz{12.0};  ///< wobble frequency; damping ratio 0.3
 
   // acquisition
   int oversample{10};
