@@ -11,10 +11,14 @@
 /// | D      | previous day                 | auto (eqs. 8–9)  |
 /// | E      | start of trial               | auto             |
 /// | F      | auto                         | auto             |
+///
+/// Beside them: `acc` (the accelerometers alone, the paper's comparison) and `robust` (robust.hpp,
+/// not in the paper).
 
 #include "gyrogonio/knee.hpp"
 #include "gyrogonio/nuller.hpp"
 #include "gyrogonio/resetter.hpp"
+#include "gyrogonio/robust.hpp"
 
 #include <array>
 #include <stdexcept>
@@ -31,10 +35,14 @@ template <class S> using MethodD = KneeEstimator<S, PreviousDayNuller, AutoReset
 template <class S> using MethodE = KneeEstimator<S, StartOfTrialNuller, AutoResetter>;
 template <class S> using MethodF = KneeEstimator<S, AutoNuller, AutoResetter>;
 
-enum class Method { A, B, C, D, E, F, Acc };
+enum class Method { A, B, C, D, E, F, Acc, Robust };
 
+/// The paper's methods and its accelerometer-only comparison (the rows of its tables).
 inline constexpr std::array<Method, 7> kAllMethods{Method::A, Method::B, Method::C, Method::D,
                                                    Method::E, Method::F, Method::Acc};
+/// Every method parse_method() accepts: kAllMethods and Robust.
+inline constexpr std::array<Method, 8> kEveryMethod{Method::A, Method::B, Method::C, Method::D,
+                                                    Method::E, Method::F, Method::Acc, Method::Robust};
 
 inline constexpr std::string_view method_name(Method m) noexcept {
   switch (m) {
@@ -45,13 +53,14 @@ inline constexpr std::string_view method_name(Method m) noexcept {
     case Method::E: return "E";
     case Method::F: return "F";
     case Method::Acc: return "acc";
+    case Method::Robust: return "robust";
   }
   return "?";
 }
 
-/// "A".."F" (either case) or "acc"; throws std::invalid_argument listing the choices.
+/// "A".."F", "acc" or "robust" (any case); throws std::invalid_argument listing the choices.
 inline Method parse_method(std::string_view s) {
-  for (Method m : kAllMethods) {
+  for (Method m : kEveryMethod) {
     const std::string_view n = method_name(m);
     if (s.size() == n.size()) {
       bool eq = true;
@@ -63,7 +72,7 @@ inline Method parse_method(std::string_view s) {
       if (eq) return m;
     }
   }
-  throw std::invalid_argument("unknown method '" + std::string(s) + "': expected one of A, B, C, D, E, F, acc");
+  throw std::invalid_argument("unknown method '" + std::string(s) + "': expected one of A, B, C, D, E, F, acc, robust");
 }
 
 /// Any method, chosen at run time. update() dispatches through std::visit on a variant that never
@@ -72,10 +81,13 @@ template <class Scalar>
 class AnyKneeEstimator {
  public:
   using Variant = std::variant<MethodA<Scalar>, MethodB<Scalar>, MethodC<Scalar>, MethodD<Scalar>,
-                               MethodE<Scalar>, MethodF<Scalar>, AccelOnlyKneeEstimator<Scalar>>;
+                               MethodE<Scalar>, MethodF<Scalar>, AccelOnlyKneeEstimator<Scalar>,
+                               RobustKneeEstimator<Scalar>>;
 
-  AnyKneeEstimator(Method m, const KneeParams& p, double sample_rate_hz, const AccelOnlyParams& acc = {})
-      : method_(m), v_(make(m, p, sample_rate_hz, acc)) {}
+  /// `robust` reads `robust` (and from `p` the ranges, gaps and velocity low-pass); `acc` reads `acc`.
+  AnyKneeEstimator(Method m, const KneeParams& p, double sample_rate_hz, const AccelOnlyParams& acc = {},
+                   const RobustParams& robust = {})
+      : method_(m), v_(make(m, p, sample_rate_hz, acc, robust)) {}
 
   KneeOutput<Scalar> update(double t_s, const ClusterSample<Scalar>& thigh, const ClusterSample<Scalar>& shank) noexcept {
     return std::visit([&](auto& e) noexcept { return e.update(t_s, thigh, shank); }, v_);
@@ -88,7 +100,8 @@ class AnyKneeEstimator {
   Variant& variant() noexcept { return v_; }
 
  private:
-  static Variant make(Method m, const KneeParams& p, double rate, const AccelOnlyParams& acc) {
+  static Variant make(Method m, const KneeParams& p, double rate, const AccelOnlyParams& acc,
+                      const RobustParams& robust) {
     switch (m) {
       case Method::A: return Variant{std::in_place_index<0>, p, rate};
       case Method::B: return Variant{std::in_place_index<1>, p, rate};
@@ -97,6 +110,7 @@ class AnyKneeEstimator {
       case Method::E: return Variant{std::in_place_index<4>, p, rate};
       case Method::F: return Variant{std::in_place_index<5>, p, rate};
       case Method::Acc: return Variant{std::in_place_index<6>, acc, rate};
+      case Method::Robust: return Variant{std::in_place_index<7>, p, rate, robust};
     }
     throw std::invalid_argument("unknown method");
   }

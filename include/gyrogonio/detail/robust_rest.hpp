@@ -1,0 +1,194 @@
+#pragma once
+/// @file detail/robust_rest.hpp
+/// Sliding-window statistics for the robust method's rest detector: gyro mean and SD, the
+/// specific-force SD and the least-squares slope of the accelerometer tilt over the last
+/// rest_window_s. Storage is allocated once; statistics are computed in two passes at each check
+/// (every rest_check_period_s), so there is no running-sum cancellation to manage.
+
+#include "gyrogonio/detail/ring.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <cstddef>
+
+namespace gyrogonio::detail {
+
+struct RestStats {
+  double gyro_mean_dps{0.0};
+  double gyro_sd_dps{0.0};
+  double accel_sd_g{0.0};            ///< sqrt(var ax + var ay)
+  double accel_tilt_slope_dps{0.0};  ///< least-squares slope of the accelerometer tilt over the window
+};
+
+class RestWindow {
+ public:
+  RestWindow() = default;
+  explicit RestWindow(std::size_t n) : n_(n < 3 ? 3 : n), t_(n_), gz_(n_), ax_(n_), ay_(n_), tilt_(n_) {}
+
+  void push(double t_s, double gz, double ax, double ay, double acc_tilt_deg) noexcept {
+    t_.push(t_s);
+    gz_.push(gz);
+    ax_.push(ax);
+    ay_.push(ay);
+    tilt_.push(acc_tilt_deg);
+  }
+  void clear() noexcept {
+    t_.clear();
+    gz_.clear();
+    ax_.clear();
+    ay_.clear();
+    tilt_.clear();
+  }
+  bool full() const noexcept { return t_.size() >= n_; }
+  std::size_t capacity() const noexcept { return n_; }
+
+  /// Precondition: full().
+  RestStats stats() const noexcept {
+    const double n = static_cast<double>(n_);
+    double mt = 0, mg = 0, mx = 0, my = 0, mtl = 0;
+    for (std::size_t i = 0; i < n_; ++i) {
+      mt += t_.back(i) - t_.back(0);
+      mg += gz_.back(i);
+      mx += ax_.back(i);
+      my += ay_.back(i);
+      mtl += tilt_.back(i);
+    }
+    mt /= n;
+    mg /= n;
+    mx /= n;
+    my /= n;
+    mtl /= n;
+    double sg = 0, sa = 0, stt = 0, sty = 0;
+    for (std::size_t i = 0; i < n_; ++i) {
+      const double dg = gz_.back(i) - mg, dx = ax_.back(i) - mx, dy = ay_.back(i) - my;
+      const double dt = t_.back(i) - t_.back(0) - mt, dl = tilt_.back(i) - mtl;
+      sg += dg * dg;
+      sa += dx * dx + dy * dy;
+      stt += dt * dt;
+      sty += dt * dl;
+    }
+    RestStats s;
+    s.gyro_mean_dps = mg;
+    s.gyro_sd_dps = std::sqrt(sg / n);
+    s.accel_sd_g = std::sqrt(sa / n);
+    s.accel_tilt_slope_dps = stt > 0.0 ? sty / stt : 0.0;
+    return s;
+  }
+
+ private:
+  std::size_t n_{3};
+  Ring<double> t_{3}, gz_{3}, ax_{3}, ay_{3}, tilt_{3};
+};
+
+}  // namespace gyrogonio::detail
+
+namespace gyrogonio::detail {
+
+/// Bridges a clipped gyro: while |gz| sits at full scale the true rate is above it. The excess over
+/// full scale is modelled as the cubic τ(T − τ)(a + bτ) that leaves full scale with the slope seen
+/// just before clipping and returns with the slope seen just after, so its area is
+/// (α_in + α_out)·T²/12. While clipped, the rate is extrapolated with the previous clip's duration;
+/// once kSlopeSamples clean samples follow the clip, the tilt is corrected by the area not yet
+/// integrated. The excess is never negative: the estimate never falls below full scale.
+class ClipBridge {
+ public:
+  static constexpr int kSlopeSamples = 4;
+
+  /// A clean (unclipped, finite) gyro sample.
+  void clean(double t_s, double gz) noexcept {
+    if (state_ == kIn) {
+      state_ = kAfter;
+      T_ = t_s - t0_;
+      after_ = 0;
+      n_hist_ = 0;
+    }
+    push(t_s, gz);
+    if (state_ == kAfter && ++after_ >= kSlopeSamples) finish(true);
+  }
+
+  /// A clipped sample at full scale `full_dps` (> 0) with sign `sign`; returns the estimated |rate|.
+  double clipped(double t_s, double full_dps, double sign) noexcept {
+    if (state_ == kAfter) finish(n_hist_ >= 2);  // clipped again before the exit slope was measured
+    if (state_ == kIn && sign != sign_) {
+      T_ = t_s - t0_;
+      finish(false);
+    }
+    if (state_ != kIn) start(t_s, sign);
+    const double tau = t_s - t0_;
+    const double T = std::max(last_T_, tau + 1e-9);
+    return full_dps + std::max(0.0, slope_in_ * tau * (1.0 - tau / T));
+  }
+
+  /// The part of this sample's integrated rate above full scale, degrees.
+  void integrated(double excess_deg) noexcept {
+    if (state_ == kIn) integrated_ += excess_deg;
+  }
+
+  /// Tilt correction (degrees, signed) owed by clips measured so far; resets it.
+  double take_correction() noexcept {
+    const double c = pending_;
+    pending_ = 0.0;
+    return c;
+  }
+
+  bool active() const noexcept { return state_ == kIn; }
+  void reset() noexcept { *this = ClipBridge{}; }
+
+ private:
+  enum State { kIdle, kIn, kAfter };
+  struct TG {
+    double t, g;
+  };
+
+  void push(double t_s, double gz) noexcept {
+    for (int i = kSlopeSamples - 1; i > 0; --i) hist_[i] = hist_[i - 1];
+    hist_[0] = {t_s, gz};
+    if (n_hist_ < kSlopeSamples) ++n_hist_;
+  }
+
+  void start(double t_s, double sign) noexcept {
+    sign_ = sign;
+    t0_ = t_s;
+    T_ = 0.0;
+    integrated_ = 0.0;
+    slope_in_ = n_hist_ >= 2 ? std::max(0.0, sign * slope()) : 0.0;
+    state_ = kIn;
+  }
+
+  void finish(bool have_exit_slope) noexcept {
+    const double slope_out = have_exit_slope ? std::max(0.0, -sign_ * slope()) : slope_in_;
+    const double area = (slope_in_ + slope_out) * T_ * T_ / 12.0;
+    pending_ += sign_ * (area - integrated_);
+    last_T_ = T_;
+    state_ = kIdle;
+    integrated_ = 0.0;
+  }
+
+  double slope() const noexcept {
+    double mt = 0, mg = 0;
+    for (int i = 0; i < n_hist_; ++i) {
+      mt += hist_[i].t;
+      mg += hist_[i].g;
+    }
+    mt /= n_hist_;
+    mg /= n_hist_;
+    double stt = 0, stg = 0;
+    for (int i = 0; i < n_hist_; ++i) {
+      stt += (hist_[i].t - mt) * (hist_[i].t - mt);
+      stg += (hist_[i].t - mt) * (hist_[i].g - mg);
+    }
+    return stt > 0 ? stg / stt : 0.0;
+  }
+
+  TG hist_[kSlopeSamples]{};
+  int n_hist_{0};
+  State state_{kIdle};
+  double sign_{1.0};
+  double t0_{0.0}, T_{0.0}, last_T_{0.0};
+  double slope_in_{0.0};
+  double integrated_{0.0};
+  double pending_{0.0};
+  int after_{0};
+};
+
+}  // namespace gyrogonio::detail

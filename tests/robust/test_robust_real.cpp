@@ -1,0 +1,132 @@
+// The robust method on real sensor noise: BROAD trial 02 (Laidig et al., Data 6(7):72, 2021), one
+// hand-held IMU with an optical reference, converted to the project's single-segment columns in
+// ../shared/real-data/broad-02/ (not part of the repository: the test skips when it is absent).
+#include "gyrogonio/gyrogonio.hpp"
+
+#include <catch2/catch_test_macros.hpp>
+
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <string>
+#include <vector>
+
+using namespace gyrogonio;
+
+namespace {
+
+struct Broad {
+  std::vector<double> t, ax, ay, gz, ref, offplane;
+  std::vector<int> movement;
+};
+
+std::filesystem::path broad_path() {
+  // CI and the developer tree both keep shared/ beside the clone.
+  const auto p = std::filesystem::path(GYROGONIO_SOURCE_DIR) / ".." / "shared" / "real-data" / "broad-02" /
+                 "broad_02_slow_rotation.csv";
+  return std::filesystem::exists(p) ? p : std::filesystem::path{};
+}
+
+Broad load(const std::filesystem::path& p) {
+  std::ifstream in(p);
+  std::string line;
+  std::getline(in, line);  // t_s,ax_g,ay_g,gz_dps,ref_tilt_deg,movement,ref_incl3d_deg,gyr_offplane_dps
+  Broad b;
+  while (std::getline(in, line)) {
+    std::istringstream ss(line);
+    std::string f[8];
+    for (auto& x : f) std::getline(ss, x, ',');
+    auto num = [](const std::string& s) { return s == "nan" ? std::nan("") : std::stod(s); };
+    b.t.push_back(num(f[0]));
+    b.ax.push_back(num(f[1]));
+    b.ay.push_back(num(f[2]));
+    b.gz.push_back(num(f[3]));
+    b.ref.push_back(num(f[4]));
+    b.movement.push_back(static_cast<int>(num(f[5])));
+    b.offplane.push_back(num(f[7]));
+  }
+  return b;
+}
+
+/// RMS of (estimate − reference) with the constant mounting offset between the optical and the
+/// inertial frame removed: the offset is the mean difference over the initial rest (t < 30 s).
+template <class Est>
+std::pair<double, double> tilt_rms(const Broad& b, Est& e, std::vector<std::uint32_t>* flags = nullptr) {
+  std::vector<double> est(b.t.size());
+  for (std::size_t i = 0; i < b.t.size(); ++i) {
+    const auto o = e.update(b.t[i], ClusterSample<double>{b.ax[i], b.ay[i], b.gz[i]});
+    est[i] = o.tilt_deg;
+    if (flags) flags->push_back(o.flags);
+  }
+  double off = 0;
+  int n = 0;
+  for (std::size_t i = 0; i < b.t.size(); ++i) {
+    if (b.t[i] > 2.0 && b.t[i] < 30.0 && std::isfinite(b.ref[i])) {
+      off += std::remainder(est[i] - b.ref[i], 360.0);
+      ++n;
+    }
+  }
+  off /= n;
+  double all = 0, planar = 0;
+  int na = 0, np = 0;
+  for (std::size_t i = 0; i < b.t.size(); ++i) {
+    if (!std::isfinite(b.ref[i]) || b.t[i] < 2.0) continue;
+    const double d = std::remainder(est[i] - b.ref[i] - off, 360.0);
+    all += d * d;
+    ++na;
+    if (b.offplane[i] < 5.0) {
+      planar += d * d;
+      ++np;
+    }
+  }
+  return {std::sqrt(all / na), std::sqrt(planar / np)};
+}
+
+}  // namespace
+
+TEST_CASE("BROAD trial 02: real noise, rest detection and tilt", "[robust][real]") {
+  const auto path = broad_path();
+  if (path.empty()) SKIP("../shared/real-data/broad-02 not present");
+  const Broad b = load(path);
+  REQUIRE(b.t.size() > 50000);
+  const double rate = (static_cast<double>(b.t.size()) - 1) / (b.t.back() - b.t.front());
+
+  RobustSegmentEstimator<double> robust(RobustParams{}, rate);
+  std::vector<std::uint32_t> flags;
+  const auto [r_all, r_planar] = tilt_rms(b, robust, &flags);
+  SegmentParams sp;
+  SegmentEstimator<double, AutoNuller, AutoResetter> f(sp, rate);
+  std::vector<std::uint32_t> fflags;
+  const auto [f_all, f_planar] = tilt_rms(b, f, &fflags);
+  std::printf("BROAD 02 tilt RMS (deg): robust %.2f (near-planar rows %.2f), method F %.2f (%.2f)\n", r_all,
+              r_planar, f_all, f_planar);
+  CAPTURE(r_all, r_planar, f_all, f_planar);
+
+  // The initial 34 s are rest: the robust detector says so; the paper's σ = 0.1° test never fires.
+  int rest = 0, n = 0, f_nulls = 0;
+  for (std::size_t i = 0; i < b.t.size(); ++i) {
+    if (b.t[i] > 3.0 && b.t[i] < 33.0) {
+      ++n;
+      rest += (flags[i] & kAtRest) ? 1 : 0;
+      f_nulls += (fflags[i] & kNullUpdated) ? 1 : 0;
+    }
+  }
+  CHECK(rest > 0.9 * n);
+  CHECK(f_nulls == 0);
+  // rest is not claimed through the movement phase
+  int rest_moving = 0, moving = 0;
+  for (std::size_t i = 0; i < b.t.size(); ++i) {
+    if (b.movement[i] == 1 && std::abs(b.gz[i]) > 20.0) {
+      ++moving;
+      rest_moving += (flags[i] & kAtRest) ? 1 : 0;
+    }
+  }
+  CHECK(rest_moving == 0);
+  CHECK(moving > 1000);
+  // the null at rest is the rest's mean gyro (0.20 °/s)
+  CHECK(std::abs(robust.null_dps() - 0.2) < 0.3);
+  CHECK(r_planar < f_planar);
+  CHECK(r_all < f_all);
+}
