@@ -18,13 +18,16 @@ if(NOT Eigen3_FOUND)
 endif()
 
 # --- the header-only library -------------------------------------------------
-add_library(gyrogonio INTERFACE)
-add_library(gyrogonio::gyrogonio ALIAS gyrogonio)
-target_include_directories(gyrogonio INTERFACE
+# The CMake target is gyrogonio_headers (the executable is `gyrogonio`); it is exported and
+# aliased as gyrogonio::gyrogonio, the only name users see.
+add_library(gyrogonio_headers INTERFACE)
+add_library(gyrogonio::gyrogonio ALIAS gyrogonio_headers)
+set_target_properties(gyrogonio_headers PROPERTIES EXPORT_NAME gyrogonio)
+target_include_directories(gyrogonio_headers INTERFACE
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
-target_compile_features(gyrogonio INTERFACE cxx_std_20)
-target_link_libraries(gyrogonio INTERFACE Eigen3::Eigen)
+target_compile_features(gyrogonio_headers INTERFACE cxx_std_20)
+target_link_libraries(gyrogonio_headers INTERFACE Eigen3::Eigen)
 
 # Warning flags for the project's own targets (never added to CMAKE_CXX_FLAGS).
 add_library(gyrogonio_warnings INTERFACE)
@@ -50,7 +53,7 @@ endif()
 if(GYROGONIO_INSTALL)
   set(GYROGONIO_CMAKE_DIR ${CMAKE_INSTALL_DATADIR}/cmake/gyrogonio)
   install(DIRECTORY include/gyrogonio DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
-  install(TARGETS gyrogonio EXPORT gyrogonioTargets)
+  install(TARGETS gyrogonio_headers EXPORT gyrogonioTargets)
   install(EXPORT gyrogonioTargets NAMESPACE gyrogonio:: DESTINATION ${GYROGONIO_CMAKE_DIR})
   configure_package_config_file(cmake/gyrogonioConfig.cmake.in
     ${CMAKE_CURRENT_BINARY_DIR}/gyrogonioConfig.cmake INSTALL_DESTINATION ${GYROGONIO_CMAKE_DIR})
