@@ -1,5 +1,7 @@
 // `gyrogonio simulate`: write simulated trials with ground truth, one at a time, as a scenario
 // set with its manifest, or regenerated from a manifest.
+#include "cmd_simulate.hpp"
+
 #include "gyrogonio/registry.hpp"
 #include "sim.hpp"
 
@@ -143,6 +145,8 @@ void run_simulate(const SimulateOptions& o) {
   write_trial(o.config, o.output);
 }
 
+}  // namespace
+
 void setup_simulate(CLI::App& app) {
   auto opts = std::make_shared<SimulateOptions>();
   std::string footer = "Scenarios:\n";
@@ -182,8 +186,8 @@ void setup_simulate(CLI::App& app) {
   });
 }
 
+namespace {
 const Registrar reg{10, setup_simulate};
-
 }  // namespace
 
 }  // namespace gyrogonio::cli
