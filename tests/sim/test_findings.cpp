@@ -189,3 +189,16 @@ TEST_CASE("findings: a previous-day null without resets (method A) drifts by ten
     CHECK(shipped_results().at(name).min(&Errors::a_max_tilt_err_deg) >= 20.0);
   }
 }
+
+TEST_CASE("findings: over a 10 min trial auto-nulling keeps up with the thermal drift", "[sim][findings][long]") {
+  gs::SimConfig c;
+  c.scenario = "long";
+  c.seed = 901;
+  c.duration_s = 600.0;
+  const Errors e = run_methods(c);
+  fmt::print("\nlong trial (600 s, seed 901): knee RMS vs truth (deg):");
+  for (const auto m : gg::kAllMethods) fmt::print(" {}={:.2f}", gg::method_name(m), e.knee_rms_deg.at(m));
+  fmt::print("\n");
+  CHECK(e.knee_rms_deg.at(gg::Method::C) < e.knee_rms_deg.at(gg::Method::B));
+  CHECK(e.knee_rms_deg.at(gg::Method::F) < e.knee_rms_deg.at(gg::Method::C));
+}

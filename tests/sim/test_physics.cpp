@@ -7,6 +7,7 @@
 #include <catch2/generators/catch_generators.hpp>
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <numbers>
 #include <string>
@@ -191,4 +192,28 @@ TEST_CASE("the artefact path is low-passed before sampling: a tone above Nyquist
   CHECK(above_on < 0.2 * above_off);      // 4th-order at 40 Hz: |H(70 Hz)| ≈ 0.1
   CHECK(below_on > 0.9 * below_off);      // in-band artefacts are kept
   CHECK(below_on < 1.02 * below_off);
+}
+
+TEST_CASE("the anti-alias filter is a 4th-order Butterworth (gains from scipy)", "[sim][physics]") {
+  // Golden values: scipy.signal.sosfreqz(scipy.signal.butter(4, 40, fs=1000, output='sos'),
+  //                                      worN=[0, 25, 40, 70, 140], fs=1000)
+  const std::array<std::pair<double, double>, 5> golden{
+      {{0.0, 1.0}, {25.0, 0.98884439}, {40.0, 0.70710678}, {70.0, 0.10149693}, {140.0, 0.0051944}}};
+  for (const auto& [hz, gain] : golden) {
+    CAPTURE(hz);
+    gs::AntiAlias f(40.0, 1000.0);
+    double c = 0, s = 0, dc = 0;
+    const int n = 4000;
+    for (int i = 0; i < n; ++i) {
+      const double t = i / 1000.0;
+      const double x = hz == 0.0 ? 1.0 : std::sin(2 * kPi * hz * t);
+      const double y = f.update(x);
+      if (i < n / 2) continue;  // let the transient die
+      c += y * std::cos(2 * kPi * hz * t);
+      s += y * std::sin(2 * kPi * hz * t);
+      dc += y;
+    }
+    const double got = hz == 0.0 ? dc / (n / 2) : 2.0 * std::hypot(c, s) / (n / 2);
+    CHECK(got == Catch::Approx(gain).epsilon(2e-3));
+  }
 }

@@ -32,55 +32,55 @@ using S = std::function<std::string&(SimConfig&)>;
 void SimConfig::validate() const {
   bool known = false;
   for (const auto& s : scenarios()) known = known || s.first == scenario;
-  if (!known) throw std::invalid_argument(fmt::format("scenario: unknown '{}'", scenario));
+  if (!known) throw std::invalid_argument(fmt::format("--scenario: unknown '{}'", scenario));
   if (!one_of(profile, {"able", "paraplegic"}))
-    throw std::invalid_argument(fmt::format("profile: '{}' must be able or paraplegic", profile));
+    throw std::invalid_argument(fmt::format("--profile: '{}' must be able or paraplegic", profile));
   if (!one_of(fes, {"off", "stand", "on"}))
-    throw std::invalid_argument(fmt::format("fes: '{}' must be off, stand or on", fes));
-  require(rate_hz >= 10.0 && rate_hz <= 10000.0, "rate_hz", rate_hz, "in [10, 10000] Hz");
-  require(duration_s >= 0.0 && duration_s <= 86400.0, "duration_s", duration_s, "in [0, 86400] s");
-  require(reps >= 0 && reps <= 1000, "reps", reps, "in [0, 1000]");
-  require(sweep_deg > 0.0 && sweep_deg <= 170.0, "sweep_deg", sweep_deg, "in (0, 170] deg");
-  require(sweep_s >= 0.2 && sweep_s <= 60.0, "sweep_s", sweep_s, "in [0.2, 60] s");
-  require(still_s >= 0.0 && still_s <= 600.0, "still_s", still_s, "in [0, 600] s");
-  require(rise_s >= 0.5 && rise_s <= 20.0, "rise_s", rise_s, "in [0.5, 20] s");
-  require(rest_s >= 0.5 && rest_s <= 600.0, "rest_s", rest_s, "in [0.5, 600] s");
-  require(swing_deg >= 0.0 && swing_deg <= 45.0, "swing_deg", swing_deg, "in [0, 45] deg");
-  require(swing_hz > 0.0 && swing_hz <= 3.0, "swing_hz", swing_hz, "in (0, 3] Hz");
-  require(stride_hz > 0.0 && stride_hz <= 2.0, "stride_hz", stride_hz, "in (0, 2] Hz");
-  require(sway_deg >= 0.0 && sway_deg <= 5.0, "sway_deg", sway_deg, "in [0, 5] deg");
-  require(variability >= 0.0 && variability <= 0.5, "variability", variability, "in [0, 0.5]");
-  require(body.thigh_length_m > 0.05 && body.thigh_length_m < 2.0, "thigh_length_m", body.thigh_length_m, "in (0.05, 2) m");
-  require(body.shank_length_m > 0.05 && body.shank_length_m < 2.0, "shank_length_m", body.shank_length_m, "in (0.05, 2) m");
-  require(body.thigh_cluster_m >= 0.0 && body.thigh_cluster_m <= body.thigh_length_m, "thigh_cluster_m",
+    throw std::invalid_argument(fmt::format("--fes: '{}' must be off, stand or on", fes));
+  require(rate_hz >= 10.0 && rate_hz <= 10000.0, "--rate-hz", rate_hz, "in [10, 10000] Hz");
+  require(duration_s >= 0.0 && duration_s <= 86400.0, "--duration-s", duration_s, "in [0, 86400] s");
+  require(reps >= 0 && reps <= 1000, "--reps", reps, "in [0, 1000]");
+  require(sweep_deg > 0.0 && sweep_deg <= 170.0, "--sweep-deg", sweep_deg, "in (0, 170] deg");
+  require(sweep_s >= 0.2 && sweep_s <= 60.0, "--sweep-s", sweep_s, "in [0.2, 60] s");
+  require(still_s >= 0.0 && still_s <= 600.0, "--still-s", still_s, "in [0, 600] s");
+  require(rise_s >= 0.5 && rise_s <= 20.0, "--rise-s", rise_s, "in [0.5, 20] s");
+  require(rest_s >= 0.5 && rest_s <= 600.0, "--rest-s", rest_s, "in [0.5, 600] s");
+  require(swing_deg >= 0.0 && swing_deg <= 45.0, "--swing-deg", swing_deg, "in [0, 45] deg");
+  require(swing_hz > 0.0 && swing_hz <= 3.0, "--swing-hz", swing_hz, "in (0, 3] Hz");
+  require(stride_hz > 0.0 && stride_hz <= 2.0, "--stride-hz", stride_hz, "in (0, 2] Hz");
+  require(sway_deg >= 0.0 && sway_deg <= 5.0, "--sway-deg", sway_deg, "in [0, 5] deg");
+  require(variability >= 0.0 && variability <= 0.5, "--variability", variability, "in [0, 0.5]");
+  require(body.thigh_length_m > 0.05 && body.thigh_length_m < 2.0, "--thigh-length-m", body.thigh_length_m, "in (0.05, 2) m");
+  require(body.shank_length_m > 0.05 && body.shank_length_m < 2.0, "--shank-length-m", body.shank_length_m, "in (0.05, 2) m");
+  require(body.thigh_cluster_m >= 0.0 && body.thigh_cluster_m <= body.thigh_length_m, "--thigh-cluster-m",
           body.thigh_cluster_m, "in [0, thigh_length_m]");
-  require(body.shank_cluster_m >= 0.0 && body.shank_cluster_m <= body.shank_length_m, "shank_cluster_m",
+  require(body.shank_cluster_m >= 0.0 && body.shank_cluster_m <= body.shank_length_m, "--shank-cluster-m",
           body.shank_cluster_m, "in [0, shank_length_m]");
-  require(std::abs(body.thigh_offset_m) <= 0.3, "thigh_offset_m", body.thigh_offset_m, "in [-0.3, 0.3] m");
-  require(std::abs(body.shank_offset_m) <= 0.3, "shank_offset_m", body.shank_offset_m, "in [-0.3, 0.3] m");
+  require(std::abs(body.thigh_offset_m) <= 0.3, "--thigh-offset-m", body.thigh_offset_m, "in [-0.3, 0.3] m");
+  require(std::abs(body.shank_offset_m) <= 0.3, "--shank-offset-m", body.shank_offset_m, "in [-0.3, 0.3] m");
   SimConfig self = *this;  // the table hands out references into a config
   for (const auto& p : param_table()) {
     if (!p.is_error) continue;
     if (const auto* d = std::get_if<D>(&p.ref)) require((*d)(self) >= 0.0, p.flag, (*d)(self), ">= 0");
     if (const auto* i = std::get_if<I>(&p.ref)) require((*i)(self) >= 0, p.flag, (*i)(self), ">= 0");
   }
-  require(gyro_thermal_tau_s > 0.0, "gyro_thermal_tau_s", gyro_thermal_tau_s, "> 0 s");
-  require(gyro_adc_bits == 0 || (gyro_adc_bits >= 4 && gyro_adc_bits <= 24), "gyro_adc_bits", gyro_adc_bits,
+  require(gyro_thermal_tau_s > 0.0, "--gyro-thermal-tau-s", gyro_thermal_tau_s, "> 0 s");
+  require(gyro_adc_bits == 0 || (gyro_adc_bits >= 4 && gyro_adc_bits <= 24), "--gyro-adc-bits", gyro_adc_bits,
           "0 (off) or in [4, 24]");
-  require(accel_adc_bits == 0 || (accel_adc_bits >= 4 && accel_adc_bits <= 24), "accel_adc_bits", accel_adc_bits,
+  require(accel_adc_bits == 0 || (accel_adc_bits >= 4 && accel_adc_bits <= 24), "--accel-adc-bits", accel_adc_bits,
           "0 (off) or in [4, 24]");
-  require(accel_misalign_deg <= 20.0, "accel_misalign_deg", accel_misalign_deg, "<= 20 deg");
-  require(fes_hz >= 1.0 && fes_hz <= 0.45 * rate_hz * oversample, "fes_hz", fes_hz,
+  require(accel_misalign_deg <= 20.0, "--accel-misalign-deg", accel_misalign_deg, "<= 20 deg");
+  require(fes_hz >= 1.0 && fes_hz <= 0.45 * rate_hz * oversample, "--fes-hz", fes_hz,
           "in [1, 0.45 * rate_hz * oversample] Hz");
-  require(fes_pickup_tau_s > 0.0 && fes_pickup_tau_s <= 0.1, "fes_pickup_tau_s", fes_pickup_tau_s, "in (0, 0.1] s");
-  require(fes_shank_factor >= 0.0 && fes_shank_factor <= 10.0, "fes_shank_factor", fes_shank_factor, "in [0, 10]");
-  require(impact_hz >= 1.0 && impact_hz <= 0.45 * rate_hz * oversample, "impact_hz", impact_hz,
+  require(fes_pickup_tau_s > 0.0 && fes_pickup_tau_s <= 0.1, "--fes-pickup-tau-s", fes_pickup_tau_s, "in (0, 0.1] s");
+  require(fes_shank_factor >= 0.0 && fes_shank_factor <= 10.0, "--fes-shank-factor", fes_shank_factor, "in [0, 10]");
+  require(impact_hz >= 1.0 && impact_hz <= 0.45 * rate_hz * oversample, "--impact-hz", impact_hz,
           "in [1, 0.45 * rate_hz * oversample] Hz");
-  require(oversample >= 1 && oversample <= 100, "oversample", oversample, "in [1, 100]");
-  require(aa_cutoff_hz == 0.0 || aa_cutoff_hz < 0.5 * rate_hz * oversample, "aa_cutoff_hz", aa_cutoff_hz,
-          "0 (off) or below half the internal rate (rate_hz * oversample / 2)");
-  require(jitter_s <= 0.2 / rate_hz, "jitter_s", jitter_s, "<= 0.2 / rate_hz s");
-  require(drop_prob <= 0.5, "drop_prob", drop_prob, "in [0, 0.5]");
+  require(oversample >= 1 && oversample <= 100, "--oversample", oversample, "in [1, 100]");
+  require(aa_cutoff_hz == 0.0 || aa_cutoff_hz < 0.5 * rate_hz * oversample, "--aa-cutoff-hz", aa_cutoff_hz,
+          "0 (off) or below half the internal rate (rate_hz * oversample / 2); useful below rate_hz / 2");
+  require(jitter_s <= 0.2 / rate_hz, "--jitter-s", jitter_s, "<= 0.2 / rate_hz s");
+  require(drop_prob <= 0.5, "--drop-prob", drop_prob, "in [0, 0.5]");
 }
 
 const std::vector<ParamInfo>& param_table() {
