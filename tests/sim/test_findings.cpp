@@ -202,3 +202,57 @@ TEST_CASE("findings: over a 10 min trial auto-nulling keeps up with the thermal 
   CHECK(e.knee_rms_deg.at(gg::Method::C) < e.knee_rms_deg.at(gg::Method::B));
   CHECK(e.knee_rms_deg.at(gg::Method::F) < e.knee_rms_deg.at(gg::Method::C));
 }
+
+TEST_CASE("findings: FES raises the high-frequency residual, the gyro method's stays below the accelerometer's",
+          "[sim][findings][fes]") {
+  // Table 5 of the paper: quiet standing without and with FES, open bandwidth and 10 Hz.
+  struct Residuals {
+    double gyro_angle, acc_angle, gonio_angle, gyro_vel, acc_vel;
+  };
+  const auto residuals = [](const gs::SimConfig& c, double cutoff_hz) {
+    const gs::Trial tr = gs::simulate(c);
+    const std::size_t n = tr.rows.size();
+    std::vector<double> t(n), ref(n);
+    for (std::size_t i = 0; i < n; ++i) {
+      t[i] = tr.rows[i].t_s;
+      ref[i] = tr.rows[i].ref_knee_deg;
+    }
+    const auto from = static_cast<std::ptrdiff_t>(c.rate_hz);  // after initialisation
+    const auto knee = [&](gg::Method m, bool velocity) {
+      gg::AnyKneeEstimator<double> est(m, gg::KneeParams{}, c.rate_hz);
+      std::vector<double> k(n), v(n);
+      for (std::size_t i = 0; i < n; ++i) {
+        const auto& r = tr.rows[i];
+        const auto o = est.update(r.t_s, {r.thigh_ax_g, r.thigh_ay_g, r.thigh_gz_dps}, {r.shank_ax_g, r.shank_ay_g, r.shank_gz_dps});
+        k[i] = o.knee_deg;
+        v[i] = o.knee_vel_dps;
+      }
+      if (velocity && m == gg::Method::Acc) v = gg::difference_velocity(t, k);
+      std::vector<double> x(velocity ? v.begin() + from : k.begin() + from, velocity ? v.end() : k.end());
+      return gg::hf_residual_rms(x, c.rate_hz, cutoff_hz);
+    };
+    const std::vector<double> g(ref.begin() + from, ref.end());
+    return Residuals{knee(gg::Method::E, false), knee(gg::Method::Acc, false), gg::hf_residual_rms(g, c.rate_hz, cutoff_hz),
+                     knee(gg::Method::E, true), knee(gg::Method::Acc, true)};
+  };
+  std::map<std::string, gs::SimConfig> trials;
+  for (const auto& e : gs::scenario_set("shipped"))
+    if (e.file.rfind("quiet_standing", 0) == 0) trials[e.file] = e.config;
+  REQUIRE(trials.size() == 2);
+  for (const double cutoff : {0.0, 10.0}) {
+    const Residuals off = residuals(trials.at("quiet_standing.csv"), cutoff);
+    const Residuals on = residuals(trials.at("quiet_standing_fes.csv"), cutoff);
+    fmt::print("\nHF residual RMS, quiet standing, {} (without FES / with FES):\n"
+               "  angle (deg): gonio {:.3f} / {:.3f}, gyro E {:.3f} / {:.3f}, accel {:.3f} / {:.3f}\n"
+               "  velocity (deg/s): gyro E {:.2f} / {:.2f}, accel {:.2f} / {:.2f}\n",
+               cutoff == 0.0 ? "no filter" : "10 Hz", off.gonio_angle, on.gonio_angle, off.gyro_angle, on.gyro_angle,
+               off.acc_angle, on.acc_angle, off.gyro_vel, on.gyro_vel, off.acc_vel, on.acc_vel);
+    CAPTURE(cutoff);
+    CHECK(on.gyro_angle > off.gyro_angle);
+    CHECK(on.acc_angle > off.acc_angle);
+    CHECK(on.gyro_vel > off.gyro_vel);
+    CHECK(on.acc_vel > off.acc_vel);
+    CHECK(on.gyro_angle < on.acc_angle);
+    CHECK(on.gyro_vel < on.acc_vel);
+  }
+}

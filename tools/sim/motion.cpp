@@ -279,7 +279,7 @@ void sit_stand(const SimConfig& c, Motion& m, Rng& rng, bool long_trial) {
   b.rest_sitting(std::max(2.0, b.vary(c.rest_s)));
   const int reps = c.reps > 0 ? c.reps : 2;
   const double target = long_trial ? (c.duration_s > 0 ? c.duration_s : 600.0) : 0.0;
-  for (int i = 0; long_trial ? b.now() < target - 60.0 : i < reps; ++i) {
+  for (int i = 0; long_trial ? (i == 0 || b.now() < target - 60.0) : i < reps; ++i) {
     const double tr = b.rise(b.vary(c.rise_s));
     b.rest_standing(long_trial ? rng.uniform(5.0, 30.0) : b.vary(c.rest_s));
     const double ts = b.sit(b.vary(c.rise_s * 1.1));
