@@ -41,15 +41,25 @@ foreach(f include/gyrogonio/gyrogonio.hpp include/gyrogonio/butterworth.hpp incl
   endif()
 endforeach()
 
+# The README's example is the consumer's main program: extract it, so the README cannot go stale.
+file(READ "${SOURCE_DIR}/README.md" readme)
+string(REGEX MATCH "<!-- readme-example:begin -->[^`]*```cpp\n(.*)```[^`]*<!-- readme-example:end -->" _m "${readme}")
+if(NOT CMAKE_MATCH_1)
+  message(FATAL_ERROR "consumer test: README.md has no ```cpp block between the readme-example markers")
+endif()
+file(WRITE "${WORK_DIR}/readme_example.cpp" "${CMAKE_MATCH_1}")
+
 step("configure consumer"
   "${CMAKE_COMMAND}" -S "${CONSUMER_DIR}" -B "${app_build}" -G "${GENERATOR}"
   "-DCMAKE_CXX_COMPILER=${CXX_COMPILER}" "-DCMAKE_BUILD_TYPE=${BUILD_TYPE}"
-  "-DCMAKE_PREFIX_PATH=${prefix}" -DCMAKE_FIND_USE_PACKAGE_REGISTRY=OFF)
+  "-DCMAKE_PREFIX_PATH=${prefix}" -DCMAKE_FIND_USE_PACKAGE_REGISTRY=OFF
+  "-DEXAMPLE_SOURCE=${WORK_DIR}/readme_example.cpp")
 step("build consumer" "${CMAKE_COMMAND}" --build "${app_build}")
 
 step("run headers" "${app_build}/headers")
 step("run example" "${app_build}/example")
 message(STATUS "example output:\n${step_output}")
-if(NOT step_output MATCHES "knee_deg=")
-  message(FATAL_ERROR "consumer test: the example printed no knee_deg:\n${step_output}")
+# The README says what it prints: the still 60° knee, once initialised.
+if(NOT step_output MATCHES "t_s=2.99 knee_deg=60.00 knee_vel_dps=0.00")
+  message(FATAL_ERROR "consumer test: the README example did not print the 60.00° knee it promises:\n${step_output}")
 endif()

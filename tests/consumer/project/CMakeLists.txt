@@ -4,8 +4,11 @@ project(gyrogonio_consumer LANGUAGES CXX)
 
 find_package(gyrogonio 0.1 CONFIG REQUIRED)
 
-# The README's library example.
-add_executable(example ${CMAKE_CURRENT_SOURCE_DIR}/../example.cpp)
+# The README's library example, extracted from README.md by run_consumer_test.cmake.
+if(NOT EXAMPLE_SOURCE)
+  message(FATAL_ERROR "pass -DEXAMPLE_SOURCE=<the README example extracted to a .cpp>")
+endif()
+add_executable(example ${EXAMPLE_SOURCE})
 target_link_libraries(example PRIVATE gyrogonio::gyrogonio)
 
 # Every installed header compiles on its own, with the offline DSP/eval parts too.
