@@ -1,0 +1,164 @@
+// libFuzzer: the LCM bridge's message handlers (tools/bridge/lcm_bridge.hpp), end to end through
+// LCM's own dispatch on memq://: arbitrary bytes on each subscribed channel, messages with the
+// right fingerprint and a fuzzed body, messages of the wrong type (wrong fingerprint), well-formed
+// messages with fuzzed fields (utime, seq and values, including NaN and Inf), and status polls.
+// Checked: nothing crashes; every message of the wrong type counts as malformed; the received
+// counters equal the messages that decode; the status the bridge publishes decodes.
+#include "bridge/lcm_bridge.hpp"
+
+#include <gyrogonio/methods.hpp>
+
+#include <fuzzer/FuzzedDataProvider.h>
+
+#include <cstdint>
+#include <cstdlib>
+#include <limits>
+#include <vector>
+
+using namespace gyrogonio;
+using namespace gyrogonio::bridge;
+
+namespace {
+
+double value(FuzzedDataProvider& in) {
+  switch (in.ConsumeIntegralInRange<int>(0, 7)) {
+    case 0: return std::numeric_limits<double>::quiet_NaN();
+    case 1: return std::numeric_limits<double>::infinity();
+    case 2: return in.ConsumeFloatingPoint<double>();
+    default: return in.ConsumeFloatingPointInRange<double>(-3.0, 3.0);
+  }
+}
+
+template <class Msg>
+std::vector<std::uint8_t> encode(const Msg& m) {
+  std::vector<std::uint8_t> b(static_cast<std::size_t>(m.getEncodedSize()));
+  if (m.encode(b.data(), 0, static_cast<int>(b.size())) < 0) std::abort();
+  return b;
+}
+
+template <class Msg>
+bool decodes(const std::vector<std::uint8_t>& b) {
+  Msg m;
+  return m.decode(b.data(), 0, static_cast<int>(b.size())) >= 0;
+}
+
+struct StatusCatcher {
+  int statuses{0};
+  static void on(const lcm_recv_buf_t* rb, const char*, void* user) {
+    gyrogonio::bridge_status_t s;
+    if (s.decode(rb->data, 0, static_cast<int>(rb->data_size)) < 0) std::abort();
+    ++static_cast<StatusCatcher*>(user)->statuses;
+  }
+};
+
+/// Known finding (docs/reliability.md): BridgeCore subtracts seq numbers and utimes, and sums seq
+/// gaps into `dropped`, in int64_t, which overflows (undefined behaviour) for seq or utime values
+/// far apart. Until that is fixed the fuzzer keeps seq within ±2^40 and utime within ±2^61 so that
+/// it can look for anything else.
+void clamp_counters(std::vector<std::uint8_t>& msg, int chan) {
+  auto clamp_to = [](std::int64_t& v, std::int64_t lim) { v = v > lim ? lim : v < -lim ? -lim : v; };
+
+  if (chan == 0 || chan == 1) {
+    raw_cluster_t m;
+    if (m.decode(msg.data(), 0, static_cast<int>(msg.size())) < 0) return;
+    clamp_to(m.utime, std::int64_t{1} << 61);
+    clamp_to(m.seq, std::int64_t{1} << 40);
+    const int used = m.getEncodedSize();
+    std::vector<std::uint8_t> tail(msg.begin() + used, msg.end());  // trailing bytes stay
+    msg = encode(m);
+    msg.insert(msg.end(), tail.begin(), tail.end());
+  } else if (chan == 2) {
+    raw_pair_t m;
+    if (m.decode(msg.data(), 0, static_cast<int>(msg.size())) < 0) return;
+    clamp_to(m.utime, std::int64_t{1} << 61);
+    clamp_to(m.seq, std::int64_t{1} << 40);
+    const int used = m.getEncodedSize();
+    std::vector<std::uint8_t> tail(msg.begin() + used, msg.end());
+    msg = encode(m);
+    msg.insert(msg.end(), tail.begin(), tail.end());
+  }
+}
+
+}  // namespace
+
+extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
+  FuzzedDataProvider in(data, size);
+  lcm_t* lcm = lcm_create("memq://");
+  if (lcm == nullptr) std::abort();
+  {
+    static const char* kMethods[] = {"A", "C", "F", "acc"};
+    const Method m = parse_method(kMethods[in.ConsumeIntegralInRange<int>(0, 3)]);
+    BridgeParams bp;
+    bp.rate_hz = in.ConsumeBool() ? 100.0 : 1000.0;
+    bp.timeout_s = in.ConsumeBool() ? 0.5 : 1e-6;
+    bp.status_period_s = in.ConsumeBool() ? 1.0 : 1e-6;
+    const Channels ch = Channels::from_prefix("GYROGONIO");
+    LcmBridge<AnyKneeEstimator<double>> bridge(lcm, lcm, ch, "F", AnyKneeEstimator<double>(m, KneeParams{}, bp.rate_hz),
+                                               bp, ClockMode::kLog);
+    StatusCatcher catcher;
+    lcm_subscription_t* st = lcm_subscribe(lcm, ch.status.c_str(), &StatusCatcher::on, &catcher);
+    std::int64_t wrong_type = 0, thigh_ok = 0, shank_ok = 0;
+    int n = 0;
+    while (in.remaining_bytes() > 0 && n++ < 2000) {
+      const int op = in.ConsumeIntegralInRange<int>(0, 15);
+      const int chan = op & 3;  // thigh, shank, pair, an unsubscribed channel
+      const int mode = (op >> 2) & 3;
+      std::vector<std::uint8_t> msg;
+      bool is_wrong_type = false;
+      if (mode == 0) {  // arbitrary bytes
+        msg = in.ConsumeBytes<std::uint8_t>(in.ConsumeIntegralInRange<std::size_t>(0, 200));
+      } else if (mode == 1) {  // the right fingerprint, a fuzzed body
+        msg = chan == 2 ? encode(raw_pair_t{}) : encode(raw_cluster_t{});
+        const auto body = in.ConsumeBytes<std::uint8_t>(in.ConsumeIntegralInRange<std::size_t>(0, 120));
+        msg.resize(8);
+        msg.insert(msg.end(), body.begin(), body.end());
+      } else if (mode == 2) {  // well-formed, fuzzed fields
+        if (chan == 2) {
+          raw_pair_t p{};
+          p.utime = in.ConsumeIntegral<std::int64_t>();
+          p.seq = in.ConsumeIntegral<std::int64_t>();
+          p.thigh_ax_g = value(in); p.thigh_ay_g = value(in); p.thigh_gz_dps = value(in);
+          p.shank_ax_g = value(in); p.shank_ay_g = value(in); p.shank_gz_dps = value(in);
+          p.has_raw = in.ConsumeBool();
+          msg = encode(p);
+        } else {
+          raw_cluster_t c{};
+          c.utime = in.ConsumeBool() ? in.ConsumeIntegral<std::int64_t>()
+                                     : in.ConsumeIntegralInRange<std::int64_t>(0, 100'000'000);
+          c.seq = in.ConsumeBool() ? in.ConsumeIntegral<std::int64_t>() : in.ConsumeIntegralInRange<std::int64_t>(0, 10'000);
+          c.ax_g = value(in); c.ay_g = value(in); c.gz_dps = value(in);
+          msg = encode(c);
+        }
+      } else {  // the other raw type, or an output type, on a raw channel: wrong fingerprint
+        if (chan == 2) msg = encode(raw_cluster_t{});
+        else if (in.ConsumeBool()) msg = encode(raw_pair_t{});
+        else msg = encode(knee_t{});
+        is_wrong_type = chan != 3;
+      }
+      clamp_counters(msg, chan);
+      const std::string& name = chan == 0 ? ch.raw_thigh : chan == 1 ? ch.raw_shank : chan == 2 ? ch.raw_pair : ch.knee;
+      if (chan == 0 || chan == 1) {
+        if (decodes<raw_cluster_t>(msg)) ++(chan == 0 ? thigh_ok : shank_ok);
+        else if (!is_wrong_type && mode != 2) is_wrong_type = true;  // undecodable: counted as malformed too
+      } else if (chan == 2) {
+        if (decodes<raw_pair_t>(msg)) { ++thigh_ok; ++shank_ok; }
+        else is_wrong_type = true;
+      }
+      wrong_type += is_wrong_type;
+      if (lcm_publish(lcm, name.c_str(), msg.data(), static_cast<unsigned>(msg.size())) != 0) std::abort();
+      while (bridge.step(0) > 0) {
+      }
+      if (bridge.counters().malformed != wrong_type) std::abort();
+    }
+    bridge.publish_status();
+    while (lcm_handle_timeout(lcm, 0) > 0) {
+    }
+    const auto& core = bridge.core();
+    if (core.health(Cluster::kThigh).received != thigh_ok || core.health(Cluster::kShank).received != shank_ok)
+      std::abort();
+    if (catcher.statuses < 1) std::abort();
+    lcm_unsubscribe(lcm, st);
+  }
+  lcm_destroy(lcm);
+  return 0;
+}
