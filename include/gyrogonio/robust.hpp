@@ -20,16 +20,18 @@
 /// - **Rest detection** from the gyro and the accelerometer together, over rest_window_s, with
 ///   thresholds a factor above each sensor's measured noise; at rest the null moves toward the mean
 ///   gyro minus the accelerometer tilt's slope (so slow postural sway does not bias it).
-/// - **A bias bound** relative to the last trusted null (one held through a long rest), and slow
-///   bias tracking during motion from the drift of the correction itself (a PI complementary filter).
+/// - **A bias bound** relative to the last trusted null (one held through a long rest), and optional
+///   slow bias tracking during motion from the drift of the correction itself (the integral path of
+///   a PI complementary filter; off by default, see RobustParams::bias_motion_tau_s).
 /// - **Chain compensation.** The cluster's own tangential and centripetal acceleration (from its
 ///   gyro and the gyro's derivative) and the acceleration of its joint (from the other segment's
 ///   rate, angular acceleration and the current knee angle) are subtracted from the specific force,
 ///   for a chain whose hip (or ankle) is taken as fixed. fit_chain_geometry() estimates the
 ///   distances from a recording.
 /// - **Saturation.** A gyro at full scale suspends nulling and marks the tilt kUncertain until the
-///   correction, with a shorter time constant, has re-converged; clipped accelerometer samples are
-///   left out of the correction.
+///   correction has re-converged (reconverge_s, with tau_recover_s); the rate above full scale is
+///   bridged by a cubic through the slopes on entry and exit (detail::ClipBridge); clipped
+///   accelerometer samples are left out of the correction.
 /// - **Alignment.** A static pose of stated angles removes each cluster's mounting offset.
 
 #include "gyrogonio/butterworth.hpp"
@@ -80,7 +82,7 @@ struct ChainGeometry {
 struct RobustParams {
   double init_window_s{1.0};      ///< initial tilt, null and sensor noise measured over this (the subject still). Default 1 s
   double tau_motion_s{1.0};       ///< correction time constant while moving. Default 1 s
-  double tau_rest_s{0.5};         ///< correction time constant at rest. Default 0.5 s
+  double tau_rest_s{1.0};         ///< correction time constant at rest (a shorter one measured no better). Default 1 s
   double tau_recover_s{1.0};      ///< correction time constant after saturation or a time gap. Default 1 s
   double reconverge_s{1.5};       ///< kUncertain is held this long after the last saturated sample or gap. Default 1.5 s
   double rest_window_s{1.0};      ///< rest-detection window. Default 1 s
@@ -93,7 +95,7 @@ struct RobustParams {
   double rest_null_tau_s{2.0};    ///< at rest the null approaches the rest estimate with this time constant. Default 2 s
   double trusted_rest_s{3.0};     ///< a rest this long makes the null "trusted" (the bound's centre). Default 3 s
   double bias_bound_dps{1.5};     ///< the null stays within this of the last trusted null. Default 1.5 °/s
-  double bias_motion_tau_s{60.0}; ///< slow bias tracking during motion; 0 = off. Default 60 s
+  double bias_motion_tau_s{0.0};  ///< slow bias tracking during motion, time constant; 0 = off. Default off (see docs/robust.md; 60 s suits a gyro drifting ~1 °/s per minute)
   bool bridge_clipped_gyro{true}; ///< estimate the rate above full scale while clipped (detail::ClipBridge). Default on
   double saturation_margin{0.005};///< |x| >= (1 − margin)·range counts as clipped (ADC codes stop below full scale). Default 0.005
   ChainModel chain{ChainModel::kHipFixed};  ///< specific-force compensation. Default hip fixed (see docs/robust.md)

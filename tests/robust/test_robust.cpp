@@ -236,6 +236,7 @@ TEST_CASE("slow bias tracking during motion follows a drifting gyro", "[robust][
   err.drift_dps_per_min = 1.0;
   const rt::Trial tr = rt::simulate(rt::pendulum(20, 0.75, 300), rt::Body{}, err, kRate, 11);
   RobustParams on, off;
+  on.bias_motion_tau_s = 60.0;
   off.bias_motion_tau_s = 0.0;
   const KneeRun a = run_knee(tr, Method::Robust, {}, on), b = run_knee(tr, Method::Robust, {}, off);
   CAPTURE(a.rms_deg, b.rms_deg);
