@@ -2,3 +2,13 @@
 # bridge's fault handling. The long runs are compute only (8.64 M + 3.6 M samples per method).
 gyrogonio_add_test(test_reliability_invariants test_invariants.cpp)
 gyrogonio_add_test(test_reliability_longrun test_longrun.cpp)
+
+# The corpus runs the gyrogonio executable on every case of tests/cli/bad and corpus/.
+if(TARGET gyrogonio)
+  get_target_property(_rel_gyrogonio_type gyrogonio TYPE)
+  if(_rel_gyrogonio_type STREQUAL "EXECUTABLE")
+    gyrogonio_add_test(test_reliability_corpus test_corpus.cpp)
+    target_compile_definitions(test_reliability_corpus PRIVATE GYROGONIO_EXE="$<TARGET_FILE:gyrogonio>")
+    add_dependencies(test_reliability_corpus gyrogonio)
+  endif()
+endif()
