@@ -1,0 +1,282 @@
+// In-process tests of tools/io (CSV, trials, calibration, atomic output) and of the results
+// file round trip used by `eval --results` / `summarize`.
+#include "cli_support.hpp"
+
+#include "cli/results.hpp"
+#include "io/calibration.hpp"
+#include "io/csv.hpp"
+#include "io/output.hpp"
+#include "io/trial.hpp"
+
+#include <catch2/catch_approx.hpp>
+#include <catch2/catch_test_macros.hpp>
+#include <catch2/matchers/catch_matchers_string.hpp>
+
+#include <random>
+
+using namespace gyrogonio;
+using Catch::Approx;
+using Catch::Matchers::ContainsSubstring;
+using clitest::TempDir;
+using clitest::write_file;
+
+TEST_CASE("parse_double accepts what the documentation says and nothing else", "[io][csv]") {
+  double v = 0;
+  SECTION("numbers") {
+    CHECK((io::parse_double("1.5", v) && v == 1.5));
+    CHECK((io::parse_double("+2e3", v) && v == 2000.0));
+    CHECK((io::parse_double("-.25", v) && v == -0.25));
+    CHECK((io::parse_double("7", v) && v == 7.0));
+    CHECK((io::parse_double("1e-400", v) && v == 0.0));
+    CHECK((io::parse_double("1e400", v) && std::isinf(v)));
+  }
+  SECTION("non-finite and missing") {
+    CHECK((io::parse_double("nan", v) && std::isnan(v)));
+    CHECK((io::parse_double("NaN", v) && std::isnan(v)));
+    CHECK((io::parse_double("-inf", v) && std::isinf(v) && v < 0));
+    CHECK((io::parse_double("Infinity", v) && std::isinf(v)));
+    CHECK((io::parse_double("", v) && std::isnan(v)));
+  }
+  SECTION("garbage") {
+    for (const char* s : {"abc", "1.5x", "--1", "+-1", "1,5", "0x10", "nan(1)", "e5", " 1"}) {
+      INFO(s);
+      CHECK_FALSE(io::parse_double(s, v));
+    }
+  }
+  SECTION("round trip of random doubles") {
+    std::mt19937_64 rng{42};
+    std::uniform_real_distribution<double> u(-1e6, 1e6);
+    for (int i = 0; i < 1000; ++i) {
+      const double x = u(rng);
+      char buf[64];
+      std::snprintf(buf, sizeof buf, "%.17g", x);
+      REQUIRE(io::parse_double(buf, v));
+      CHECK(v == x);
+    }
+  }
+}
+
+TEST_CASE("CsvReader handles BOM, CRLF, blanks, quotes and long files", "[io][csv]") {
+  TempDir d;
+  SECTION("BOM, CRLF, blank lines, spaces and quotes") {
+    write_file(d / "a.csv", "\xEF\xBB\xBF" "a, b ,\"c,d\"\r\n\r\n1, 2 ,\"x\"\"y\"\r\n  \r\n3,4,5");
+    io::CsvReader r(d / "a.csv");
+    REQUIRE(r.header() == std::vector<std::string>{"a", "b", "c,d"});
+    std::vector<std::string_view> f;
+    REQUIRE(r.next(f));
+    CHECK(r.line() == 3);
+    CHECK(f[0] == "1");
+    CHECK(f[1] == "2");
+    CHECK(f[2] == "x\"y");
+    CHECK(r.column(1) == 4);
+    REQUIRE(r.next(f));
+    CHECK(r.line() == 5);
+    CHECK(f[2] == "5");
+    CHECK_FALSE(r.next(f));
+  }
+  SECTION("ragged rows are errors with line and column") {
+    write_file(d / "r.csv", "a,b,c\n1,2,3\n1,2\n");
+    io::CsvReader r(d / "r.csv");
+    std::vector<std::string_view> f;
+    REQUIRE(r.next(f));
+    try {
+      r.next(f);
+      FAIL("no error");
+    } catch (const io::InputError& e) {
+      CHECK(e.line() == 3);
+      CHECK(e.column() == 4);
+      CHECK_THAT(e.what(), ContainsSubstring("ragged row: 2 field(s), the header has 3"));
+    }
+  }
+  SECTION("rows spanning many buffer refills keep their line numbers") {
+    std::string text = "t,x\n";
+    for (int i = 0; i < 20000; ++i) text += std::to_string(i) + "," + std::to_string(i * 0.5) + "\n";
+    write_file(d / "big.csv", text);
+    io::CsvReader r(d / "big.csv", 4096);  // the smallest buffer: forces refills and carries
+    std::vector<std::string_view> f;
+    int i = 0;
+    double v = 0;
+    while (r.next(f)) {
+      REQUIRE(io::parse_double(f[1], v));
+      REQUIRE(v == i * 0.5);
+      REQUIRE(r.line() == static_cast<std::size_t>(i + 2));
+      ++i;
+    }
+    CHECK(i == 20000);
+  }
+  SECTION("a line longer than the buffer grows it") {
+    std::string text = "a,b\n" + std::string(10000, '7') + ",1\n";
+    write_file(d / "long.csv", text);
+    io::CsvReader r(d / "long.csv", 4096);
+    std::vector<std::string_view> f;
+    REQUIRE(r.next(f));
+    CHECK(f[0].size() == 10000);
+  }
+}
+
+namespace {
+const char* kHeader = "t_s,thigh_ax_g,thigh_ay_g,thigh_gz_dps,shank_ax_g,shank_ay_g,shank_gz_dps";
+}
+
+TEST_CASE("TrialStream converts units, maps columns and axes, applies tilt offsets", "[io][trial]") {
+  TempDir d;
+  SECTION("canonical") {
+    write_file(d / "c.csv", std::string(kHeader) + ",extra\n0,1,0,2,0.5,-0.5,3,9\n0.01,1,0,2,0.5,-0.5,3,9\n");
+    io::TrialStream s(d / "c.csv", {});
+    io::TrialRow r;
+    REQUIRE(s.next(r));
+    CHECK(r.thigh.ax_g == 1.0);
+    CHECK(r.shank.gz_dps == 3.0);
+    CHECK(std::isnan(r.ref_knee_deg));
+    CHECK_FALSE(s.has(io::kRefKnee));
+  }
+  SECTION("m/s², rad/s, renamed columns and a remounted cluster") {
+    write_file(d / "m.csv", "time,gx,a1,a2,s_ax,s_ay,s_gz\n0,0.5,9.80665,-4.903325,0,0,1\n");
+    io::TrialOptions o;
+    o.column_map = io::parse_column_map({"t_s=time", "thigh_gz_dps=gx", "thigh_ax_g=a1", "thigh_ay_g=a2",
+                                         "shank_ax_g=s_ax", "shank_ay_g=s_ay", "shank_gz_dps=s_gz"});
+    o.accel_unit = io::AccelUnit::kMps2;
+    o.gyro_unit = io::GyroUnit::kRads;
+    o.thigh_axes = AxisMap::parse("x=-ay,y=ax,z=-gz");
+    io::TrialStream s(d / "m.csv", o);
+    io::TrialRow r;
+    REQUIRE(s.next(r));
+    CHECK(r.thigh.ax_g == Approx(0.5));    // x = −ay = 4.903325 m/s² = 0.5 g
+    CHECK(r.thigh.ay_g == Approx(1.0));    // y = ax = 1 g
+    CHECK(r.thigh.gz_dps == Approx(-0.5 * 180 / std::numbers::pi));
+    CHECK(r.shank.gz_dps == Approx(180 / std::numbers::pi));
+  }
+  SECTION("a static tilt offset is subtracted from the accelerometer tilt") {
+    const double theta = 30.0, offset = 12.0;
+    const double r0 = (theta + offset) * std::numbers::pi / 180;
+    char line[256];
+    std::snprintf(line, sizeof line, "0,%.17g,%.17g,0,1,0,0\n", std::cos(r0), -std::sin(r0));
+    write_file(d / "o.csv", std::string(kHeader) + "\n" + line);
+    io::TrialOptions o;
+    o.thigh_tilt_offset_deg = offset;
+    io::TrialStream s(d / "o.csv", o);
+    io::TrialRow r;
+    REQUIRE(s.next(r));
+    CHECK(accel_tilt_deg(r.thigh.ax_g, r.thigh.ay_g) == Approx(theta).margin(1e-9));
+    CHECK(std::hypot(r.thigh.ax_g, r.thigh.ay_g) == Approx(1.0));
+  }
+  SECTION("errors and tolerated problems") {
+    write_file(d / "dup.csv", std::string(kHeader) + ",t_s\n");
+    CHECK_THROWS_WITH(io::TrialStream(d / "dup.csv", {}), ContainsSubstring("duplicate column 't_s'"));
+    write_file(d / "two.csv", "t_s,a,b,c,d,e\n");
+    io::TrialOptions o;
+    o.column_map = io::parse_column_map({"thigh_ax_g=a", "thigh_ay_g=a"});
+    CHECK_THROWS_WITH(io::TrialStream(d / "two.csv", o), ContainsSubstring("missing column"));
+    CHECK_THROWS_AS(io::parse_column_map({"nonsense=x"}), std::invalid_argument);
+    CHECK_THROWS_AS(io::parse_column_map({"t_s"}), std::invalid_argument);
+    write_file(d / "t.csv", std::string(kHeader) + "\n0,1,0,0,1,0,0\n1,1,0,nan,1,0,0\n2,1,0,0,1,0,0\n1.5,1,0,0,1,0,0\n");
+    io::TrialStream s(d / "t.csv", {});
+    io::TrialRow r;
+    REQUIRE(s.next(r));
+    REQUIRE(s.next(r));
+    REQUIRE(s.next(r));
+    CHECK(s.stats().nonfinite == 1);
+    CHECK(s.stats().gaps == 2);
+    CHECK(s.stats().max_gap_s == 1.0);
+    try {
+      s.next(r);
+      FAIL("no error");
+    } catch (const io::InputError& e) {
+      CHECK(e.line() == 5);
+      CHECK(e.column() == 1);
+    }
+  }
+}
+
+TEST_CASE("load_trial reads optional columns, the nulls sidecar, and dispatches on extension", "[io][trial]") {
+  TempDir d;
+  write_file(d / "x.csv", std::string(kHeader) + ",ref_knee_deg,fes\n0,1,0,0,1,0,0,5,1\n0.01,1,0,0,1,0,0,6,1\n");
+  write_file(d / "x.nulls.csv", "segment,previous_day_null_dps\nthigh,0.25\nshank,-1.5\n");
+  const io::Trial t = io::load_trial(d / "x.csv", {});
+  CHECK(t.size() == 2);
+  CHECK(t.ref_knee_deg == std::vector<double>{5, 6});
+  CHECK(t.fes == std::vector<double>{1, 1});
+  CHECK_FALSE(t.has_truth());
+  CHECK(t.thigh_previous_null_dps == 0.25);
+  CHECK(t.shank_previous_null_dps == -1.5);
+  CHECK(t.sample_rate_hz() == Approx(100.0));
+  CHECK(io::is_trial_file("a/b.csv"));
+  CHECK_FALSE(io::is_trial_file("a/b.nulls.csv"));
+  CHECK_FALSE(io::is_trial_file("a/b.testlog"));
+  io::register_trial_loader(".testlog", [](const std::string& p, const io::TrialOptions&) {
+    io::Trial tr;
+    tr.path = p;
+    tr.t_s = {0, 1};
+    tr.thigh = tr.shank = {{1, 0, 0}, {1, 0, 0}};
+    return tr;
+  });
+  CHECK(io::is_trial_file("a/b.testlog"));
+  CHECK(io::load_trial("whatever.testlog", {}).t_s.size() == 2);
+}
+
+TEST_CASE("calibration files round-trip and are validated", "[io][calibration]") {
+  TempDir d;
+  io::Calibration c;
+  c.at(io::Cluster::kThigh, io::Axis::kAx) = AxisCalibration::from_plus_minus_1g(2650.0, 1450.0);
+  c.at(io::Cluster::kShank, io::Axis::kGz) = AxisCalibration{2048.0, 1.1};
+  write_file(d / "c.csv", io::format_calibration(c));
+  const io::Calibration r = io::read_calibration(d / "c.csv");
+  CHECK(r.at(io::Cluster::kThigh, io::Axis::kAx).offset == 2050.0);
+  CHECK(r.at(io::Cluster::kThigh, io::Axis::kAx).scale == 600.0);
+  CHECK(r.at(io::Cluster::kShank, io::Axis::kGz).scale == 1.1);
+  CHECK(r.apply(io::Cluster::kThigh, {2650.0, 0.0, 0.0}).ax_g == 1.0);
+  write_file(d / "bad.csv", "cluster,axis,offset,scale\nknee,ax,0,1\n");
+  CHECK_THROWS_WITH(io::read_calibration(d / "bad.csv"), ContainsSubstring("bad.csv:2:1: expected cluster"));
+}
+
+TEST_CASE("AtomicOutput never leaves a partial file over an existing one", "[io][output]") {
+  TempDir d;
+  const std::string p = d / "out.csv";
+  write_file(p, "precious\n");
+  {
+    io::AtomicOutput o(p);
+    o.write("half a fi");
+    // destroyed without commit(), as when an exception unwinds
+  }
+  CHECK(clitest::read_file(p) == "precious\n");
+  {
+    io::AtomicOutput o(p);
+    o.write("new\n");
+    o.commit();
+  }
+  CHECK(clitest::read_file(p) == "new\n");
+  std::size_t files = 0;
+  for ([[maybe_unused]] const auto& e : clitest::fs::directory_iterator(d.path)) ++files;
+  CHECK(files == 1);  // no temporaries left behind
+  CHECK_THROWS_AS(io::AtomicOutput(d / "no/such/dir/x.csv"), io::IoError);
+}
+
+TEST_CASE("results lines round-trip exactly", "[cli][results]") {
+  TempDir d;
+  cli::TrialResult r;
+  r.trial = "dir/with \"quote\".csv";
+  r.samples = 1234;
+  r.rate_hz = 100.0;
+  r.duration_s = 12.33;
+  std::mt19937_64 rng{7};
+  std::uniform_real_distribution<double> u(0, 50);
+  for (const char* name : {"A", "F", "acc@2.5", "gonio"}) {
+    cli::RowResult row;
+    row.row = name;
+    for (int k = 0; k < cli::kMetricCount; ++k) cli::set_metric(row, k, k == 5 ? NAN : u(rng));
+    r.rows.push_back(row);
+  }
+  write_file(d / "r.jsonl", cli::to_json_line(r) + "\n\n" + cli::to_json_line(r) + "\n");
+  const auto back = cli::read_json_lines(d / "r.jsonl");
+  REQUIRE(back.size() == 2);
+  CHECK(back[0].trial == r.trial);
+  CHECK(back[0].samples == r.samples);
+  REQUIRE(back[0].rows.size() == r.rows.size());
+  for (std::size_t i = 0; i < r.rows.size(); ++i) {
+    CHECK(back[1].rows[i].row == r.rows[i].row);
+    for (int k = 0; k < 5; ++k) CHECK(cli::metric(back[1].rows[i], k) == cli::metric(r.rows[i], k));
+    CHECK(std::isnan(back[1].rows[i].vel_true));
+  }
+  write_file(d / "bad.jsonl", "{\"trial\":1}\n");
+  CHECK_THROWS_AS(cli::read_json_lines(d / "bad.jsonl"), io::InputError);
+}
