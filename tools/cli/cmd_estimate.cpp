@@ -40,7 +40,9 @@ void write_row(fmt::memory_buffer& b, Convention conv, const KneeOutput<double>&
 void run_estimate(const EstimateOptions& o) {
   const Convention conv = parse_convention(o.convention);
   const Method method = parse_methods({o.method}).front();
-  const io::TrialOptions topts = o.in.to_trial_options(false);
+  io::TrialOptions topts = o.in.to_trial_options(false);
+  topts.accel_range_g = o.params.seg.accel_range_g;
+  topts.gyro_range_dps = o.params.seg.gyro_range_dps;
   if (o.output != "-" && io::same_file(o.output, o.input)) {
     throw Error{kUsage, fmt::format("-o {} is the input file: refusing to overwrite an input", o.output)};
   }
