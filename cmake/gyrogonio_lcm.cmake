@@ -11,6 +11,10 @@
 #   GYROGONIO_LCM_SITE_PACKAGES  the .venv's site-packages (for PYTHONPATH)
 #   GYROGONIO_LCM_BIN_DIR     the wheel's native binaries (lcm-gen, lcm-logger, lcm-logplayer)
 #   GYROGONIO_LCM_PYTHON      the .venv's python, which imports the wheel's `lcm` module
+#   GYROGONIO_LCM_COMPILE_OPTIONS  options for every translation unit that includes generated
+#                             types: LCM 1.5.3's lcm_coretypes.h decodes a double through an
+#                             int64_t* (a strict-aliasing violation); GCC -O2/-O3 then reads back
+#                             the value the double had *before* decode() (seen: all-zero samples).
 
 set(_gyrogonio_venv ${PROJECT_SOURCE_DIR}/.venv)
 # Never name the Python minor version: whatever python3.* the venv was made with.
@@ -36,6 +40,7 @@ get_filename_component(GYROGONIO_LCM_SITE_PACKAGES ${_gyrogonio_lcm_cmake_dir}/.
 set(GYROGONIO_LCM_BIN_DIR ${GYROGONIO_LCM_SITE_PACKAGES}/bin)
 set(GYROGONIO_LCM_PYTHON ${_gyrogonio_venv}/bin/python)
 set(GYROGONIO_LCM_GEN_DIR ${PROJECT_BINARY_DIR}/lcmtypes)
+set(GYROGONIO_LCM_COMPILE_OPTIONS $<$<CXX_COMPILER_ID:GNU,Clang>:-fno-strict-aliasing>)
 set(GYROGONIO_LCM_FOUND TRUE)
 message(STATUS "gyrogonio: LCM ${lcm_VERSION} from ${GYROGONIO_LCM_SITE_PACKAGES}")
 

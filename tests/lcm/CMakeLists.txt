@@ -9,3 +9,27 @@ target_link_libraries(test_bridge_core PRIVATE gyrogonio_bridge)
 
 gyrogonio_add_test(test_bridge_memq test_bridge_memq.cpp alloc_counter.cpp)
 target_link_libraries(test_bridge_memq PRIVATE gyrogonio_bridge)
+target_compile_options(test_bridge_memq PRIVATE ${GYROGONIO_LCM_COMPILE_OPTIONS})
+
+# End-to-end tests through the real binary. They need `gyrogonio estimate` (tools/cli) and a
+# shipped trial (data/).
+set(_lcm_trial ${PROJECT_SOURCE_DIR}/data/walking.csv)
+if(TARGET gyrogonio AND EXISTS ${_lcm_trial})
+  # file:// round trip: replay -> log -> bridge -> log == estimate, for both raw layouts.
+  foreach(_m F B)
+    foreach(_layout clusters pair)
+      add_test(NAME lcm_roundtrip_file_${_m}_${_layout}
+               COMMAND ${GYROGONIO_LCM_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/roundtrip.py
+                       --gyrogonio $<TARGET_FILE:gyrogonio> --trial ${_lcm_trial}
+                       --workdir ${CMAKE_CURRENT_BINARY_DIR}/roundtrip --method ${_m} --layout ${_layout})
+      set_tests_properties(lcm_roundtrip_file_${_m}_${_layout} PROPERTIES
+                           ENVIRONMENT "PYTHONPATH=${GYROGONIO_LCM_GEN_DIR};LCM_DEFAULT_URL=memq://" TIMEOUT 60)
+    endforeach()
+  endforeach()
+  # Real bus (udpm) inside a private network namespace; SKIPPED (77) where none can be made.
+  add_test(NAME lcm_udpm_netns
+           COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/udpm_netns.sh $<TARGET_FILE:gyrogonio> ${GYROGONIO_LCM_PYTHON}
+                   ${GYROGONIO_LCM_GEN_DIR} ${GYROGONIO_LCM_BIN_DIR} ${_lcm_trial}
+                   ${CMAKE_CURRENT_BINARY_DIR}/udpm 4)
+  set_tests_properties(lcm_udpm_netns PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 120 RUN_SERIAL TRUE)
+endif()

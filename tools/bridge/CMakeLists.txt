@@ -9,7 +9,11 @@ add_library(gyrogonio_bridge INTERFACE)
 target_include_directories(gyrogonio_bridge INTERFACE ${CMAKE_CURRENT_SOURCE_DIR}/..)
 target_link_libraries(gyrogonio_bridge INTERFACE gyrogonio::gyrogonio gyrogonio_lcmtypes)
 
-target_sources(gyrogonio PRIVATE cmd_bridge.cpp cmd_replay.cpp lcmlog_trial.cpp)
+set(_bridge_sources cmd_bridge.cpp cmd_replay.cpp lcmlog_trial.cpp)
+target_sources(gyrogonio PRIVATE ${_bridge_sources})
+# Only these files include the generated types: relax strict aliasing for them, not the whole tool.
+set_source_files_properties(${_bridge_sources} TARGET_DIRECTORY gyrogonio
+                            PROPERTIES COMPILE_OPTIONS "${GYROGONIO_LCM_COMPILE_OPTIONS}")
 target_link_libraries(gyrogonio PRIVATE gyrogonio_bridge)
 if(TARGET gyrogonio_io)
   target_link_libraries(gyrogonio PRIVATE gyrogonio_io)

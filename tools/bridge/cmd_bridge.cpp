@@ -26,13 +26,15 @@ struct BridgeOptions {
   double status_period_s{1.0};
   double duration_s{0.0};
   bool quiet{false};
+  std::string config;
 };
 
 void run_bridge(const BridgeOptions& o) {
   if (!Channels::valid_prefix(o.prefix))
     throw cli::Error{cli::kUsage, fmt::format("--prefix '{}' is not UPPER_SNAKE ([A-Z][A-Z0-9_]*)", o.prefix)};
   BridgeParams bp;
-  bp.rate_hz = o.est.rate_hz;
+  auto est = make_estimator(o.est);
+  bp.rate_hz = o.est.rate_hz();
   bp.pair_tolerance_us = o.pair_tolerance_ms < 0 ? -1 : std::llround(o.pair_tolerance_ms * 1e3);
   bp.reorder_window_us = o.reorder_window_ms < 0 ? -1 : std::llround(o.reorder_window_ms * 1e3);
   bp.timeout_s = o.timeout_s;
@@ -42,7 +44,6 @@ void run_bridge(const BridgeOptions& o) {
   } catch (const std::invalid_argument& e) {
     throw cli::Error{cli::kUsage, e.what()};
   }
-  auto est = make_estimator(o.est);
   const std::string method(method_name(est.method()));
 
   const std::string in_url = resolve_lcm_url(o.lcm_url);
@@ -117,7 +118,11 @@ void setup_bridge(CLI::App& app) {
   sub->add_option("--duration-s", o->duration_s, "Stop after this long, s (0: run until a signal)")
       ->capture_default_str();
   sub->add_flag("-q,--quiet", o->quiet, "No summary on stderr");
-  sub->callback([o] { run_bridge(*o); });
+  cli::add_config_option(sub, o->config);
+  sub->callback([sub, o] {
+    cli::apply_config(sub, o->config);
+    run_bridge(*o);
+  });
 }
 
 const cli::Registrar registrar{80, setup_bridge};

@@ -1,62 +1,60 @@
 #pragma once
 /// @file estimator_options.hpp
-/// The estimator options of `bridge` (method and parameters). A minimal set, named as in
-/// `gyrogonio estimate`, until the CLI's own option set can be shared.
+/// The estimator options of `bridge`: the method and parameter options of `gyrogonio estimate`
+/// (tools/cli/common.hpp), so a rig and an offline run are configured with the same words. One
+/// difference: a live stream has no "median dt of the trial", so --sample-rate-hz defaults to
+/// 100 Hz and must be positive.
+#include "cli/common.hpp"
 #include "gyrogonio/registry.hpp"
 
+#include <gyrogonio/accel_only.hpp>
 #include <gyrogonio/methods.hpp>
 
 #include <CLI/CLI.hpp>
 
-#include <exception>
+#include <fmt/core.h>
+
+#include <optional>
+#include <stdexcept>
 #include <string>
 
 namespace gyrogonio::bridge {
 
 struct EstimatorOptions {
   std::string method{"F"};
-  double rate_hz{100.0};
-  double velocity_lowpass_hz{0.0};
-  double thigh_previous_null_dps{0.0};
-  double shank_previous_null_dps{0.0};
-  double gyro_range_dps{0.0};  ///< 0: none
-  double accel_range_g{0.0};   ///< 0: none
+  double accel_cutoff_hz{0.0};
+  int accel_order{2};
+  cli::MethodOptions params{};
+
+  double rate_hz() const noexcept { return params.sample_rate_hz; }
 };
 
 inline void add_estimator_options(CLI::App* app, EstimatorOptions& o) {
-  app->add_option("--method", o.method, "Estimator: A..F (Williamson & Andrews 2001, section 3.2) or acc")
+  o.params.sample_rate_hz = 100.0;
+  app->add_option("-m,--method", o.method,
+                  "A|B|C|D|E|F (null: A,D previous day; B,E start of trial; C,F auto. Reset: D,E,F) or acc")
       ->capture_default_str();
-  app->add_option("--rate-hz", o.rate_hz, "Nominal sample rate of the raw streams (sizes the windows), Hz")
+  app->add_option("--accel-cutoff-hz", o.accel_cutoff_hz, "Method acc: 2nd-order low-pass cut-off, 0 = unfiltered")
       ->capture_default_str();
-  app->add_option("--velocity-lowpass-hz", o.velocity_lowpass_hz,
-                  "2nd-order low-pass on the knee velocity, Hz (0: off; the paper's option is 10)")
-      ->capture_default_str();
-  app->add_option("--thigh-previous-null-dps", o.thigh_previous_null_dps,
-                  "Methods A/D: thigh gyro null measured on a previous day, deg/s")
-      ->capture_default_str();
-  app->add_option("--shank-previous-null-dps", o.shank_previous_null_dps,
-                  "Methods A/D: shank gyro null measured on a previous day, deg/s")
-      ->capture_default_str();
-  app->add_option("--gyro-range-dps", o.gyro_range_dps, "Gyro full scale for saturation flags, deg/s (0: none)")
-      ->capture_default_str();
-  app->add_option("--accel-range-g", o.accel_range_g, "Accelerometer full scale for saturation flags, g (0: none)")
-      ->capture_default_str();
+  app->add_option("--accel-order", o.accel_order, "Method acc: Butterworth order")->capture_default_str();
+  cli::add_method_options(app, o.params);
+  if (auto* r = app->get_option_no_throw("--sample-rate-hz"))
+    r->description("Nominal rate of the raw streams, Hz: sizes the windows and the pairing tolerances "
+                   "(dt itself is per sample)");
 }
 
 /// Builds the estimator; a bad method or parameter is a usage error naming it.
 inline AnyKneeEstimator<double> make_estimator(const EstimatorOptions& o) {
+  const double rate = o.rate_hz();
+  if (!(rate > 0.0 && rate <= 1e6))
+    throw cli::Error{cli::kUsage, fmt::format("--sample-rate-hz {} is out of range: the bridge needs the "
+                                              "streams' nominal rate, 0 < rate <= 1e6", rate)};
+  const Method m = cli::parse_methods({o.method}).front();
+  const KneeParams kp = o.params.knee_params(std::nullopt, std::nullopt, rate);
+  const AccelOnlyParams acc{o.accel_cutoff_hz, o.accel_order};
   try {
-    const Method m = parse_method(o.method);
-    KneeParams p;
-    p.velocity_lowpass_hz = o.velocity_lowpass_hz;
-    p.thigh.previous_null_dps = o.thigh_previous_null_dps;
-    p.shank.previous_null_dps = o.shank_previous_null_dps;
-    for (SegmentParams* s : {&p.thigh, &p.shank}) {
-      if (o.gyro_range_dps > 0) s->gyro_range_dps = o.gyro_range_dps;
-      if (o.accel_range_g > 0) s->accel_range_g = o.accel_range_g;
-    }
-    p.validate(o.rate_hz);
-    return AnyKneeEstimator<double>(m, p, o.rate_hz);
+    if (m == Method::Acc) acc.validate(rate);
+    return AnyKneeEstimator<double>(m, kp, rate, acc);
   } catch (const std::invalid_argument& e) {
     throw cli::Error{cli::kUsage, e.what()};
   }
