@@ -35,6 +35,16 @@ target_compile_options(gyrogonio_warnings INTERFACE
   $<$<CXX_COMPILER_ID:GNU,Clang>:-Wall -Wextra -Wpedantic -Wshadow -Wconversion -Wno-sign-conversion>
   $<$<AND:$<CXX_COMPILER_ID:GNU,Clang>,$<BOOL:${GYROGONIO_WARNINGS_AS_ERRORS}>>:-Werror>)
 
+if(GYROGONIO_BUILD_TOOLS)
+  # Found here, not in tools/, so the tests of the tools see the same imported targets.
+  find_package(CLI11 CONFIG)
+  find_package(fmt 9 CONFIG)
+  if(NOT CLI11_FOUND OR NOT fmt_FOUND)
+    message(FATAL_ERROR "the gyrogonio tool needs CLI11 2.1 and fmt 9: run scripts/install-deps "
+                        "(Debian: apt-get install libcli11-dev libfmt-dev)")
+  endif()
+  find_package(Threads REQUIRED)
+endif()
 if(GYROGONIO_BUILD_LCM)
   include(cmake/gyrogonio_lcm.cmake OPTIONAL RESULT_VARIABLE _gyrogonio_lcm_cmake)
 endif()

@@ -1,10 +1,4 @@
-find_package(CLI11 CONFIG)
-find_package(fmt 9 CONFIG)
-if(NOT CLI11_FOUND OR NOT fmt_FOUND)
-  message(FATAL_ERROR "the gyrogonio tool needs CLI11 2.1 and fmt 9: run scripts/install-deps "
-                      "(Debian: apt-get install libcli11-dev libfmt-dev)")
-endif()
-find_package(Threads REQUIRED)
+# CLI11, fmt and Threads are found by the top-level CMakeLists.txt.
 
 # The command-line tool: one binary, subcommands registered by the files that define them.
 add_executable(gyrogonio gyrogonio/main.cpp)
