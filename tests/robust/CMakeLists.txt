@@ -1,2 +1,6 @@
 # The robust method (include/gyrogonio/robust.hpp): one Catch2 binary.
 gyrogonio_add_test(test_robust test_robust.cpp test_robust_alloc.cpp test_robust_real.cpp)
+
+# Not a test: the ablation table of docs/robust.md (run by hand on a simulated set).
+add_executable(robust_ablation robust_ablation.cpp)
+target_link_libraries(robust_ablation PRIVATE gyrogonio::gyrogonio gyrogonio_warnings)

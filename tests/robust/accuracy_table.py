@@ -4,6 +4,8 @@ directory, RMS error of knee angle and angular velocity against the simulator's 
 
     gyrogonio simulate --set paper --out SET
     tests/robust/accuracy_table.py --gyrogonio path/to/gyrogonio SET
+    gyrogonio simulate --from-manifest tests/robust/extra_trials.manifest --out EXTRA
+    tests/robust/accuracy_table.py --gyrogonio path/to/gyrogonio --manifest tests/robust/extra_trials.manifest EXTRA
 
 Each trial is estimated with `gyrogonio estimate --method M`, given the sensor ranges its manifest
 line states (so saturation is flagged the same way for every method). Trials are grouped by the
@@ -22,9 +24,9 @@ from concurrent.futures import ThreadPoolExecutor
 METHODS = ["A", "B", "C", "D", "E", "F", "acc", "robust"]
 
 
-def manifest_ranges(set_dir):
+def manifest_ranges(path):
     ranges = {}
-    with open(os.path.join(set_dir, "manifest.txt")) as f:
+    with open(path) as f:
         for line in f:
             if line.startswith("#") or " -o " not in line:
                 continue
@@ -69,9 +71,10 @@ def main():
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--gyrogonio", required=True)
     ap.add_argument("-j", "--jobs", type=int, default=2)
+    ap.add_argument("--manifest", help="the simulate lines of the trials (default: SET_DIR/manifest.txt)")
     ap.add_argument("set_dir")
     args = ap.parse_args()
-    ranges = manifest_ranges(args.set_dir)
+    ranges = manifest_ranges(args.manifest or os.path.join(args.set_dir, "manifest.txt"))
     trials = sorted(t for t in ranges if os.path.exists(os.path.join(args.set_dir, t)))
     results = {}  # (group, method) -> list of (angle, vel)
     with tempfile.TemporaryDirectory() as tmp, ThreadPoolExecutor(args.jobs) as pool:
