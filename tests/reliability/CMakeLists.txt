@@ -12,3 +12,10 @@ if(TARGET gyrogonio)
     add_dependencies(test_reliability_corpus gyrogonio)
   endif()
 endif()
+
+# Bridge faults through the real LCM transport, on file:// and memq:// only (no network).
+if(GYROGONIO_LCM_FOUND AND TARGET gyrogonio_bridge)
+  find_package(CLI11 CONFIG REQUIRED)
+  gyrogonio_add_test(test_reliability_bridge test_bridge_faults.cpp)
+  target_link_libraries(test_reliability_bridge PRIVATE gyrogonio_bridge CLI11::CLI11)
+endif()
