@@ -10,6 +10,7 @@
 
 #include <fmt/format.h>
 
+#include <algorithm>
 #include <memory>
 #include <regex>
 
@@ -31,7 +32,7 @@ struct NoiseOptions {
 namespace {
 
 constexpr int kSignals = 3;  // goniometer, gyro integral, accelerometer
-constexpr const char* kSignalNames[kSignals] = {"Goniometer", "Rate gyroscope integral", "Accelerometer"};
+constexpr const char* kSignalNames[kSignals] = {"Gonio", "Gyro integral", "Accel"};
 constexpr const char* kSignalKeys[kSignals] = {"gonio", "gyro", "accel"};
 
 struct NoiseResult {
@@ -53,7 +54,8 @@ bool trial_has_fes(const io::Trial& t, const std::string& mode, std::vector<std:
       ++n;
       on += f > 0.5;
     }
-    if (on != 0 && on != n) {
+    // A few unstimulated samples at the edges of a stimulated trial are normal.
+    if (20 * std::min(on, n - on) > n) {
       warnings.push_back(fmt::format("{}: fes is 1 on {} of {} samples; counted as {} FES", t.path, on, n,
                                      2 * on >= n ? "with" : "without"));
     }
@@ -122,8 +124,8 @@ void run_noise(const NoiseOptions& o) {
                         res.size() - n_fes, n_fes);
   t.header = {""};
   for (int s = 0; s < kSignals; ++s) {
-    t.header.push_back(std::string(kSignalNames[s]) + ", without FES");
-    t.header.push_back(std::string(kSignalNames[s]) + ", with FES");
+    t.header.push_back(std::string(kSignalNames[s]) + ", no FES");
+    t.header.push_back(std::string(kSignalNames[s]) + ", FES");
   }
   for (int q = 0; q < 2; ++q) {
     for (std::size_t ci = 0; ci < cut.size(); ++ci) {
@@ -151,7 +153,8 @@ void run_noise(const NoiseOptions& o) {
   }
   t.notes.push_back("residual: the signal (causally low-passed at the cut-off, 2nd-order Butterworth) minus its own "
                     "zero-phase 2nd-order 2.5 Hz low-pass");
-  t.notes.push_back(fmt::format("rate-gyro integral: method {}; FES from the `fes` column, else the file name", o.method));
+  t.notes.push_back(fmt::format("gonio: the reference column; gyro integral: method {}; accel: accelerometer tilt, "
+                                "unfiltered; FES from the `fes` column, else the file name", o.method));
   if (format == Format::kText) out = render_tables_text({t});
   if (format == Format::kMarkdown) out = render_tables_markdown({t});
   io::write_file_atomically(o.output, out);

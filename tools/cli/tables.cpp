@@ -7,6 +7,7 @@
 #include <algorithm>
 #include <map>
 #include <set>
+#include <tuple>
 
 namespace gyrogonio::cli {
 
@@ -30,7 +31,8 @@ Format parse_format(const std::string& s) {
 
 namespace {
 
-/// Row keys in first-appearance order.
+/// Row keys in the paper's order: methods A–F, the accelerometer (unfiltered, then by falling
+/// cut-off), the goniometer likewise, anything else last; independent of which trial came first.
 std::vector<std::string> row_order(const std::vector<TrialResult>& results) {
   std::vector<std::string> keys;
   for (const auto& r : results) {
@@ -38,6 +40,12 @@ std::vector<std::string> row_order(const std::vector<TrialResult>& results) {
       if (std::find(keys.begin(), keys.end(), row.row) == keys.end()) keys.push_back(row.row);
     }
   }
+  auto rank = [](const std::string& k) {
+    const auto [base, c] = split_row_key(k);
+    const int group = base.size() == 1 && base[0] >= 'A' && base[0] <= 'Z' ? 0 : base == "acc" ? 2 : base == "gonio" ? 3 : 1;
+    return std::tuple<int, double, std::string>(group, c == 0.0 ? -INFINITY : -c, k);
+  };
+  std::sort(keys.begin(), keys.end(), [&](const std::string& a, const std::string& b) { return rank(a) < rank(b); });
   return keys;
 }
 
