@@ -51,8 +51,19 @@ namespace gyrogonio {
 /// (°/s) output; flags are identical (tests/lib/test_batch.cpp).
 inline constexpr double kBatchToleranceDeg = 1e-9;
 
-/// Number of trials one group of lanes carries.
+/// Number of trials one group of lanes carries: as many doubles as the widest vector unit the
+/// headers are compiled for holds, at least 2 (more would spill registers: measured in bench/),
+/// or GYROGONIO_BATCH_LANES (2, 4 or 8).
+#if defined(GYROGONIO_BATCH_LANES)
+inline constexpr std::size_t kBatchLanes = GYROGONIO_BATCH_LANES;
+#elif defined(__AVX512F__)
 inline constexpr std::size_t kBatchLanes = 8;
+#elif defined(__AVX__)
+inline constexpr std::size_t kBatchLanes = 4;
+#else
+inline constexpr std::size_t kBatchLanes = 2;
+#endif
+static_assert(kBatchLanes == 2 || kBatchLanes == 4 || kBatchLanes == 8, "GYROGONIO_BATCH_LANES: 2, 4 or 8");
 
 /// One trial to estimate: columns of equal length (the layout of an in-memory trial).
 template <class Scalar>
@@ -86,19 +97,31 @@ namespace detail::batch {
 using LaneD = double __attribute__((vector_size(kBatchLanes * sizeof(double))));
 using LaneF = float __attribute__((vector_size(kBatchLanes * sizeof(float))));
 using LaneI = decltype(LaneD{} < LaneD{});  // 64-bit lane masks: all ones or zero
+using LaneIElem = std::remove_cvref_t<decltype(LaneI{}[0])>;
+/// True if any lane of the mask is set: shuffle-and-or folds, no per-lane extraction.
+template <class M>  // a template so that only the branch for this width is instantiated
+[[gnu::always_inline]] inline bool any(const M& m) noexcept {
+  if constexpr (sizeof(M) / sizeof(m[0]) == 8) {
+    const M a = m | __builtin_shufflevector(m, m, 4, 5, 6, 7, 0, 1, 2, 3);
+    const M b = a | __builtin_shufflevector(a, a, 2, 3, 0, 1, 6, 7, 4, 5);
+    return (b[0] | b[1]) != 0;
+  } else if constexpr (sizeof(M) / sizeof(m[0]) == 4) {
+    const M a = m | __builtin_shufflevector(m, m, 2, 3, 0, 1);
+    return (a[0] | a[1]) != 0;
+  } else {
+    return (m[0] | m[1]) != 0;
+  }
+}
 
-inline bool any(const LaneI& m) noexcept {
-  long long acc = 0;
-  for (std::size_t l = 0; l < kBatchLanes; ++l) acc |= m[l];
-  return acc != 0;
+[[gnu::noinline]] inline void wrap_slow(LaneD& a) noexcept {
+  for (std::size_t l = 0; l < kBatchLanes; ++l) a[l] = wrap_deg(a[l]);
 }
 
 /// wrap_deg lane-wise: the in-range lanes are returned unchanged (as the scalar function does) and
 /// the rare others go through the scalar function itself.
-inline void wrap_lanes(LaneD& a) noexcept {
+[[gnu::always_inline]] inline void wrap_lanes(LaneD& a) noexcept {
   const LaneI out = (a < -180.0) | (a >= 180.0);
-  if (!any(out)) return;
-  for (std::size_t l = 0; l < kBatchLanes; ++l) a[l] = wrap_deg(a[l]);
+  if (__builtin_expect(any(out), 0)) wrap_slow(a);
 }
 
 /// The value the scalar path would produce after rounding through Scalar (identity for double).
@@ -121,7 +144,7 @@ class LaneSos {
       state_[i][1] = zi_[i][1] * x0;
     }
   }
-  void update(LaneD& v) noexcept {
+  [[gnu::always_inline]] void update(LaneD& v) noexcept {
     for (int i = 0; i < sos_.n_sections; ++i) {
       const auto si = static_cast<std::size_t>(i);
       const Biquad& s = sos_.sections[si];
@@ -154,6 +177,14 @@ class LaneRing {
   const LaneD& back(std::size_t i) const noexcept { return buf_[index(i)]; }
   std::size_t size() const noexcept { return size_; }
   std::vector<LaneD>& data() noexcept { return buf_; }
+  /// f(back(0)), f(back(1)), ..., f(back(n − 1)) in that order, n <= capacity.
+  template <class F>
+  [[gnu::always_inline]] void for_newest(std::size_t n, F&& f) const noexcept {
+    const LaneD* b = buf_.data();
+    const std::size_t first = std::min(n, head_ + 1);
+    for (std::size_t i = 0; i < first; ++i) f(b[head_ - i]);
+    for (std::size_t i = first; i < n; ++i) f(b[head_ + buf_.size() - i]);
+  }
   void clear() noexcept { size_ = 0; }
 
  private:
@@ -185,7 +216,8 @@ class LaneSegment {
         reset_window_(static_cast<std::size_t>(c_.reset_samples)),
         gd_(static_cast<std::size_t>(c_.group_delay_samples)), acc_(kAutoNull ? null_window_ : 1),
         gyro_(kAutoNull ? null_window_ : 1), gyro_tilt_(kAutoReset ? reset_window_ + gd_ : 1),
-        acc_lp_(kAutoReset ? reset_window_ : 1), filter_(c_.accel_filter) {}
+        acc_lp_(kAutoReset ? reset_window_ : 1), filter_(c_.accel_filter),
+        gyro_range_finite_(std::isfinite(p.gyro_range_dps)), accel_range_finite_(std::isfinite(p.accel_range_g)) {}
 
   /// Back to initialising, with each lane's stored null (used by methods A and D only).
   void reset(const LaneD& previous_null_dps) noexcept {
@@ -199,16 +231,21 @@ class LaneSegment {
     acc_lp_.clear();
   }
 
-  void step(const LaneD& t, const LaneD& ax, const LaneD& ay, const LaneD& gz, LaneOut& o) noexcept {
+  [[gnu::always_inline]] void step(const LaneD& t, const LaneD& ax, const LaneD& ay, const LaneD& gz,
+                                   LaneOut& o) noexcept {
     const bool first = k_ == 0;
     const LaneD dt = first ? LaneD{} + c_.nominal_dt_s : t - t_prev_;
     t_prev_ = t;
     LaneI flags = LaneI{};
-    const LaneD agz = gz < 0.0 ? -gz : gz;
-    const LaneD aax = ax < 0.0 ? -ax : ax;
-    const LaneD aay = ay < 0.0 ? -ay : ay;
-    flags |= (agz >= p_.gyro_range_dps) & static_cast<long long>(kGyroSaturated);
-    flags |= ((aax >= p_.accel_range_g) | (aay >= p_.accel_range_g)) & static_cast<long long>(kAccelSaturated);
+    if (gyro_range_finite_) {
+      const LaneD agz = gz < 0.0 ? -gz : gz;
+      flags |= (agz >= p_.gyro_range_dps) & static_cast<LaneIElem>(kGyroSaturated);
+    }
+    if (accel_range_finite_) {
+      const LaneD aax = ax < 0.0 ? -ax : ax;
+      const LaneD aay = ay < 0.0 ? -ay : ay;
+      flags |= ((aax >= p_.accel_range_g) | (aay >= p_.accel_range_g)) & static_cast<LaneIElem>(kAccelSaturated);
+    }
 
     LaneD a;
     const LaneD my = -ay;
@@ -228,7 +265,7 @@ class LaneSegment {
     LaneD rate;
     bool check_now = false;
     if (init_count_ < c_.init_samples) {
-      flags |= static_cast<long long>(kInitialising);
+      flags |= static_cast<LaneIElem>(kInitialising);
       acc_sum_ += a;
       gyro_sum_ += gz;
       ++init_count_;
@@ -274,31 +311,42 @@ class LaneSegment {
     if (acc_.size() < null_window_) return;
     const double n = static_cast<double>(null_window_);
     LaneD mean = LaneD{};
-    for (std::size_t i = 0; i < null_window_; ++i) mean += acc_.back(i);
+    acc_.for_newest(null_window_, [&](const LaneD& v) { mean += v; });
     mean /= n;
     LaneD ss = LaneD{};
-    for (std::size_t i = 0; i < null_window_; ++i) {
-      const LaneD d = acc_.back(i) - mean;
+    acc_.for_newest(null_window_, [&](const LaneD& v) {
+      const LaneD d = v - mean;
       ss += d * d;
-    }
+    });
     LaneD sd = ss / n;
     for (std::size_t l = 0; l < kBatchLanes; ++l) sd[l] = std::sqrt(sd[l]);
     const LaneI still = sd < p_.still_sigma_deg;
     if (!any(still)) return;
     LaneD g = LaneD{};
-    for (std::size_t i = 0; i < null_window_; ++i) g += gyro_.back(i);
+    gyro_.for_newest(null_window_, [&](const LaneD& v) { g += v; });
     null_ = still ? g / n : null_;
-    flags |= still & static_cast<long long>(kNullUpdated);
+    flags |= still & static_cast<LaneIElem>(kNullUpdated);
   }
 
   // AutoResetter::check and apply, eqs. (8)–(9).
   void check_reset(LaneI& flags, LaneD& correction) noexcept {
     if (acc_lp_.size() < reset_window_ || k_ < reset_window_ + gd_) return;
+    // wrap_deg leaves in-range differences unchanged: sum them straight, and only if some lane
+    // had one out of range sum again with the scalar wrap (identical values either way).
     LaneD sum = LaneD{};
+    LaneI out = LaneI{};
     for (std::size_t i = 0; i < reset_window_; ++i) {
-      LaneD d = gyro_tilt_.back(i + gd_) - acc_lp_.back(i);
-      wrap_lanes(d);
+      const LaneD d = gyro_tilt_.back(i + gd_) - acc_lp_.back(i);
+      out |= (d < -180.0) | (d >= 180.0);
       sum += d;
+    }
+    if (__builtin_expect(any(out), 0)) {
+      sum = LaneD{};
+      for (std::size_t i = 0; i < reset_window_; ++i) {
+        LaneD d = gyro_tilt_.back(i + gd_) - acc_lp_.back(i);
+        wrap_slow(d);
+        sum += d;
+      }
     }
     const LaneD mean = sum / static_cast<double>(reset_window_);
     const LaneD amean = mean < 0.0 ? -mean : mean;
@@ -306,7 +354,7 @@ class LaneSegment {
     if (!any(applied)) return;
     correction = applied ? mean : LaneD{};
     tilt_ = applied ? tilt_ - correction : tilt_;
-    flags |= applied & static_cast<long long>(kResetApplied);
+    flags |= applied & static_cast<LaneIElem>(kResetApplied);
     if (p_.reset_rule == ResetRule::kLiteral) return;
     // x − 0 is x exactly, so the lanes without a reset keep their history bit for bit.
     for (LaneD& v : gyro_tilt_.data()) v -= correction;
@@ -317,6 +365,7 @@ class LaneSegment {
   std::size_t null_window_, reset_window_, gd_;
   LaneRing acc_, gyro_, gyro_tilt_, acc_lp_;
   LaneSos filter_;
+  bool gyro_range_finite_, accel_range_finite_;  // |x| >= inf never holds: skip the compares
   std::size_t k_{0};
   long init_count_{0}, since_init_{0};
   LaneD t_prev_{}, acc_prev_{}, acc_sum_{}, gyro_sum_{}, tilt_{}, null_{}, stored_null_{};
@@ -324,7 +373,7 @@ class LaneSegment {
 
 /// Input columns and output columns of one chunk of samples, lane-major per sample.
 struct Chunk {
-  static constexpr std::size_t kSamples = 256;
+  static constexpr std::size_t kSamples = 64;  // 12 columns x 64 x 64 B = 48 KB: stays in L1/L2
   std::vector<LaneD> t, tax, tay, tgz, sax, say, sgz;
   std::vector<LaneD> knee, vel, thigh_tilt, shank_tilt;
   std::vector<LaneI> flags;
@@ -340,12 +389,17 @@ class LaneKnee {
   LaneKnee(const KneeParams& p, double rate_hz)
       : thigh_((p.validate(rate_hz), p.thigh), rate_hz, "thigh"), shank_(p.shank, rate_hz, "shank"),
         thigh_null_(p.thigh.previous_null_dps), shank_null_(p.shank.previous_null_dps),
-        nominal_dt_s_(1.0 / rate_hz), velocity_lowpass_(p.velocity_lowpass_hz > 0.0),
+        nominal_dt_s_(1.0 / rate_hz), max_gap_s_(std::min(p.thigh.max_gap_s, p.shank.max_gap_s)),
+        velocity_lowpass_(p.velocity_lowpass_hz > 0.0),
         velocity_filter_(velocity_lowpass_ ? LaneSos(butterworth_lowpass(2, p.velocity_lowpass_hz, rate_hz))
                                            : LaneSos{}) {}
 
-  /// Estimates up to kBatchLanes clean trials, each written to its output.
-  void run(std::span<const BatchTrial<Scalar>* const> trials, std::span<const BatchOutput<Scalar>* const> outs) {
+  /// Estimates up to kBatchLanes trials, each written to its output. Returns a bit per lane whose
+  /// trial turned out not to be clean (the file comment): its output must be recomputed by the scalar path.
+  /// Lanes never mix, so such a lane's values do not reach the others.
+  std::uint32_t run(std::span<const BatchTrial<Scalar>* const> trials,
+                    std::span<const BatchOutput<Scalar>* const> outs) {
+    dirty_ = 0;
     std::size_t n_max = 0;
     LaneD tn{}, sn{};
     for (std::size_t l = 0; l < kBatchLanes; ++l) {
@@ -382,48 +436,80 @@ class LaneKnee {
       }
       store(trials, outs, k0, m);
     }
+    return dirty_;
   }
 
  private:
   // Transposes samples [k0, k0 + m) of every lane's trial into the chunk; lanes past their end
   // repeat their last sample at the nominal rate (clean input whose outputs are discarded).
   void load(std::span<const BatchTrial<Scalar>* const> trials, std::size_t k0, std::size_t m) noexcept {
-    for (std::size_t l = 0; l < kBatchLanes; ++l) {
-      const BatchTrial<Scalar>* tr = l < trials.size() ? trials[l] : nullptr;
-      const std::size_t n = tr ? tr->t_s.size() : 0;
-      for (std::size_t j = 0; j < m; ++j) {
-        const std::size_t k = k0 + j;
-        if (k < n) {
-          ch_.t[j][l] = tr->t_s[k];
-          const auto& a = tr->thigh[k];
-          const auto& b = tr->shank[k];
-          ch_.tax[j][l] = static_cast<double>(a.ax_g);
-          ch_.tay[j][l] = static_cast<double>(a.ay_g);
-          ch_.tgz[j][l] = static_cast<double>(a.gz_dps);
-          ch_.sax[j][l] = static_cast<double>(b.ax_g);
-          ch_.say[j][l] = static_cast<double>(b.ay_g);
-          ch_.sgz[j][l] = static_cast<double>(b.gz_dps);
+    // Lane l of sample j is element j * kBatchLanes + l. Stores through double* (a GCC vector
+    // aliases its element type) avoid a read-modify-write of the whole vector per element.
+    constexpr std::size_t W = kBatchLanes;
+    auto col = [](std::vector<LaneD>& v) { return reinterpret_cast<double*>(v.data()); };
+    double* const ct = col(ch_.t);
+    double* const c0 = col(ch_.tax);
+    double* const c1 = col(ch_.tay);
+    double* const c2 = col(ch_.tgz);
+    double* const c3 = col(ch_.sax);
+    double* const c4 = col(ch_.say);
+    double* const c5 = col(ch_.sgz);
+    std::array<std::size_t, kBatchLanes> n{};
+    for (std::size_t l = 0; l < kBatchLanes; ++l) n[l] = l < trials.size() ? trials[l]->t_s.size() : 0;
+    // Sample-major: each sample's eight lanes fill whole vectors (no strided stores); each trial
+    // is still read in order.
+    for (std::size_t j = 0; j < m; ++j) {
+      const std::size_t k = k0 + j;
+      for (std::size_t l = 0; l < kBatchLanes; ++l) {
+        const std::size_t e = j * W + l;
+        if (k < n[l]) {
+          const BatchTrial<Scalar>& tr = *trials[l];
+          const auto& a = tr.thigh[k];
+          const auto& b = tr.shank[k];
+          ct[e] = tr.t_s[k];
+          c0[e] = static_cast<double>(a.ax_g);
+          c1[e] = static_cast<double>(a.ay_g);
+          c2[e] = static_cast<double>(a.gz_dps);
+          c3[e] = static_cast<double>(b.ax_g);
+          c4[e] = static_cast<double>(b.ay_g);
+          c5[e] = static_cast<double>(b.gz_dps);
         } else {
-          const double t_last = n > 0 ? tr->t_s[n - 1] : 0.0;
-          ch_.t[j][l] = t_last + static_cast<double>(k + 1 - n) * nominal_dt_s_;
-          if (n == 0 || k == n) {  // keep the last real values (or a still, upright segment)
-            ch_.tax[j][l] = n ? static_cast<double>(tr->thigh[n - 1].ax_g) : 1.0;
-            ch_.tay[j][l] = n ? static_cast<double>(tr->thigh[n - 1].ay_g) : 0.0;
-            ch_.tgz[j][l] = n ? static_cast<double>(tr->thigh[n - 1].gz_dps) : 0.0;
-            ch_.sax[j][l] = n ? static_cast<double>(tr->shank[n - 1].ax_g) : 1.0;
-            ch_.say[j][l] = n ? static_cast<double>(tr->shank[n - 1].ay_g) : 0.0;
-            ch_.sgz[j][l] = n ? static_cast<double>(tr->shank[n - 1].gz_dps) : 0.0;
-          } else {
-            const std::size_t p = j > 0 ? j - 1 : Chunk::kSamples - 1;  // previous sample's slot
-            ch_.tax[j][l] = ch_.tax[p][l];
-            ch_.tay[j][l] = ch_.tay[p][l];
-            ch_.tgz[j][l] = ch_.tgz[p][l];
-            ch_.sax[j][l] = ch_.sax[p][l];
-            ch_.say[j][l] = ch_.say[p][l];
-            ch_.sgz[j][l] = ch_.sgz[p][l];
+          const BatchTrial<Scalar>* tr = l < trials.size() ? trials[l] : nullptr;
+          const std::size_t nl = n[l];
+          const double t_last = nl > 0 ? tr->t_s[nl - 1] : 0.0;
+          ct[e] = t_last + static_cast<double>(k + 1 - nl) * nominal_dt_s_;
+          if (nl == 0 || k == nl) {  // keep the last real values (or a still, upright segment)
+            c0[e] = nl ? static_cast<double>(tr->thigh[nl - 1].ax_g) : 1.0;
+            c1[e] = nl ? static_cast<double>(tr->thigh[nl - 1].ay_g) : 0.0;
+            c2[e] = nl ? static_cast<double>(tr->thigh[nl - 1].gz_dps) : 0.0;
+            c3[e] = nl ? static_cast<double>(tr->shank[nl - 1].ax_g) : 1.0;
+            c4[e] = nl ? static_cast<double>(tr->shank[nl - 1].ay_g) : 0.0;
+            c5[e] = nl ? static_cast<double>(tr->shank[nl - 1].gz_dps) : 0.0;
+          } else {  // the previous sample's slot (the last of the previous chunk when j == 0)
+            const std::size_t q = (j > 0 ? j - 1 : Chunk::kSamples - 1) * W + l;
+            c0[e] = c0[q];
+            c1[e] = c1[q];
+            c2[e] = c2[q];
+            c3[e] = c3[q];
+            c4[e] = c4[q];
+            c5[e] = c5[q];
           }
         }
       }
+    }
+    // Clean (file comment), all lanes at once: x − x is 0 for a finite x and NaN otherwise; the
+    // times increase without a gap. The padding is clean by construction.
+    LaneI bad = LaneI{};
+    for (std::size_t j = 0; j < m; ++j) {
+      const LaneD& t = ch_.t[j];
+      const LaneD z = (t - t) + (ch_.tax[j] - ch_.tax[j]) + (ch_.tay[j] - ch_.tay[j]) + (ch_.tgz[j] - ch_.tgz[j]) +
+                      (ch_.sax[j] - ch_.sax[j]) + (ch_.say[j] - ch_.say[j]) + (ch_.sgz[j] - ch_.sgz[j]);
+      bad |= ~(z == 0.0);
+      if (k0 + j > 0) bad |= ~(t > prev_t_) | (t - prev_t_ > max_gap_s_);
+      prev_t_ = t;
+    }
+    if (any(bad)) {
+      for (std::size_t l = 0; l < kBatchLanes; ++l) dirty_ |= bad[l] ? 1u << l : 0u;
     }
   }
 
@@ -436,50 +522,28 @@ class LaneKnee {
       const BatchOutput<Scalar>& o = *outs[l];
       auto put = [&](std::span<Scalar> dst, const std::vector<LaneD>& src) {
         if (dst.empty()) return;
-        for (std::size_t j = 0; j < e; ++j) dst[k0 + j] = static_cast<Scalar>(src[j][l]);
+        const double* s = reinterpret_cast<const double*>(src.data()) + l;
+        for (std::size_t j = 0; j < e; ++j) dst[k0 + j] = static_cast<Scalar>(s[j * kBatchLanes]);
       };
       put(o.knee_deg, ch_.knee);
       put(o.knee_vel_dps, ch_.vel);
       put(o.thigh_tilt_deg, ch_.thigh_tilt);
       put(o.shank_tilt_deg, ch_.shank_tilt);
       if (!o.flags.empty()) {
-        for (std::size_t j = 0; j < e; ++j) o.flags[k0 + j] = static_cast<std::uint32_t>(ch_.flags[j][l]);
+        const auto* f = reinterpret_cast<const LaneIElem*>(ch_.flags.data()) + l;
+        for (std::size_t j = 0; j < e; ++j) o.flags[k0 + j] = static_cast<std::uint32_t>(f[j * kBatchLanes]);
       }
     }
   }
 
   LaneSegment<Nuller, Resetter> thigh_, shank_;
-  double thigh_null_, shank_null_, nominal_dt_s_;
+  double thigh_null_, shank_null_, nominal_dt_s_, max_gap_s_;
   bool velocity_lowpass_;
+  std::uint32_t dirty_{0};
+  LaneD prev_t_{};
   LaneSos velocity_filter_;
   Chunk ch_{};
 };
-
-/// True when the lanes reproduce the scalar path for this trial (see the file comment).
-template <class Scalar>
-bool is_clean(const BatchTrial<Scalar>& tr, double max_gap_s) noexcept {
-  const std::size_t n = tr.t_s.size();
-  double prev = 0.0;
-  for (std::size_t k = 0; k < n; ++k) {
-    const double t = tr.t_s[k];
-    if (!std::isfinite(t)) return false;
-    if (k > 0 && (!(t > prev) || t - prev > max_gap_s)) return false;
-    prev = t;
-    const auto& a = tr.thigh[k];
-    const auto& b = tr.shank[k];
-    const double s = static_cast<double>(a.ax_g) + static_cast<double>(a.ay_g) + static_cast<double>(a.gz_dps) +
-                     static_cast<double>(b.ax_g) + static_cast<double>(b.ay_g) + static_cast<double>(b.gz_dps);
-    if (!std::isfinite(s)) {
-      // A finite sum of six values proves all finite; an overflowing sum of finite values is
-      // possible, so only then look at each.
-      for (double v : {static_cast<double>(a.ax_g), static_cast<double>(a.ay_g), static_cast<double>(a.gz_dps),
-                       static_cast<double>(b.ax_g), static_cast<double>(b.ay_g), static_cast<double>(b.gz_dps)}) {
-        if (!std::isfinite(v)) return false;
-      }
-    }
-  }
-  return true;
-}
 
 template <class Scalar, class... Extra>
 void run_scalar(Method m, const KneeParams& p, double rate_hz, const BatchTrial<Scalar>& tr,
@@ -498,13 +562,18 @@ void run_scalar(Method m, const KneeParams& p, double rate_hz, const BatchTrial<
   }
 }
 
+/// Runs the trials in groups of kBatchLanes; appends to `dirty` the positions of those that were
+/// not clean.
 template <class Scalar, class Nuller, class Resetter>
 void run_lanes(const KneeParams& p, double rate_hz, std::span<const BatchTrial<Scalar>* const> trials,
-               std::span<const BatchOutput<Scalar>* const> outs) {
+               std::span<const BatchOutput<Scalar>* const> outs, std::vector<std::size_t>& dirty) {
   LaneKnee<Scalar, Nuller, Resetter> lanes(p, rate_hz);
   for (std::size_t g = 0; g < trials.size(); g += kBatchLanes) {
     const std::size_t w = std::min(kBatchLanes, trials.size() - g);
-    lanes.run(trials.subspan(g, w), outs.subspan(g, w));
+    const std::uint32_t d = lanes.run(trials.subspan(g, w), outs.subspan(g, w));
+    for (std::size_t l = 0; l < w; ++l) {
+      if (d & (1u << l)) dirty.push_back(g + l);
+    }
   }
 }
 
@@ -547,10 +616,9 @@ BatchStats estimate_batch(Method m, const KneeParams& p, double sample_rate_hz,
     }
   }
   BatchStats stats;
-  const double max_gap_s = std::min(p.thigh.max_gap_s, p.shank.max_gap_s);
-  std::vector<std::size_t> clean;
+  std::vector<std::size_t> clean;  // until the lanes find otherwise (checked as they load)
   for (std::size_t i = 0; i < trials.size(); ++i) {
-    if (batch_lanes_support(m) && trials[i].t_s.size() > 0 && is_clean(trials[i], max_gap_s)) {
+    if (batch_lanes_support(m) && trials[i].t_s.size() > 0) {
       clean.push_back(i);
     } else {
       run_scalar(m, p, sample_rate_hz, trials[i], outputs[i], extra...);
@@ -568,18 +636,22 @@ BatchStats estimate_batch(Method m, const KneeParams& p, double sample_rate_hz,
   }
   const std::span<const BatchTrial<Scalar>* const> ts(tp);
   const std::span<const BatchOutput<Scalar>* const> os(op);
+  std::vector<std::size_t> dirty;
   if (!tp.empty()) {
+    const double r = sample_rate_hz;
     switch (m) {
-      case Method::A: run_lanes<Scalar, PreviousDayNuller, NoResetter>(p, sample_rate_hz, ts, os); break;
-      case Method::B: run_lanes<Scalar, StartOfTrialNuller, NoResetter>(p, sample_rate_hz, ts, os); break;
-      case Method::C: run_lanes<Scalar, AutoNuller, NoResetter>(p, sample_rate_hz, ts, os); break;
-      case Method::D: run_lanes<Scalar, PreviousDayNuller, AutoResetter>(p, sample_rate_hz, ts, os); break;
-      case Method::E: run_lanes<Scalar, StartOfTrialNuller, AutoResetter>(p, sample_rate_hz, ts, os); break;
-      case Method::F: run_lanes<Scalar, AutoNuller, AutoResetter>(p, sample_rate_hz, ts, os); break;
+      case Method::A: run_lanes<Scalar, PreviousDayNuller, NoResetter>(p, r, ts, os, dirty); break;
+      case Method::B: run_lanes<Scalar, StartOfTrialNuller, NoResetter>(p, r, ts, os, dirty); break;
+      case Method::C: run_lanes<Scalar, AutoNuller, NoResetter>(p, r, ts, os, dirty); break;
+      case Method::D: run_lanes<Scalar, PreviousDayNuller, AutoResetter>(p, r, ts, os, dirty); break;
+      case Method::E: run_lanes<Scalar, StartOfTrialNuller, AutoResetter>(p, r, ts, os, dirty); break;
+      case Method::F: run_lanes<Scalar, AutoNuller, AutoResetter>(p, r, ts, os, dirty); break;
       default: break;  // not carried by the lanes: already run above
     }
   }
-  stats.lane_trials = tp.size();
+  for (std::size_t j : dirty) run_scalar(m, p, sample_rate_hz, *tp[j], *op[j], extra...);
+  stats.lane_trials = tp.size() - dirty.size();
+  stats.scalar_trials += dirty.size();
   return stats;
 }
 

@@ -39,7 +39,7 @@ inline constexpr double kAtanPoly[9] = {
 /// comment for the error bound. No branches, so a vector of lanes costs one evaluation. Takes and
 /// gives references so that wide vectors never cross a call by value (their ABI depends on -m flags).
 template <class V>
-inline void fast_atan2_lanes(const V& y, const V& x, V& out) noexcept {
+[[gnu::always_inline]] inline void fast_atan2_lanes(const V& y, const V& x, V& out) noexcept {
   const V ax = x < 0.0 ? -x : x;
   const V ay = y < 0.0 ? -y : y;
   const V mn = ay < ax ? ay : ax;
