@@ -219,6 +219,7 @@ class RobustSegmentEstimator {
         dt = nominal_dt_s_;
         rest_.clear();
         leave_rest();
+        bridge_.reset();  // a clip cannot be bridged across unknown motion
         recover_until_s_ = t_s + p_.reconverge_s;
       }
     }
@@ -226,7 +227,7 @@ class RobustSegmentEstimator {
     have_time_ = true;
 
     const double ax = static_cast<double>(s.ax_g), ay = static_cast<double>(s.ay_g);
-    double gz = static_cast<double>(s.gz_dps);
+    const double gz = static_cast<double>(s.gz_dps);
     const bool gyro_ok = std::isfinite(gz);
     const bool acc_finite = std::isfinite(ax) && std::isfinite(ay);
     if (!gyro_ok || !acc_finite) flags |= kInputNonFinite;
