@@ -18,6 +18,13 @@ if(GYROGONIO_LCM_FOUND AND TARGET gyrogonio_bridge)
   find_package(CLI11 CONFIG REQUIRED)
   gyrogonio_add_test(test_reliability_bridge test_bridge_faults.cpp)
   target_link_libraries(test_reliability_bridge PRIVATE gyrogonio_bridge CLI11::CLI11)
+  # Once on a real bus: udpm inside a private network namespace, SKIPPED (77) where none can be made.
+  if(TARGET gyrogonio)
+    add_test(NAME reliability_udpm_faults_netns
+             COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/udpm_faults_netns.sh $<TARGET_FILE:gyrogonio> ${GYROGONIO_LCM_PYTHON}
+                     ${GYROGONIO_LCM_GEN_DIR})
+    set_tests_properties(reliability_udpm_faults_netns PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 120 RUN_SERIAL TRUE)
+  endif()
 endif()
 
 # Findings not yet fixed by their owners: built, registered DISABLED (ctest reports them as
