@@ -51,6 +51,7 @@ def main():
     if out:
         out.write("utime,seq,knee_deg,knee_vel_dps,thigh_tilt_deg,shank_tilt_deg,flags,recv_utime\n")
     n = {"knee": 0}
+    t0 = {}  # utime of the first message: times are printed from there
     trace_t, trace_knee = [], []
 
     def on_knee(channel, data):
@@ -63,12 +64,12 @@ def main():
             trace_t.append(m.utime * 1e-6)
             trace_knee.append(m.knee_deg)
         if a.every > 0 and m.seq % a.every == 0:
-            print(f"{m.utime * 1e-6:.3f} s  knee {m.knee_deg:7.2f} deg  {m.knee_vel_dps:8.2f} deg/s  "
+            print(f"{(m.utime - t0.setdefault('u', m.utime)) * 1e-6:8.3f} s  knee {m.knee_deg:7.2f} deg  {m.knee_vel_dps:8.2f} deg/s  "
                   f"method {m.method} flags 0x{m.flags:08x}", flush=True)
 
     def on_event(channel, data):
         e = knee_event_t.decode(data)
-        print(f"{e.utime * 1e-6:.3f} s  event {EVENT_NAMES.get(e.type, e.type)} ({CLUSTERS.get(e.cluster, e.cluster)})"
+        print(f"{(e.utime - t0.setdefault('u', e.utime)) * 1e-6:8.3f} s  event {EVENT_NAMES.get(e.type, e.type)} ({CLUSTERS.get(e.cluster, e.cluster)})"
               f" value {e.value:g}", flush=True)
 
     def on_status(channel, data):

@@ -3,8 +3,10 @@
 
 udpm may drop datagrams by design, so counts are reported, not asserted exactly. Asserted:
  - the log holds raw, KNEE and STATUS traffic, decodable with lcm.EventLog and the generated types;
- - every KNEE up to the first raw sample the bridge missed prints exactly as `gyrogonio estimate`
-   on the same CSV (after a loss the estimator has integrated over a longer step, so it differs);
+ - every logged KNEE up to the first raw sample the bridge missed (its seq, the bridge's estimate
+   count, no longer equals the sample index) prints exactly as `gyrogonio estimate` on the same
+   CSV; after a loss the estimator has integrated over a longer step, so it differs. KNEE messages
+   the logger itself missed are just absent;
  - at least 90% of the trial's samples were estimated (a paced replay on loopback loses ~none);
  - every estimate the Python subscriber received equals the logged KNEE with the same seq.
 """
@@ -44,11 +46,11 @@ def main():
 
     by_t = {round(float(r["t_s"]) * 1e6): i for i, r in enumerate(rows)}
     compared = 0
-    for j, k in enumerate(knees):
+    for k in knees:
         i = by_t.get(k.utime)
         if i is None:
             sys.exit(f"FAILED: KNEE utime {k.utime} is no sample time of the trial")
-        if i != j:
+        if k.seq != i:
             print(f"  the bridge missed a sample before t = {k.utime * 1e-6:.2f} s: exact comparison stops there")
             break
         for f in FIELDS:
@@ -57,9 +59,10 @@ def main():
         if k.flags != int(rows[i]["flags"]):
             sys.exit(f"FAILED at sample {i}: flags {k.flags} vs {rows[i]['flags']}")
         compared += 1
-    print(f"  {compared} of {len(knees)} KNEE messages print exactly as `gyrogonio estimate`")
-    if len(knees) < 0.9 * n:
-        sys.exit(f"FAILED: only {len(knees)} of {n} samples estimated")
+    print(f"  {compared} of {len(knees)} logged KNEE messages print exactly as `gyrogonio estimate`")
+    estimated = max(k.seq for k in knees) + 1
+    if estimated < 0.9 * n:
+        sys.exit(f"FAILED: only {estimated} of {n} samples estimated")
     s = statuses[-1]
     print(f"  last STATUS: {s.estimates} estimates; thigh received {s.thigh.received} dropped {s.thigh.dropped} "
           f"unpaired {s.thigh.unpaired}; shank received {s.shank.received} dropped {s.shank.dropped} "

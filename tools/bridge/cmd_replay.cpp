@@ -4,6 +4,7 @@
 #include "bridge/lcm_bridge.hpp"
 #include "bridge/lcm_url.hpp"
 #include "bridge/signals.hpp"
+#include "cli/common.hpp"
 #include "gyrogonio/registry.hpp"
 #include "io/errors.hpp"
 #include "io/trial.hpp"
@@ -34,6 +35,7 @@ struct ReplayOptions {
   double max_rate_hz{0.0};
   double delay_s{0.0};
   bool quiet{false};
+  cli::InputOptions in;
 };
 
 template <class Msg>
@@ -54,7 +56,7 @@ void run_replay(const ReplayOptions& o) {
 
   io::Trial t;
   try {
-    t = io::load_trial(o.trial, io::TrialOptions{});
+    t = io::load_trial(o.trial, o.in.to_trial_options(false));
   } catch (const io::InputError& e) {
     throw cli::Error{cli::kInputData, e.what()};
   } catch (const io::IoError& e) {
@@ -153,6 +155,7 @@ void setup_replay(CLI::App& app) {
   sub->add_option("--delay-s", o->delay_s, "Wait this long before the first sample (lets subscribers join), s")
       ->capture_default_str();
   sub->add_flag("-q,--quiet", o->quiet, "No summary on stderr");
+  cli::add_input_options(sub, o->in);
   sub->callback([o] { run_replay(*o); });
 }
 
