@@ -8,3 +8,7 @@ target_link_libraries(test_cli PRIVATE gyrogonio_io CLI11::CLI11)
 target_include_directories(test_cli PRIVATE ${PROJECT_SOURCE_DIR}/tools ${CMAKE_CURRENT_SOURCE_DIR})
 target_compile_definitions(test_cli PRIVATE GYROGONIO_EXE="$<TARGET_FILE:gyrogonio>")
 add_dependencies(test_cli gyrogonio)
+
+# Not a test: reader throughput, `bench_cli_read FILE` (docs/cli.md, "Performance").
+add_executable(bench_cli_read EXCLUDE_FROM_ALL bench_read.cpp)
+target_link_libraries(bench_cli_read PRIVATE gyrogonio_io gyrogonio_warnings)

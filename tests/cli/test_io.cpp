@@ -249,6 +249,16 @@ TEST_CASE("AtomicOutput never leaves a partial file over an existing one", "[io]
   for ([[maybe_unused]] const auto& e : clitest::fs::directory_iterator(d.path)) ++files;
   CHECK(files == 1);  // no temporaries left behind
   CHECK_THROWS_AS(io::AtomicOutput(d / "no/such/dir/x.csv"), io::IoError);
+  SECTION("a symbolic link keeps pointing at its file, which gets the new content") {
+    clitest::fs::create_symlink(p, d / "link.csv");
+    io::write_file_atomically(d / "link.csv", "via link\n");
+    CHECK(clitest::fs::is_symlink(d / "link.csv"));
+    CHECK(clitest::read_file(p) == "via link\n");
+  }
+  SECTION("a device is written, never replaced") {
+    io::write_file_atomically("/dev/null", "discarded\n");
+    CHECK(clitest::fs::is_character_file("/dev/null"));
+  }
 }
 
 TEST_CASE("results lines round-trip exactly", "[cli][results]") {

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cerrno>
+#include <cstdint>
 #include <charconv>
 #include <cstring>
 #include <limits>
@@ -39,6 +40,38 @@ bool parse_double(std::string_view f, double& out) noexcept {
     neg = *b == '-';
     ++b;
     if (b == e || *b == '+' || *b == '-') return false;
+  }
+  // Fast path (Clinger): up to 15 significant digits and at most 22 decimals, no exponent, give
+  // an integer mantissa exactly representable in a double divided by an exact power of ten: one
+  // correctly rounded operation, the same result as from_chars, several times faster.
+  {
+    static constexpr double kPow10[] = {1e0,  1e1,  1e2,  1e3,  1e4,  1e5,  1e6,  1e7,  1e8,  1e9,  1e10, 1e11,
+                                        1e12, 1e13, 1e14, 1e15, 1e16, 1e17, 1e18, 1e19, 1e20, 1e21, 1e22};
+    const char* p = b;
+    std::uint64_t m = 0;
+    int digits = 0, decimals = 0;
+    while (p != e && *p >= '0' && *p <= '9') {
+      m = m * 10 + static_cast<std::uint64_t>(*p - '0');
+      digits += (m != 0);
+      ++p;
+    }
+    const bool int_part = p != b;
+    bool frac_part = false;
+    if (p != e && *p == '.') {
+      ++p;
+      while (p != e && *p >= '0' && *p <= '9') {
+        m = m * 10 + static_cast<std::uint64_t>(*p - '0');
+        digits += (m != 0);
+        ++decimals;
+        frac_part = true;
+        ++p;
+      }
+    }
+    if (p == e && (int_part || frac_part) && digits <= 15 && decimals <= 22) {
+      const double v = static_cast<double>(m) / kPow10[decimals];
+      out = neg ? -v : v;
+      return true;
+    }
   }
   // from_chars accepts "nan(...)" and "inf"; say what we accept ourselves.
   const std::string_view body(b, static_cast<std::size_t>(e - b));
@@ -202,8 +235,9 @@ void CsvReader::split(std::string_view line, std::vector<std::string_view>& fiel
       fields.emplace_back();  // patched below once unquoted_ stops reallocating
       pos = q;
     } else {
-      const void* c = std::memchr(line.data() + pos, ',', n - pos);
-      const std::size_t e = c != nullptr ? static_cast<std::size_t>(static_cast<const char*>(c) - line.data()) : n;
+      // Fields are short (a number): a plain scan beats a memchr call per field.
+      std::size_t e = s;
+      while (e < n && line[e] != ',') ++e;
       std::size_t t = e;
       while (t > s && (line[t - 1] == ' ' || line[t - 1] == '\t')) --t;
       starts_.push_back(s);

@@ -55,9 +55,27 @@ AtomicOutput::AtomicOutput(std::string path) : path_(std::move(path)) {
     f_ = stdout;
     return;
   }
-  const auto slash = path_.find_last_of('/');
-  const std::string dir = slash == std::string::npos ? "." : (slash == 0 ? "/" : path_.substr(0, slash));
-  const std::string base = slash == std::string::npos ? path_ : path_.substr(slash + 1);
+  struct stat st {};
+  if (::stat(path_.c_str(), &st) == 0 && !S_ISREG(st.st_mode)) {
+    // A device, FIFO or the like (/dev/null, /dev/stdout, a named pipe): renaming over it would
+    // replace it, so write to it directly; there is no partial file to protect there.
+    if (S_ISDIR(st.st_mode)) throw IoError("cannot write '" + path_ + "': it is a directory");
+    errno = 0;
+    f_ = std::fopen(path_.c_str(), "wb");
+    if (f_ == nullptr) throw_io_error("cannot write", path_);
+    direct_ = true;
+    return;
+  }
+  // Through a symbolic link, replace the file it points to, not the link.
+  if (char* real = ::realpath(path_.c_str(), nullptr)) {
+    target_ = real;
+    std::free(real);
+  } else {
+    target_ = path_;
+  }
+  const auto slash = target_.find_last_of('/');
+  const std::string dir = slash == std::string::npos ? "." : (slash == 0 ? "/" : target_.substr(0, slash));
+  const std::string base = slash == std::string::npos ? target_ : target_.substr(slash + 1);
   if (base.empty()) throw IoError("cannot write '" + path_ + "': it names a directory");
   std::string templ = dir + "/." + base + ".tmp-XXXXXX";
   errno = 0;
@@ -82,6 +100,10 @@ AtomicOutput::~AtomicOutput() {
     std::fflush(stdout);
     return;
   }
+  if (direct_) {
+    if (f_ != nullptr) std::fclose(f_);
+    return;
+  }
   if (!committed_) {
     if (f_ != nullptr) std::fclose(f_);
     ::unlink(tmp_.c_str());
@@ -104,6 +126,14 @@ void AtomicOutput::commit() {
     if (std::fflush(stdout) != 0) throw_io_error("cannot write", "standard output");
     return;
   }
+  if (direct_) {
+    committed_ = true;
+    errno = 0;
+    const bool ok = std::fclose(f_) == 0;
+    f_ = nullptr;
+    if (!ok) throw_io_error("cannot write", path_);
+    return;
+  }
   errno = 0;
   bool ok = std::fflush(f_) == 0;
   ok = ok && ::fsync(::fileno(f_)) == 0;
@@ -117,7 +147,7 @@ void AtomicOutput::commit() {
     committed_ = true;
     throw_io_error("cannot write", path_);
   }
-  if (::rename(tmp_.c_str(), path_.c_str()) != 0) {
+  if (::rename(tmp_.c_str(), target_.c_str()) != 0) {
     const int e = errno;
     ::unlink(tmp_.c_str());
     unregister_temp(slot_);

@@ -3,7 +3,8 @@
 /// Output that never leaves a half-written file: data go to a temporary file in the destination's
 /// directory, which replaces the destination (rename(2), atomic on POSIX) only on commit(). An
 /// error, an exception or a signal before commit() leaves any existing file untouched.
-/// "-" writes to standard output instead.
+/// "-" writes to standard output instead; an existing non-regular file (/dev/null, a FIFO) is
+/// written directly, and a symbolic link's target is replaced rather than the link.
 #include <cstddef>
 #include <cstdio>
 #include <string>
@@ -31,6 +32,8 @@ class AtomicOutput {
   std::FILE* f_{nullptr};
   bool committed_{false};
   int slot_{-1};
+  bool direct_{false};
+  std::string target_;
 };
 
 /// Writes `data` to `path` atomically (or to stdout for "-").
