@@ -48,9 +48,13 @@ std::uint64_t fingerprint(const fs::path& p) {
 }
 
 std::string quote(const std::string& s) {
-  std::string q = "'";
-  for (char c : s) q += c == '\'' ? std::string("'\\''") : std::string(1, c);
-  return q + "'";
+  std::string q(1, '\'');
+  for (char c : s) {
+    if (c == '\'') q.append("'\\''");
+    else q.push_back(c);
+  }
+  q.push_back('\'');
+  return q;
 }
 
 struct Run {
@@ -59,10 +63,19 @@ struct Run {
 };
 
 Run run(const std::vector<std::string>& args, const fs::path& scratch) {
-  std::string cmd = "timeout 300 " + quote(GYROGONIO_EXE);
-  for (const auto& a : args) cmd += " " + quote(a);
-  const fs::path e = scratch.parent_path() / (scratch.filename().string() + ".stderr");
-  cmd += " >/dev/null 2>" + quote(e.string()) + " </dev/null";
+  // Appended piece by piece: GCC 12 -O3 warns falsely (-Wrestrict) on "literal" + std::string&&.
+  std::string cmd("timeout 300 ");
+  cmd += quote(GYROGONIO_EXE);
+  for (const auto& a : args) {
+    cmd += ' ';
+    cmd += quote(a);
+  }
+  fs::path e = scratch.parent_path();
+  e /= scratch.filename().string();
+  e += ".stderr";
+  cmd += " >/dev/null 2>";
+  cmd += quote(e.string());
+  cmd += " </dev/null";
   const int status = std::system(cmd.c_str());
   Run r{WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status), read_file(e)};
   fs::remove(e);
