@@ -12,6 +12,7 @@
 
 #include <cmath>
 #include <cstdint>
+#include <limits>
 #include <sstream>
 #include <stdexcept>
 #include <type_traits>
@@ -21,6 +22,7 @@ namespace gyrogonio {
 struct AccelOnlyParams {
   double cutoff_hz{0.0};  ///< low-pass cut-off; 0 = unfiltered. Default 0 (the paper's best, Table 2)
   int order{2};           ///< Butterworth order. Default 2 (the paper's)
+  double accel_range_g{std::numeric_limits<double>::infinity()};  ///< full scale: |a| >= it flags kAccelSaturated
   bool fast_atan2{false};  ///< tilt by fast_atan2 (fast_math.hpp) instead of std::atan2. Default false
 
   void validate(double sample_rate_hz) const {
@@ -29,6 +31,10 @@ struct AccelOnlyParams {
       os << "accel.cutoff_hz = " << cutoff_hz << " is out of range: 0 (unfiltered) <= cutoff_hz < "
          << sample_rate_hz / 2 << " (half the sample rate)";
       throw std::invalid_argument(os.str());
+    }
+    if (!(accel_range_g > 0.0)) {
+      throw std::invalid_argument("accel.accel_range_g = " + std::to_string(accel_range_g) +
+                                  " is out of range: accel_range_g > 0 (inf: none)");
     }
     if (order < 1 || order > 8) {
       throw std::invalid_argument("accel.order = " + std::to_string(order) + " is out of range: 1 <= order <= 8");
@@ -51,14 +57,17 @@ class AccelOnlySegmentEstimator {
 
   SegmentOutput<Scalar> update(double t_s, const ClusterSample<Scalar>& s) noexcept {
     std::uint32_t flags = 0;
-    if (!std::isfinite(t_s) || (have_ && !(t_s > t_prev_s_))) {
-      return out(flags | kTimeNonIncreasing, rate_);
+    if (!std::isfinite(t_s) || (have_time_ && !(t_s > t_seen_s_))) {
+      return out(flags | kTimeNonIncreasing | (have_ ? 0u : kInitialising), rate_);
     }
     const double ax = static_cast<double>(s.ax_g), ay = static_cast<double>(s.ay_g);
-    if (!(std::isfinite(ax) && std::isfinite(ay))) {
-      t_prev_s_ = t_s;  // the tilt is held over the bad sample; the next dt spans it
+    have_time_ = true;
+    t_seen_s_ = t_s;
+    if (!plausible_accel(ax, ay)) {  // also rejects NaN/Inf
+      // the tilt is held over the bad sample; the next rate's dt spans it
       return out(flags | kInputNonFinite | (have_ ? 0u : kInitialising), 0.0);
     }
+    if (std::abs(ax) >= params_.accel_range_g || std::abs(ay) >= params_.accel_range_g) flags |= kAccelSaturated;
     double a = (params_.fast_atan2 ? fast_atan2(-ay, ax) : std::atan2(-ay, ax)) * kDegPerRad;
     if (have_) a = unwrap_near_deg(a, raw_prev_deg_);
     raw_prev_deg_ = a;
@@ -75,7 +84,7 @@ class AccelOnlySegmentEstimator {
     return out(flags, rate_);
   }
 
-  void reset() noexcept { have_ = false; tilt_ = rate_ = 0.0; }
+  void reset() noexcept { have_ = have_time_ = false; tilt_ = rate_ = 0.0; }
   double tilt_deg() const noexcept { return tilt_; }
 
  private:
@@ -84,8 +93,10 @@ class AccelOnlySegmentEstimator {
   }
   AccelOnlyParams params_;
   SosFilter<double> filter_{};
-  bool have_{false};
-  double t_prev_s_{0.0};
+  bool have_{false};       // a valid tilt exists
+  bool have_time_{false};  // a time has been seen (for the non-increasing check)
+  double t_seen_s_{0.0};   // the last time seen, valid sample or not
+  double t_prev_s_{0.0};   // the time of the last valid tilt
   double raw_prev_deg_{0.0};
   double tilt_{0.0};
   double rate_{0.0};

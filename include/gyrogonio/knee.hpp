@@ -127,6 +127,17 @@ class AccelOnlyKneeEstimator : public BasicKneeEstimator<AccelOnlySegmentEstimat
   AccelOnlyKneeEstimator(const AccelOnlyParams& p, double sample_rate_hz)
       : Base(AccelOnlySegmentEstimator<Scalar>(p, sample_rate_hz), AccelOnlySegmentEstimator<Scalar>(p, sample_rate_hz),
              0.0, sample_rate_hz) {}
+  /// With each cluster's accelerometer full scale taken from the knee's segment parameters.
+  AccelOnlyKneeEstimator(AccelOnlyParams p, double sample_rate_hz, const KneeParams& knee)
+      : Base(AccelOnlySegmentEstimator<Scalar>(with_range(p, knee.thigh.accel_range_g), sample_rate_hz),
+             AccelOnlySegmentEstimator<Scalar>(with_range(p, knee.shank.accel_range_g), sample_rate_hz), 0.0,
+             sample_rate_hz) {}
+
+ private:
+  static AccelOnlyParams with_range(AccelOnlyParams p, double range_g) {
+    if (std::isinf(p.accel_range_g)) p.accel_range_g = range_g;
+    return p;
+  }
 };
 
 }  // namespace gyrogonio

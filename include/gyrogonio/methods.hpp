@@ -109,7 +109,7 @@ class AnyKneeEstimator {
       case Method::D: return Variant{std::in_place_index<3>, p, rate};
       case Method::E: return Variant{std::in_place_index<4>, p, rate};
       case Method::F: return Variant{std::in_place_index<5>, p, rate};
-      case Method::Acc: return Variant{std::in_place_index<6>, acc, rate};
+      case Method::Acc: return Variant{std::in_place_index<6>, acc, rate, p};
       case Method::Robust: return Variant{std::in_place_index<7>, p, rate, robust};
     }
     throw std::invalid_argument("unknown method");

@@ -2,6 +2,7 @@
 /// @file sample.hpp
 /// Input samples and the status flags every estimator reports.
 
+#include <cmath>
 #include <cstdint>
 #include <type_traits>
 
@@ -26,7 +27,7 @@ enum Flag : std::uint32_t {
   kInitialising = 1u << 0,        ///< inside the initialisation window: tilt is the running initial estimate
   kNullUpdated = 1u << 1,         ///< the gyro null was re-estimated at this sample (auto-nulling)
   kResetApplied = 1u << 2,        ///< the integral was snapped back at this sample (auto-resetting)
-  kInputNonFinite = 1u << 3,      ///< a sensor value was NaN/Inf: not used, the tilt was held
+  kInputNonFinite = 1u << 3,      ///< a sensor value was NaN/Inf or implausible (kMaxPlausible*): not used, tilt held
   kTimeGap = 1u << 4,             ///< dt exceeded max_gap_s: integrated over one nominal period only
   kTimeNonIncreasing = 1u << 5,   ///< t did not increase (or was not finite): sample dropped
   kGyroSaturated = 1u << 6,       ///< |gz| at or beyond gyro_range_dps
@@ -34,6 +35,18 @@ enum Flag : std::uint32_t {
   kUncertain = 1u << 8,           ///< the tilt is not trusted (robust method: after saturation, until re-converged)
   kAtRest = 1u << 9,              ///< the segment is detected at rest (robust method)
 };
+
+/// Values beyond these are no sensor's reading (a corrupted word, a bit flip in an exponent): they are
+/// treated like NaN, flagged kInputNonFinite and not used. Far above any real full scale.
+inline constexpr double kMaxPlausibleRateDps = 1e5;
+inline constexpr double kMaxPlausibleAccelG = 1e4;
+
+/// True when a sample's gyro value can be used.
+inline bool plausible_rate(double gz_dps) noexcept { return std::abs(gz_dps) <= kMaxPlausibleRateDps; }
+/// True when a sample's accelerometer values can be used.
+inline bool plausible_accel(double ax_g, double ay_g) noexcept {
+  return std::abs(ax_g) <= kMaxPlausibleAccelG && std::abs(ay_g) <= kMaxPlausibleAccelG;
+}
 
 /// Bit position of the shank's flags inside a knee output's flags.
 inline constexpr unsigned kShankShift = 16;

@@ -41,8 +41,9 @@ struct SegmentOutput {
 /// - Time: dt = t − t_prev. A sample whose t is not finite or does not increase is dropped and flagged
 ///   kTimeNonIncreasing (the output repeats the last state). A dt above max_gap_s is flagged kTimeGap,
 ///   integrated over one nominal period (the motion in the gap is unknown), and restarts the windows.
-/// - A non-finite gyro value is replaced by the null (the tilt is held for that sample); a non-finite
-///   accelerometer value is left out of every window; both are flagged kInputNonFinite.
+/// - A gyro value that is non-finite or beyond kMaxPlausibleRateDps is replaced by the null (the tilt is
+///   held for that sample); an accelerometer value that is non-finite or beyond kMaxPlausibleAccelG is
+///   left out of every window; both are flagged kInputNonFinite.
 /// - Before the first valid sample the tilt is 0 and flagged kInitialising: outputs are always finite.
 template <class Scalar, class Nuller, class Resetter>
 class SegmentEstimator {
@@ -80,8 +81,9 @@ class SegmentEstimator {
 
     const double ax = static_cast<double>(s.ax_g), ay = static_cast<double>(s.ay_g);
     const double gz = static_cast<double>(s.gz_dps);
-    const bool gyro_ok = std::isfinite(gz);
-    const bool acc_ok = std::isfinite(ax) && std::isfinite(ay);
+    // NaN fails both comparisons, so these also reject non-finite values.
+    const bool gyro_ok = plausible_rate(gz);
+    const bool acc_ok = plausible_accel(ax, ay);
     if (!gyro_ok || !acc_ok) flags |= kInputNonFinite;
     if (gyro_ok && std::abs(gz) >= params_.gyro_range_dps) flags |= kGyroSaturated;
     if (acc_ok && (std::abs(ax) >= params_.accel_range_g || std::abs(ay) >= params_.accel_range_g)) {
