@@ -228,8 +228,9 @@ class RobustSegmentEstimator {
 
     const double ax = static_cast<double>(s.ax_g), ay = static_cast<double>(s.ay_g);
     const double gz = static_cast<double>(s.gz_dps);
-    const bool gyro_ok = std::isfinite(gz);
-    const bool acc_finite = std::isfinite(ax) && std::isfinite(ay);
+    // Non-finite or implausible values (sample.hpp) are not used, as in the paper's methods.
+    const bool gyro_ok = plausible_rate(gz);
+    const bool acc_finite = plausible_accel(ax, ay);
     if (!gyro_ok || !acc_finite) flags |= kInputNonFinite;
     bool gyro_sat = false, acc_sat = false;
     if (gyro_ok && std::abs(gz) >= gyro_clip_) {
