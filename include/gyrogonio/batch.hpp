@@ -455,10 +455,38 @@ class LaneKnee {
     double* const c4 = col(ch_.say);
     double* const c5 = col(ch_.sgz);
     std::array<std::size_t, kBatchLanes> n{};
-    for (std::size_t l = 0; l < kBatchLanes; ++l) n[l] = l < trials.size() ? trials[l]->t_s.size() : 0;
-    // Sample-major: each sample's eight lanes fill whole vectors (no strided stores); each trial
-    // is still read in order.
-    for (std::size_t j = 0; j < m; ++j) {
+    std::array<const double*, kBatchLanes> tp{};
+    std::array<const ClusterSample<Scalar>*, kBatchLanes> ap{}, bp{};
+    std::size_t n_min = ~std::size_t{0};
+    for (std::size_t l = 0; l < kBatchLanes; ++l) {
+      const BatchTrial<Scalar>* tr = l < trials.size() ? trials[l] : nullptr;
+      n[l] = tr ? tr->t_s.size() : 0;
+      n_min = std::min(n_min, n[l]);
+      if (tr) {
+        tp[l] = tr->t_s.data();
+        ap[l] = tr->thigh.data();
+        bp[l] = tr->shank.data();
+      }
+    }
+    // Sample-major: each sample's lanes fill whole vectors (no strided stores); each trial is
+    // still read in order. While every lane has data, a copy without branches.
+    std::size_t j = 0;
+    for (; j < m && k0 + j < n_min; ++j) {
+      const std::size_t k = k0 + j;
+      for (std::size_t l = 0; l < kBatchLanes; ++l) {
+        const std::size_t e = j * W + l;
+        const ClusterSample<Scalar>& a = ap[l][k];
+        const ClusterSample<Scalar>& b = bp[l][k];
+        ct[e] = tp[l][k];
+        c0[e] = static_cast<double>(a.ax_g);
+        c1[e] = static_cast<double>(a.ay_g);
+        c2[e] = static_cast<double>(a.gz_dps);
+        c3[e] = static_cast<double>(b.ax_g);
+        c4[e] = static_cast<double>(b.ay_g);
+        c5[e] = static_cast<double>(b.gz_dps);
+      }
+    }
+    for (; j < m; ++j) {
       const std::size_t k = k0 + j;
       for (std::size_t l = 0; l < kBatchLanes; ++l) {
         const std::size_t e = j * W + l;
@@ -500,12 +528,12 @@ class LaneKnee {
     // Clean (file comment), all lanes at once: x − x is 0 for a finite x and NaN otherwise; the
     // times increase without a gap. The padding is clean by construction.
     LaneI bad = LaneI{};
-    for (std::size_t j = 0; j < m; ++j) {
-      const LaneD& t = ch_.t[j];
-      const LaneD z = (t - t) + (ch_.tax[j] - ch_.tax[j]) + (ch_.tay[j] - ch_.tay[j]) + (ch_.tgz[j] - ch_.tgz[j]) +
-                      (ch_.sax[j] - ch_.sax[j]) + (ch_.say[j] - ch_.say[j]) + (ch_.sgz[j] - ch_.sgz[j]);
+    for (std::size_t s = 0; s < m; ++s) {
+      const LaneD& t = ch_.t[s];
+      const LaneD z = (t - t) + (ch_.tax[s] - ch_.tax[s]) + (ch_.tay[s] - ch_.tay[s]) + (ch_.tgz[s] - ch_.tgz[s]) +
+                      (ch_.sax[s] - ch_.sax[s]) + (ch_.say[s] - ch_.say[s]) + (ch_.sgz[s] - ch_.sgz[s]);
       bad |= ~(z == 0.0);
-      if (k0 + j > 0) bad |= ~(t > prev_t_) | (t - prev_t_ > max_gap_s_);
+      if (k0 + s > 0) bad |= ~(t > prev_t_) | (t - prev_t_ > max_gap_s_);
       prev_t_ = t;
     }
     if (any(bad)) {
