@@ -1,8 +1,8 @@
 // libFuzzer: the estimators themselves, every method (A–F, acc, robust when present) in float or
 // double, on arbitrary finite and non-finite sample streams and time stamps. Invariants checked
 // at every sample (a violation aborts, which libFuzzer reports as a crash):
-//  - every output number is finite, unless the stream contained a finite value of absurd size
-//    (|x| > 1e15: a known limitation, docs/reliability.md "Findings");
+//  - every output number is finite, whatever the values (implausible finite values such as a
+//    flipped exponent are treated as invalid, finding 4 in docs/reliability.md);
 //  - knee_deg in [-180, 180]; flags == thigh | shank << 16;
 //  - a time stamp that is not finite or not above the last accepted one is flagged
 //    kTimeNonIncreasing on both segments and the tilt is held;
@@ -57,7 +57,6 @@ void run(FuzzedDataProvider& in, const std::string& method, double rate_hz, cons
   const bool acc = e.name == "acc";
   double t = in.ConsumeFloatingPointInRange<double>(-1e6, 1e9);
   double last_accepted = -std::numeric_limits<double>::infinity();
-  bool absurd = false;
   KneeOutput<S> prev{};
   bool have_prev = false;
   while (in.remaining_bytes() > 0) {
@@ -75,23 +74,19 @@ void run(FuzzedDataProvider& in, const std::string& method, double rate_hz, cons
     ClusterSample<double> sh{value(in, 4.0), value(in, 4.0), value(in, 2000.0)};
     const ClusterSample<S> a{to<S>(th.ax_g), to<S>(th.ay_g), to<S>(th.gz_dps)};
     const ClusterSample<S> b{to<S>(sh.ax_g), to<S>(sh.ay_g), to<S>(sh.gz_dps)};
-    for (const ClusterSample<S>* c : {&a, &b})
-      for (double v : {double(c->ax_g), double(c->ay_g), double(c->gz_dps)})
-        if (std::isfinite(v) && std::abs(v) > 1e15) absurd = true;
     const KneeOutput<S> o = e.update(ti, a, b);
-    if (!absurd && !rel::all_finite(o)) fail(e.name, "non-finite output", ti);
-    if (!absurd && !(o.knee_deg >= S(-180) && o.knee_deg <= S(180))) fail(e.name, "knee_deg outside [-180, 180]", ti);
+    if (!rel::all_finite(o)) fail(e.name, "non-finite output", ti);
+    if (!(o.knee_deg >= S(-180) && o.knee_deg <= S(180))) fail(e.name, "knee_deg outside [-180, 180]", ti);
     if (o.flags != (o.thigh.flags | (o.shank.flags << kShankShift))) fail(e.name, "knee flags != thigh | shank << 16", ti);
     if (acc) {
-      // Known finding (docs/reliability.md): method acc accepts any finite time stamp on a segment
-      // until that segment's first finite accelerometer sample, so its two segments can disagree
-      // on which samples are dropped. Checked per segment, from the flags it reports.
+      // Method acc keeps a time check per segment (finding 5 in docs/reliability.md, fixed);
+      // checked per segment, from the flags it reports.
       const SegmentOutput<S>* seg[2] = {&o.thigh, &o.shank};
       const SegmentOutput<S>* was[2] = {&prev.thigh, &prev.shank};
       const ClusterSample<S>* in[2] = {&a, &b};
       for (int k = 0; k < 2; ++k) {
         if (seg[k]->flags & kTimeNonIncreasing) {
-          if (have_prev && !absurd && seg[k]->tilt_deg != was[k]->tilt_deg) fail(e.name, "tilt changed on a dropped sample", ti);
+          if (have_prev && seg[k]->tilt_deg != was[k]->tilt_deg) fail(e.name, "tilt changed on a dropped sample", ti);
         } else if ((!std::isfinite(double(in[k]->ax_g)) || !std::isfinite(double(in[k]->ay_g))) &&
                    !(seg[k]->flags & kInputNonFinite)) {
           fail(e.name, "non-finite accelerometer input not flagged", ti);
@@ -105,7 +100,7 @@ void run(FuzzedDataProvider& in, const std::string& method, double rate_hz, cons
     if (!accepted) {
       if (!(o.thigh.flags & kTimeNonIncreasing) || !(o.shank.flags & kTimeNonIncreasing))
         fail(e.name, "dropped time stamp not flagged kTimeNonIncreasing", ti);
-      if (have_prev && !absurd && (o.thigh.tilt_deg != prev.thigh.tilt_deg || o.shank.tilt_deg != prev.shank.tilt_deg))
+      if (have_prev && (o.thigh.tilt_deg != prev.thigh.tilt_deg || o.shank.tilt_deg != prev.shank.tilt_deg))
         fail(e.name, "tilt changed on a dropped sample", ti);
       continue;
     }

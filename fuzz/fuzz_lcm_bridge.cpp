@@ -51,34 +51,6 @@ struct StatusCatcher {
   }
 };
 
-/// Known finding (docs/reliability.md): BridgeCore subtracts seq numbers and utimes, and sums seq
-/// gaps into `dropped`, in int64_t, which overflows (undefined behaviour) for seq or utime values
-/// far apart. Until that is fixed the fuzzer keeps seq within ±2^40 and utime within ±2^61 so that
-/// it can look for anything else.
-void clamp_counters(std::vector<std::uint8_t>& msg, int chan) {
-  auto clamp_to = [](std::int64_t& v, std::int64_t lim) { v = v > lim ? lim : v < -lim ? -lim : v; };
-
-  if (chan == 0 || chan == 1) {
-    raw_cluster_t m;
-    if (m.decode(msg.data(), 0, static_cast<int>(msg.size())) < 0) return;
-    clamp_to(m.utime, std::int64_t{1} << 61);
-    clamp_to(m.seq, std::int64_t{1} << 40);
-    const int used = m.getEncodedSize();
-    std::vector<std::uint8_t> tail(msg.begin() + used, msg.end());  // trailing bytes stay
-    msg = encode(m);
-    msg.insert(msg.end(), tail.begin(), tail.end());
-  } else if (chan == 2) {
-    raw_pair_t m;
-    if (m.decode(msg.data(), 0, static_cast<int>(msg.size())) < 0) return;
-    clamp_to(m.utime, std::int64_t{1} << 61);
-    clamp_to(m.seq, std::int64_t{1} << 40);
-    const int used = m.getEncodedSize();
-    std::vector<std::uint8_t> tail(msg.begin() + used, msg.end());
-    msg = encode(m);
-    msg.insert(msg.end(), tail.begin(), tail.end());
-  }
-}
-
 }  // namespace
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
@@ -135,7 +107,6 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
         else msg = encode(knee_t{});
         is_wrong_type = chan != 3;
       }
-      clamp_counters(msg, chan);
       const std::string& name = chan == 0 ? ch.raw_thigh : chan == 1 ? ch.raw_shank : chan == 2 ? ch.raw_pair : ch.knee;
       if (chan == 0 || chan == 1) {
         if (decodes<raw_cluster_t>(msg)) ++(chan == 0 ? thigh_ok : shank_ok);

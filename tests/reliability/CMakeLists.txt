@@ -27,14 +27,13 @@ if(GYROGONIO_LCM_FOUND AND TARGET gyrogonio_bridge)
   endif()
 endif()
 
-# Findings not yet fixed by their owners: built, registered DISABLED (ctest reports them as
-# "Not Run (Disabled)", never as passed). Run the binary to see them fail.
-add_executable(test_reliability_known_bugs test_known_bugs.cpp)
-target_link_libraries(test_reliability_known_bugs PRIVATE gyrogonio::gyrogonio gyrogonio_warnings Catch2::Catch2WithMain)
-target_compile_definitions(test_reliability_known_bugs PRIVATE GYROGONIO_BINARY_DIR="${PROJECT_BINARY_DIR}")
+# Regression tests of fuzzing and review findings (docs/reliability.md, "Findings"), all fixed.
+add_executable(test_reliability_regressions test_regressions.cpp)
+target_link_libraries(test_reliability_regressions PRIVATE gyrogonio::gyrogonio gyrogonio_warnings Catch2::Catch2WithMain)
+target_compile_definitions(test_reliability_regressions PRIVATE GYROGONIO_BINARY_DIR="${PROJECT_BINARY_DIR}")
 if(GYROGONIO_LCM_FOUND AND TARGET gyrogonio_bridge)
-  target_sources(test_reliability_known_bugs PRIVATE test_known_bugs_bridge.cpp)
-  target_link_libraries(test_reliability_known_bugs PRIVATE gyrogonio_bridge)
+  target_sources(test_reliability_regressions PRIVATE test_regressions_bridge.cpp)
+  target_link_libraries(test_reliability_regressions PRIVATE gyrogonio_bridge)
 endif()
-add_test(NAME reliability_known_bugs COMMAND test_reliability_known_bugs)
-set_tests_properties(reliability_known_bugs PROPERTIES DISABLED TRUE LABELS known-bug)
+add_test(NAME reliability_regressions COMMAND test_reliability_regressions)
+set_tests_properties(reliability_regressions PROPERTIES LABELS reliability)

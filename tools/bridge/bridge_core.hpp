@@ -28,6 +28,7 @@
 #include <cmath>
 #include <cstddef>
 #include <cstdint>
+#include <limits>
 #include <sstream>
 #include <stdexcept>
 #include <utility>
@@ -105,9 +106,13 @@ struct BridgeParams {
     if (pair_tolerance_us < -1) fail("pair_tolerance_us", static_cast<double>(pair_tolerance_us), ">= 0 (or -1: auto)");
     if (reorder_window_us < -1) fail("reorder_window_us", static_cast<double>(reorder_window_us), ">= 0 (or -1: auto)");
     if (!(std::isfinite(timeout_s) && timeout_s > 0.0)) fail("timeout_s", timeout_s, "0 < timeout_s (finite)");
-    if (!(std::isfinite(status_period_s) && status_period_s > 0.0))
-      fail("status_period_s", status_period_s, "0 < status_period_s (finite)");
+    if (!(std::isfinite(status_period_s) && status_period_s > 0.0 && status_period_s <= 3600.0))
+      fail("status_period_s", status_period_s, "0 < status_period_s <= 3600");
+    if (timeout_s > 3600.0) fail("timeout_s", timeout_s, "0 < timeout_s <= 3600");
+    if (pair_tolerance_us > kMaxWindowUs) fail("pair_tolerance_us", static_cast<double>(pair_tolerance_us), "<= 3.6e9 (1 h)");
+    if (reorder_window_us > kMaxWindowUs) fail("reorder_window_us", static_cast<double>(reorder_window_us), "<= 3.6e9 (1 h)");
   }
+  static constexpr std::int64_t kMaxWindowUs = 3'600'000'000;
   std::int64_t tolerance_us() const noexcept {
     return pair_tolerance_us >= 0 ? pair_tolerance_us : std::llround(0.4e6 / rate_hz);
   }
@@ -117,6 +122,21 @@ struct BridgeParams {
 };
 
 namespace detail {
+
+// Time stamps and sequence numbers come off the wire: any int64 is possible, so differences
+// saturate instead of overflowing (which would be undefined and could pair samples 2^64 µs apart).
+inline std::int64_t sat_sub(std::int64_t a, std::int64_t b) noexcept {
+  constexpr std::int64_t lo = std::numeric_limits<std::int64_t>::min(), hi = std::numeric_limits<std::int64_t>::max();
+  if (b > 0 && a < lo + b) return lo;
+  if (b < 0 && a > hi + b) return hi;
+  return a - b;
+}
+inline std::int64_t sat_add(std::int64_t a, std::int64_t b) noexcept {
+  constexpr std::int64_t lo = std::numeric_limits<std::int64_t>::min(), hi = std::numeric_limits<std::int64_t>::max();
+  if (b > 0 && a > hi - b) return hi;
+  if (b < 0 && a < lo - b) return lo;
+  return a + b;
+}
 
 /// Samples of one stream waiting for a partner, oldest first. A sorted ring of fixed capacity.
 template <std::size_t N>
@@ -158,13 +178,15 @@ class SeqWindow {
     gap = 0;
     if (!started_) { started_ = true; newest_ = seq; bits_ = 1; return Verdict::kNew; }
     if (seq > newest_) {
-      const std::int64_t d = seq - newest_;
-      gap = d - 1;
+      // Unsigned: exact for any two int64 values with seq > newest_.
+      const std::uint64_t d = static_cast<std::uint64_t>(seq) - static_cast<std::uint64_t>(newest_);
+      constexpr auto hi = static_cast<std::uint64_t>(std::numeric_limits<std::int64_t>::max());
+      gap = static_cast<std::int64_t>(d - 1 > hi ? hi : d - 1);
       bits_ = d >= 64 ? 1 : (bits_ << d) | 1;
       newest_ = seq;
       return Verdict::kNew;
     }
-    const std::int64_t back = newest_ - seq;
+    const std::uint64_t back = static_cast<std::uint64_t>(newest_) - static_cast<std::uint64_t>(seq);
     if (back >= 64) return Verdict::kTooOld;
     const std::uint64_t bit = std::uint64_t{1} << back;
     if (bits_ & bit) return Verdict::kDuplicate;
@@ -216,20 +238,20 @@ class BridgeCore {
   /// handled message and at least every 100 ms); `now_us` never goes backwards.
   template <class Sink>
   void poll(std::int64_t now_us, Sink& sink) noexcept {
-    if (first_host_us_ < 0) return;  // nothing heard yet: nothing can time out
+    if (!heard_) return;  // nothing heard yet: nothing can time out
     for (auto& s : streams_) {
-      const std::int64_t since = s.last_host_us >= 0 ? s.last_host_us : first_host_us_;
-      if (!s.h.timed_out && now_us - since >= timeout_us_) {
+      const std::int64_t since = s.heard ? s.last_host_us : first_host_us_;
+      const std::int64_t silent = detail::sat_sub(now_us, since);
+      if (!s.h.timed_out && silent >= timeout_us_) {
         s.h.timed_out = true;
-        s.resumed = false;
-        sink.event(Event{s.h.utime_us, EventType::kTimeout, cluster_of(s),
-                         static_cast<double>(now_us - since) * 1e-6});
+        sink.event(Event{s.h.utime_us, EventType::kTimeout, cluster_of(s), static_cast<double>(silent) * 1e-6});
       }
     }
-    if (next_status_us_ < 0) next_status_us_ = first_host_us_ + status_us_;
     if (now_us >= next_status_us_) {
       publish_status(now_us, sink);
-      next_status_us_ += status_us_ * ((now_us - next_status_us_) / status_us_ + 1);
+      // Next point of the status grid after now (skipping periods missed in a stall).
+      const std::int64_t behind = detail::sat_sub(now_us, next_status_us_);
+      next_status_us_ = detail::sat_add(now_us, status_us_ - behind % status_us_);
     }
   }
 
@@ -238,12 +260,12 @@ class BridgeCore {
   void publish_status(std::int64_t now_us, Sink& sink) noexcept {
     Status st;
     st.utime_us = now_us;
-    const double dt_s = last_status_us_ >= 0 ? static_cast<double>(now_us - last_status_us_) * 1e-6
-                        : first_host_us_ >= 0 ? static_cast<double>(now_us - first_host_us_) * 1e-6
-                                              : 0.0;
+    const double dt_s = status_sent_ ? static_cast<double>(detail::sat_sub(now_us, last_status_us_)) * 1e-6
+                        : heard_     ? static_cast<double>(detail::sat_sub(now_us, first_host_us_)) * 1e-6
+                                     : 0.0;
     auto fill = [&](Stream& s, ClusterHealth& h) {
       h = s.h;
-      h.last_seen_age_s = s.last_host_us >= 0 ? static_cast<double>(now_us - s.last_host_us) * 1e-6 : -1.0;
+      h.last_seen_age_s = s.heard ? static_cast<double>(detail::sat_sub(now_us, s.last_host_us)) * 1e-6 : -1.0;
       h.rate_hz = dt_s > 0 ? static_cast<double>(s.accepted_in_period) / dt_s : 0.0;
       s.accepted_in_period = 0;
     };
@@ -255,6 +277,7 @@ class BridgeCore {
     estimates_in_period_ = 0;
     st.state = state();
     last_status_us_ = now_us;
+    status_sent_ = true;
     sink.status(st);
   }
 
@@ -275,11 +298,12 @@ class BridgeCore {
     ClusterHealth h{};
     detail::SeqWindow seq{};
     detail::SampleQueue<QueueCapacity> q{};
-    std::int64_t last_host_us{-1};
+    bool heard{false};
+    std::int64_t last_host_us{0};
+    bool has_newest{false};
     std::int64_t newest_utime{0};
     std::int64_t last_consumed_utime{0};
     bool any_consumed{false};
-    bool resumed{false};
     std::int64_t accepted_in_period{0};
   };
 
@@ -293,7 +317,12 @@ class BridgeCore {
     Stream& st = streams_[index(c)];
     ++st.h.received;
     st.last_host_us = now_us;
-    if (first_host_us_ < 0) first_host_us_ = now_us;
+    st.heard = true;
+    if (!heard_) {
+      heard_ = true;
+      first_host_us_ = now_us;
+      next_status_us_ = detail::sat_add(now_us, status_us_);
+    }
     if (st.h.timed_out) {
       st.h.timed_out = false;
       need_reinit_ = true;
@@ -303,7 +332,7 @@ class BridgeCore {
     bool out_of_order = false;
     switch (st.seq.check(s.seq, gap)) {
       case detail::SeqWindow::Verdict::kNew:
-        st.h.dropped += gap;
+        st.h.dropped = detail::sat_add(st.h.dropped, gap);
         break;
       case detail::SeqWindow::Verdict::kDuplicate:
         ++st.h.duplicates;
@@ -313,7 +342,7 @@ class BridgeCore {
         out_of_order = true;
         break;
       case detail::SeqWindow::Verdict::kTooOld:
-        if (st.h.received > 1 && s.utime_us > st.newest_utime) {
+        if (st.has_newest && s.utime_us > st.newest_utime) {
           st.seq.restart(s.seq);  // the sensor restarted its numbering
         } else {
           ++st.h.late;
@@ -326,7 +355,8 @@ class BridgeCore {
     if (st.q.full()) { consume(st); ++st.h.unpaired; }
     const bool at_back = st.q.insert(s);
     if (!at_back || out_of_order) ++st.h.reordered;
-    if (s.utime_us > st.newest_utime || st.h.utime_us == 0) st.newest_utime = s.utime_us;
+    if (!st.has_newest || s.utime_us > st.newest_utime) st.newest_utime = s.utime_us;
+    st.has_newest = true;
     st.h.utime_us = st.newest_utime;
     ++st.accepted_in_period;
   }
@@ -344,16 +374,17 @@ class BridgeCore {
     while (!a.q.empty() && !b.q.empty()) {
       const std::int64_t ta = a.q.front().utime_us;
       const std::int64_t tb = b.q.front().utime_us;
-      if (ta - tb <= tol_us_ && tb - ta <= tol_us_) {
+      const std::int64_t d = detail::sat_sub(ta, tb);
+      if (d <= tol_us_ && d >= -tol_us_) {
         estimate(a.q.front(), b.q.front(), sink);
         consume(a);
         consume(b);
       } else if (ta < tb) {
-        if (b.newest_utime - ta <= tol_us_ + reorder_us_) break;  // a late shank sample may still come
+        if (detail::sat_sub(b.newest_utime, ta) <= tol_us_ + reorder_us_) break;  // a late shank may still come
         consume(a);
         ++a.h.unpaired;
       } else {
-        if (a.newest_utime - tb <= tol_us_ + reorder_us_) break;
+        if (detail::sat_sub(a.newest_utime, tb) <= tol_us_ + reorder_us_) break;
         consume(b);
         ++b.h.unpaired;
       }
@@ -371,10 +402,10 @@ class BridgeCore {
     }
     if (!origin_set_) {
       // Whole seconds, so the estimator sees small times with µs resolution.
-      origin_us_ = th.utime_us - ((th.utime_us % 1'000'000) + 1'000'000) % 1'000'000;
+      origin_us_ = detail::sat_sub(th.utime_us, ((th.utime_us % 1'000'000) + 1'000'000) % 1'000'000);
       origin_set_ = true;
     }
-    const double t_s = static_cast<double>(th.utime_us - origin_us_) / 1e6;
+    const double t_s = static_cast<double>(detail::sat_sub(th.utime_us, origin_us_)) / 1e6;
     const auto o = est_.update(t_s, th.sample, sh.sample);
     Estimate e;
     e.utime_us = th.utime_us;
@@ -416,7 +447,8 @@ class BridgeCore {
   BridgeParams p_;
   std::int64_t tol_us_{}, reorder_us_{}, timeout_us_{}, status_us_{};
   std::array<Stream, 2> streams_{};
-  std::int64_t first_host_us_{-1}, next_status_us_{-1}, last_status_us_{-1};
+  bool heard_{false}, status_sent_{false};
+  std::int64_t first_host_us_{0}, next_status_us_{0}, last_status_us_{0};
   std::int64_t estimates_{0}, estimates_in_period_{0}, reinits_{0};
   std::uint32_t last_flags_{0}, prev_thigh_flags_{0}, prev_shank_flags_{0};
   bool need_reinit_{false};

@@ -33,7 +33,10 @@ inline std::int64_t wall_utime_us() noexcept {
 /// Which clock drives timeouts and the status period.
 enum class ClockMode {
   kWall,  ///< host clock (live buses: udpm, memq)
-  kLog,   ///< receive stamps of the messages (a file:// log read as fast as possible)
+  /// The newest raw utime seen (a file:// log read as fast as possible). Not the receive stamp:
+  /// LCM 1.5.3's file:// provider stamps messages with the wall clock at dispatch, not with the
+  /// logged time, so a log's silences would never time out.
+  kLog,
 };
 
 /// Counters of the transport itself (BridgeCore counts the stream problems).
@@ -98,7 +101,14 @@ class LcmBridge {
     void status(const Status& s) noexcept { self->send_status(s); }
   };
 
-  std::int64_t now() const noexcept { return clock_ == ClockMode::kLog ? last_recv_us_ : wall_utime_us(); }
+  std::int64_t now() const noexcept { return clock_ == ClockMode::kLog ? log_now_us_ : wall_utime_us(); }
+  /// Arrival time of a raw message with sensor time `utime`.
+  std::int64_t arrival(const lcm_recv_buf_t* rb, std::int64_t utime) noexcept {
+    if (clock_ != ClockMode::kLog) return rb->recv_utime;
+    if (!log_started_ || utime > log_now_us_) log_now_us_ = utime;
+    log_started_ = true;
+    return log_now_us_;
+  }
 
   static void on_thigh(const lcm_recv_buf_t* rb, const char*, void* user) {
     static_cast<LcmBridge*>(user)->on_cluster(Cluster::kThigh, rb);
@@ -108,24 +118,22 @@ class LcmBridge {
   }
   static void on_pair(const lcm_recv_buf_t* rb, const char*, void* user) {
     auto* self = static_cast<LcmBridge*>(user);
-    self->last_recv_us_ = rb->recv_utime;
     if (self->pair_msg_.decode(rb->data, 0, static_cast<int>(rb->data_size)) < 0) {
       ++self->counters_.malformed;
       return;
     }
     const auto& m = self->pair_msg_;
     self->core_.on_pair(m.utime, m.seq, ClusterSample<double>{m.thigh_ax_g, m.thigh_ay_g, m.thigh_gz_dps},
-                        ClusterSample<double>{m.shank_ax_g, m.shank_ay_g, m.shank_gz_dps}, rb->recv_utime,
+                        ClusterSample<double>{m.shank_ax_g, m.shank_ay_g, m.shank_gz_dps}, self->arrival(rb, m.utime),
                         self->sink_);
   }
   void on_cluster(Cluster c, const lcm_recv_buf_t* rb) {
-    last_recv_us_ = rb->recv_utime;
     if (cluster_msg_.decode(rb->data, 0, static_cast<int>(rb->data_size)) < 0) {
       ++counters_.malformed;
       return;
     }
     const auto& m = cluster_msg_;
-    core_.on_sample(c, RawSample{m.utime, m.seq, ClusterSample<double>{m.ax_g, m.ay_g, m.gz_dps}}, rb->recv_utime,
+    core_.on_sample(c, RawSample{m.utime, m.seq, ClusterSample<double>{m.ax_g, m.ay_g, m.gz_dps}}, arrival(rb, m.utime),
                     sink_);
   }
 
@@ -190,7 +198,8 @@ class LcmBridge {
   ClockMode clock_;
   Sink sink_{this};
   std::array<lcm_subscription_t*, 3> subs_{};
-  std::int64_t last_recv_us_{0};
+  std::int64_t log_now_us_{0};
+  bool log_started_{false};
   TransportCounters counters_{};
   gyrogonio::raw_cluster_t cluster_msg_{};
   gyrogonio::raw_pair_t pair_msg_{};

@@ -1,7 +1,5 @@
-// Reproducers of findings not yet fixed by their owners (docs/reliability.md, "Findings"). Each
-// test states the correct behaviour and FAILS today. They are built but registered with ctest as
-// DISABLED (ctest lists them as "Not Run (Disabled)", never as passed); run the binary directly
-// to see them. When a finding is fixed, move its test into the suite proper.
+// Regression tests of reliability findings (docs/reliability.md, "Findings"). Each was written
+// as a failing reproducer first and states the correct behaviour; all are fixed and run in ctest.
 #include "support.hpp"
 
 #include <catch2/catch_test_macros.hpp>
@@ -11,8 +9,8 @@
 using namespace gyrogonio;
 using namespace gyrogonio::rel;
 
-TEST_CASE("known bug: a finite but absurd gyro value poisons methods C and F with a non-finite null",
-          "[known-bug][segment]") {
+TEST_CASE("regression: a finite but absurd gyro value poisons methods C and F with a non-finite null",
+          "[regression][segment]") {
   // segment.hpp / nuller.hpp: |gz| = 1e308 is finite, so it is integrated and averaged; the
   // auto-null window's sum overflows to inf and null_dps (an output) becomes inf, unflagged.
   for (auto& m : methods_under_test<double>(KneeParams{}, 100.0, "C,F")) {
@@ -28,7 +26,7 @@ TEST_CASE("known bug: a finite but absurd gyro value poisons methods C and F wit
   }
 }
 
-TEST_CASE("known bug: one absurd finite gyro sample corrupts the tilt for good, unflagged", "[known-bug][segment]") {
+TEST_CASE("regression: one absurd finite gyro sample corrupts the tilt for good, unflagged", "[regression][segment]") {
   // A bit flip in a float's exponent (1e300 °/s) is integrated: the tilt jumps by ~1e298° and
   // methods A–E never recover; nothing in the flags says so.
   for (auto& m : methods_under_test<double>(KneeParams{}, 100.0, "A,B,C")) {
@@ -45,7 +43,7 @@ TEST_CASE("known bug: one absurd finite gyro sample corrupts the tilt for good, 
   }
 }
 
-TEST_CASE("known bug: method acc accepts time going backwards before its first valid sample", "[known-bug][acc]") {
+TEST_CASE("regression: method acc accepts time going backwards before its first valid sample", "[regression][acc]") {
   // accel_only.hpp: the time check is `have_ && !(t > t_prev)`, and a non-finite accelerometer
   // sample sets t_prev without setting have_; so t = 5 (NaN) then t = 3 (valid) is accepted.
   AnyKneeEstimator<double> e(Method::Acc, KneeParams{}, 100.0);
@@ -55,7 +53,7 @@ TEST_CASE("known bug: method acc accepts time going backwards before its first v
   CHECK((o.thigh.flags & kTimeNonIncreasing));
 }
 
-TEST_CASE("known bug: method acc never flags a saturated accelerometer", "[known-bug][acc]") {
+TEST_CASE("regression: method acc never flags a saturated accelerometer", "[regression][acc]") {
   // AccelOnlyParams has no full scale and AnyKneeEstimator(Method::Acc, KneeParams) ignores the
   // KneeParams' accel_range_g: a clipped accelerometer is used as if it were true.
   KneeParams p;

@@ -1,4 +1,4 @@
-// Reproducers of bridge findings not yet fixed by their owner (see test_known_bugs.cpp).
+// Regression tests of the bridge findings (see test_regressions.cpp).
 #include "bridge/bridge_core.hpp"
 #include "bridge/lcm_bridge.hpp"
 
@@ -38,7 +38,7 @@ constexpr std::int64_t kMax = std::numeric_limits<std::int64_t>::max();
 constexpr std::int64_t kMin = std::numeric_limits<std::int64_t>::min();
 }  // namespace
 
-TEST_CASE("known bug: seq numbers far apart overflow BridgeCore's int64 arithmetic", "[known-bug][bridge]") {
+TEST_CASE("regression: seq numbers far apart overflow BridgeCore's int64 arithmetic", "[regression][bridge]") {
   // bridge_core.hpp SeqWindow::check: `seq - newest_` (and `bits_ << d` with the wrapped d) is
   // undefined behaviour for seqs more than 2^63 apart (UBSan: signed integer overflow at
   // bridge_core.hpp:167, found by fuzz_lcm_bridge); `dropped += gap` overflows likewise.
@@ -49,7 +49,7 @@ TEST_CASE("known bug: seq numbers far apart overflow BridgeCore's int64 arithmet
   CHECK(core.health(Cluster::kThigh).dropped >= 0);
 }
 
-TEST_CASE("known bug: utimes far apart wrap around and pair samples 2^64 us apart", "[known-bug][bridge]") {
+TEST_CASE("regression: utimes far apart wrap around and pair samples 2^64 us apart", "[regression][bridge]") {
   // bridge_core.hpp pair(): `ta - tb <= tol_us_ && tb - ta <= tol_us_` wraps (undefined
   // behaviour) for utimes more than 2^63 apart and can pair a thigh and a shank sample that are
   // nowhere near each other in time.
@@ -60,14 +60,14 @@ TEST_CASE("known bug: utimes far apart wrap around and pair samples 2^64 us apar
   CHECK(sink.est.empty());
 }
 
-TEST_CASE("known bug: ClockMode::kLog runs on the wall clock, so a replayed log never times out",
-          "[known-bug][bridge]") {
+TEST_CASE("regression: ClockMode::kLog runs on the wall clock, so a replayed log never times out",
+          "[regression][bridge]") {
   // lcm_bridge.hpp takes "log time" from lcm_recv_buf_t::recv_utime, but LCM 1.5.3's file://
   // provider stamps every message with the wall clock at dispatch, not the logged timestamp
   // (at any ?speed). A log in which the shank is silent for 3 s, replayed with ?speed=0, gives no
   // TIMEOUT event and no periodic status: `gyrogonio bridge --lcm-url file://...` cannot report
   // the faults a log contains.
-  const std::filesystem::path p = std::filesystem::path(GYROGONIO_BINARY_DIR) / "known-bug-kLog.lcmlog";
+  const std::filesystem::path p = std::filesystem::path(GYROGONIO_BINARY_DIR) / "regression-kLog.lcmlog";
   const Channels ch = Channels::from_prefix("KB");
   {
     lcm_eventlog_t* log = lcm_eventlog_create(p.c_str(), "w");
