@@ -20,7 +20,7 @@ TEMPLATE_TEST_CASE("accel_tilt_deg inverts the still-segment reading over the fu
   }
 }
 
-TEST_CASE("wrap_deg maps to [-180, 180)", "[tilt]") {
+TEST_CASE("wrap_deg maps into the half-open interval -180 to 180 deg", "[tilt]") {
   CHECK(wrap_deg(180.0) == -180.0);
   CHECK(wrap_deg(-180.0) == -180.0);
   CHECK(wrap_deg(540.0 + 10.0) == Catch::Approx(-170.0));

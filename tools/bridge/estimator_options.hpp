@@ -54,7 +54,8 @@ inline AnyKneeEstimator<double> make_estimator(const EstimatorOptions& o) {
   const AccelOnlyParams acc{o.accel_cutoff_hz, o.accel_order};
   try {
     if (m == Method::Acc) acc.validate(rate);
-    return AnyKneeEstimator<double>(m, kp, rate, acc);
+    const RobustParams rp = m == Method::Robust ? o.params.robust_params(rate) : RobustParams{};
+    return AnyKneeEstimator<double>(m, kp, rate, acc, rp);
   } catch (const std::invalid_argument& e) {
     throw cli::Error{cli::kUsage, e.what()};
   }

@@ -96,7 +96,8 @@ void run_estimate(const EstimateOptions& o) {
       throw Error{kUsage, e.what()};
     }
   }
-  AnyKneeEstimator<double> est(method, kp, rate, acc);
+  const RobustParams rp = method == Method::Robust ? o.params.robust_params(rate) : RobustParams{};
+  AnyKneeEstimator<double> est(method, kp, rate, acc, rp);
 
   io::AtomicOutput out(o.output);
   fmt::memory_buffer buf;
@@ -131,7 +132,7 @@ void setup_estimate(CLI::App& app) {
                   "shank_rate_dps,thigh_null_dps,shank_null_dps,flags (- = stdout; written atomically)")
       ->capture_default_str();
   sub->add_option("-m,--method", o->method, "A|B|C|D|E|F (null: A,D previous day; B,E start of trial; C,F auto. "
-                                            "Reset: D,E,F auto) or acc (accelerometers only)")
+                                            "Reset: D,E,F auto), acc (accelerometers only) or robust (docs/robust.md)")
       ->capture_default_str();
   sub->add_option("--convention", o->convention, "Print knee_deg as flexion (0 = straight) or included (180 - flexion, the paper's)")
       ->check(CLI::IsMember({"flexion", "included"}))->capture_default_str();

@@ -81,7 +81,7 @@ void setup_eval(CLI::App& app) {
       "eval", "RMS error of every method against the reference on many trials: the paper's Tables 1-4");
   sub->add_option("trials", o->trials, "Trial files, directories (searched recursively for *.csv) or globs")
       ->required();
-  sub->add_option("--methods", o->methods, "Methods to evaluate (acc = accelerometers only, at every cut-off)")
+  sub->add_option("--methods", o->methods, "Methods to evaluate: A-F, acc (accelerometers only, at every cut-off), robust")
       ->delimiter(',')->capture_default_str();
   sub->add_option("--cutoffs", o->cutoffs,
                   "Cut-offs (Hz) of the accelerometer-only and goniometer rows (2nd-order Butterworth; none = unfiltered)")

@@ -104,7 +104,70 @@ KneeParams MethodOptions::knee_params(std::optional<double> thigh_sidecar, std::
   return p;
 }
 
+RobustParams MethodOptions::robust_params(double rate_hz) const {
+  RobustParams r = robust;
+  if (robust_chain == "none") {
+    r.chain = ChainModel::kNone;
+  } else if (robust_chain == "hip") {
+    r.chain = ChainModel::kHipFixed;
+  } else if (robust_chain == "ankle") {
+    r.chain = ChainModel::kAnkleFixed;
+  } else {
+    throw Error{kUsage, "--robust-chain '" + robust_chain + "': expected none, hip or ankle"};
+  }
+  try {
+    r.validate(rate_hz);
+  } catch (const std::invalid_argument& e) {
+    throw Error{kUsage, e.what()};
+  }
+  return r;
+}
+
+namespace {
+void add_robust_options(CLI::App* app, MethodOptions& o) {
+  const char* g = "Robust method (--method robust; docs/robust.md)";
+  auto& r = o.robust;
+  app->add_option("--robust-init-window-s", r.init_window_s, "Initial tilt, null and sensor noise measured over this (still)")
+      ->capture_default_str()->group(g);
+  app->add_option("--robust-tau-motion-s", r.tau_motion_s, "Inclination-correction time constant while moving")
+      ->capture_default_str()->group(g);
+  app->add_option("--robust-tau-rest-s", r.tau_rest_s, "Correction time constant at rest")->capture_default_str()->group(g);
+  app->add_option("--robust-tau-recover-s", r.tau_recover_s, "Correction time constant after saturation or a gap")
+      ->capture_default_str()->group(g);
+  app->add_option("--robust-rest-window-s", r.rest_window_s, "Rest-detection window")->capture_default_str()->group(g);
+  app->add_option("--robust-rest-noise-factor", r.rest_noise_factor,
+                  "Rest if gyro and accelerometer SDs are below this times their measured noise")
+      ->capture_default_str()->group(g);
+  app->add_option("--robust-rest-null-tau-s", r.rest_null_tau_s, "At rest the null follows the rest estimate with this")
+      ->capture_default_str()->group(g);
+  app->add_option("--robust-bias-bound-dps", r.bias_bound_dps, "The null stays within this of the last trusted null")
+      ->capture_default_str()->group(g);
+  app->add_option("--robust-bias-motion-tau-s", r.bias_motion_tau_s, "Bias tracking during motion, time constant; 0 = off")
+      ->capture_default_str()->group(g);
+  app->add_flag("!--robust-no-clip-bridge", r.bridge_clipped_gyro, "Do not estimate the rate above the gyro's full scale")
+      ->group(g);
+  app->add_option("--robust-chain", o.robust_chain,
+                  "Specific-force compensation: none, hip (hip fixed) or ankle (ankle fixed)")
+      ->check(CLI::IsMember({"none", "hip", "ankle"}))->capture_default_str()->group(g);
+  auto& geo = r.geometry;
+  app->add_option("--thigh-length-m", geo.thigh_length_m, "Hip to knee")->capture_default_str()->group(g);
+  app->add_option("--shank-length-m", geo.shank_length_m, "Knee to ankle")->capture_default_str()->group(g);
+  app->add_option("--thigh-cluster-m", geo.thigh_cluster_m, "Knee to thigh cluster, along the thigh")
+      ->capture_default_str()->group(g);
+  app->add_option("--shank-cluster-m", geo.shank_cluster_m, "Ankle to shank cluster, along the shank")
+      ->capture_default_str()->group(g);
+  app->add_flag("--robust-align", r.align_at_start,
+                "Remove mounting offsets at the end of the initial window (subject in the stated pose)")
+      ->group(g);
+  app->add_option("--robust-align-knee-deg", r.align_knee_deg, "Knee flexion of that pose (0 = standing straight)")
+      ->capture_default_str()->group(g);
+  app->add_option("--robust-align-shank-tilt-deg", r.align_shank_tilt_deg, "Shank tilt of that pose (0 = vertical)")
+      ->capture_default_str()->group(g);
+}
+}  // namespace
+
 void add_method_options(CLI::App* app, MethodOptions& o) {
+  add_robust_options(app, o);
   const char* g = "Method parameters (Williamson & Andrews 2001; the same for thigh and shank)";
   auto& s = o.seg;
   app->add_option("--init-window-s", s.init_window_s, "Initial tilt and null averaged over this, eqs. (2)-(3) [50 samples]")
@@ -136,7 +199,7 @@ void add_method_options(CLI::App* app, MethodOptions& o) {
   app->add_option("--shank-previous-null-dps", o.shank_previous_null_dps, "Methods A/D: shank null, as above")->group(g);
   app->add_option("--sample-rate-hz", o.sample_rate_hz,
                   "Nominal rate the windows are sized for; 0 = 1 / median dt of the trial (dt itself is per sample)")
-      ->capture_default_str()->group(g);
+      ->check(CLI::Range(0.0, 1e6))->capture_default_str()->group(g);
 }
 
 Convention parse_convention(const std::string& s) {
@@ -316,7 +379,6 @@ extern "C" void on_signal(int sig) {
 void run_guarded(const std::function<void()>& fn) {
   std::signal(SIGINT, on_signal);
   std::signal(SIGTERM, on_signal);
-  std::signal(SIGPIPE, SIG_IGN);
   try {
     fn();
   } catch (const io::InputError& e) {

@@ -47,6 +47,11 @@ struct MethodOptions {
   /// from the trial's sidecar, else 0. Validated at `rate_hz` (Error{kUsage} when out of range).
   KneeParams knee_params(std::optional<double> thigh_sidecar, std::optional<double> shank_sidecar,
                          double rate_hz) const;
+
+  RobustParams robust{};          ///< --method robust (docs/robust.md)
+  std::string robust_chain{"hip"};
+  /// RobustParams validated at `rate_hz` (Error{kUsage} naming the parameter when out of range).
+  RobustParams robust_params(double rate_hz) const;
 };
 void add_method_options(CLI::App* app, MethodOptions& o);
 

@@ -34,8 +34,9 @@ void set_metric(RowResult& r, int k, double v) noexcept {
   }
 }
 
-Series run_method(const io::Trial& t, Method m, const KneeParams& p, double rate_hz, const AccelOnlyParams& acc) {
-  AnyKneeEstimator<double> est(m, p, rate_hz, acc);
+Series run_method(const io::Trial& t, Method m, const KneeParams& p, double rate_hz, const AccelOnlyParams& acc,
+                  const RobustParams& robust) {
+  AnyKneeEstimator<double> est(m, p, rate_hz, acc, robust);
   Series s;
   const std::size_t n = t.size();
   s.knee_deg.resize(n);
@@ -120,7 +121,7 @@ TrialResult evaluate_trial(const io::Trial& t, const EvalSettings& s) {
   const KneeParams kp = s.params.knee_params(t.thigh_previous_null_dps, t.shank_previous_null_dps, rate);
   for (Method m : s.methods) {
     if (m == Method::Acc) continue;
-    const Series out = run_method(t, m, kp, rate);
+    const Series out = run_method(t, m, kp, rate, {}, m == Method::Robust ? s.params.robust_params(rate) : RobustParams{});
     RowResult r;
     r.row = std::string(method_name(m));
     fill(r, out.knee_deg, out.knee_vel_dps, ref, t.ref_knee_deg, raw_vel, t);

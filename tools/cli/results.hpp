@@ -54,7 +54,8 @@ struct Series {
   std::vector<double> knee_deg, knee_vel_dps;
   std::vector<std::uint32_t> flags;
 };
-Series run_method(const io::Trial& t, Method m, const KneeParams& p, double rate_hz, const AccelOnlyParams& acc = {});
+Series run_method(const io::Trial& t, Method m, const KneeParams& p, double rate_hz, const AccelOnlyParams& acc = {},
+                  const RobustParams& robust = {});
 
 /// The nominal rate for a trial under these settings (option, else 1 / median dt).
 double trial_rate(const io::Trial& t, const MethodOptions& p);

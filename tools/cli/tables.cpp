@@ -63,7 +63,7 @@ std::vector<double> column(const std::vector<TrialResult>& results, const std::s
   return v;
 }
 
-bool is_method_key(const std::string& k) { return k.size() == 1 && k[0] >= 'A' && k[0] <= 'Z'; }
+bool is_method_key(const std::string& k) { return (k.size() == 1 && k[0] >= 'A' && k[0] <= 'Z') || k == "robust"; }
 bool any_finite(const std::vector<double>& v) {
   return std::any_of(v.begin(), v.end(), [](double x) { return std::isfinite(x); });
 }
@@ -81,7 +81,8 @@ std::string mean_sd_cell(const MeanSd& m, bool mark) {
 std::string describe_method(const std::string& key) {
   static const std::map<std::string, std::pair<const char*, const char*>> d = {
       {"A", {"previous day", "no"}}, {"B", {"start of trial", "no"}}, {"C", {"auto", "no"}},
-      {"D", {"previous day", "auto"}}, {"E", {"start of trial", "auto"}}, {"F", {"auto", "auto"}}};
+      {"D", {"previous day", "auto"}}, {"E", {"start of trial", "auto"}}, {"F", {"auto", "auto"}},
+      {"robust", {"rest detection", "continuous"}}};
   const auto it = d.find(key);
   if (it == d.end()) return "";
   return std::string(it->second.first) + " / " + it->second.second;
@@ -91,6 +92,7 @@ std::string row_label(const std::string& key) {
   const auto [base, c] = split_row_key(key);
   if (base == "acc") return c == 0.0 ? "Accel" : fmt::format("Accel {} Hz", c);
   if (base == "gonio") return c == 0.0 ? "Gonio" : fmt::format("Gonio {} Hz", c);
+  if (base == "robust") return "Robust";
   return "Method " + key;
 }
 
