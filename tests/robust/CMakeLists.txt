@@ -4,3 +4,10 @@ gyrogonio_add_test(test_robust test_robust.cpp test_robust_alloc.cpp test_robust
 # Not a test: the ablation table of docs/robust.md (run by hand on a simulated set).
 add_executable(robust_ablation robust_ablation.cpp)
 target_link_libraries(robust_ablation PRIVATE gyrogonio::gyrogonio gyrogonio_warnings)
+
+# The robust options of the CLI reach the estimator (truth and stated-pose checks).
+if(TARGET gyrogonio)
+  add_test(NAME robust_cli_options
+           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli_options.sh $<TARGET_FILE:gyrogonio> ${PROJECT_SOURCE_DIR}/data
+                   ${CMAKE_CURRENT_BINARY_DIR}/cli_options)
+endif()
