@@ -7,6 +7,7 @@
 
 #include <fmt/format.h>
 
+#include <exception>
 #include <memory>
 
 namespace gyrogonio::cli {
@@ -23,10 +24,22 @@ struct EvalOptions {
   double ref_cutoff_hz{2.5};
   int ref_order{2};
   bool no_progress{false};
+  bool no_batch{false};
   InputOptions in;
   MethodOptions params;
   std::string config;
 };
+
+namespace {
+/// Trials per worker group on the batch path: a multiple of kBatchLanes, at most 8 (kBatchLanes when
+/// wider; longest-first sorting within a group keeps the lanes' padding small), fewer when there are
+/// too few trials to give every thread a group of that size.
+std::size_t eval_group_size(std::size_t n, int jobs) {
+  const std::size_t most = std::max<std::size_t>(8, kBatchLanes);
+  const std::size_t share = (n + job_threads(jobs) - 1) / job_threads(jobs);
+  return std::max<std::size_t>((std::min(share, most) + kBatchLanes - 1) / kBatchLanes * kBatchLanes, 1);
+}
+}  // namespace
 
 void run_eval(const EvalOptions& o) {
   const Format format = parse_format(o.format);
@@ -50,11 +63,45 @@ void run_eval(const EvalOptions& o) {
     }
   }
   std::vector<TrialResult> results(paths.size());
-  parallel_for(paths.size(), o.jobs, !o.no_progress, [&](std::size_t i) {
-    const io::Trial t = io::load_trial(paths[i], topts);
-    results[i] = evaluate_trial(t, s);
-    results[i].warnings = io::describe(t.stats, topts);
-  });
+  if (o.no_batch) {
+    parallel_for(paths.size(), o.jobs, !o.no_progress, [&](std::size_t i) {
+      const io::Trial t = io::load_trial(paths[i], topts);
+      results[i] = evaluate_trial(t, s);
+      results[i].warnings = io::describe(t.stats, topts);
+    });
+  } else {
+    // Each worker loads a group of trials (never more) and runs methods A-F over it in lock-step.
+    // A failing trial keeps its own exception, so the one reported (the lowest index's) is the
+    // same as on the scalar path.
+    parallel_for_ranges(paths.size(), eval_group_size(paths.size(), o.jobs), o.jobs, !o.no_progress,
+                        [&](std::size_t b, std::size_t e) {
+      std::vector<std::exception_ptr> errors(e - b);
+      std::vector<io::Trial> trials;
+      std::vector<std::size_t> at;
+      for (std::size_t i = b; i < e; ++i) {
+        try {
+          trials.push_back(io::load_trial(paths[i], topts));
+          at.push_back(i);
+        } catch (...) {
+          errors[i - b] = std::current_exception();
+        }
+      }
+      std::vector<TrialResult> group(trials.size());
+      std::vector<std::exception_ptr> failed(trials.size());
+      evaluate_trials(trials, s, group, failed);
+      for (std::size_t k = 0; k < trials.size(); ++k) {
+        if (failed[k]) {
+          errors[at[k] - b] = failed[k];
+        } else {
+          results[at[k]] = std::move(group[k]);
+          results[at[k]].warnings = io::describe(trials[k].stats, topts);
+        }
+      }
+      for (const auto& x : errors) {
+        if (x) std::rethrow_exception(x);
+      }
+    });
+  }
   for (const auto& r : results) {
     for (const auto& w : r.warnings) warn(w);
   }
@@ -92,6 +139,9 @@ void setup_eval(CLI::App& app) {
   sub->add_option("-j,--jobs", o->jobs, "Trials processed in parallel (0 = all cores); output is identical for any N")
       ->capture_default_str();
   sub->add_flag("--no-progress", o->no_progress, "No progress bar (drawn only on a terminal, for 8+ trials)");
+  sub->add_flag("--no-batch", o->no_batch,
+                "Run methods A-F trial by trial on the scalar path instead of in lock-step over groups of trials "
+                "(same output; for comparison)");
   sub->add_option("--ref-cutoff-hz", o->ref_cutoff_hz, "Reference processing: zero-phase Butterworth cut-off")
       ->capture_default_str();
   sub->add_option("--ref-order", o->ref_order, "Reference processing: its order")->capture_default_str();

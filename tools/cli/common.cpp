@@ -192,6 +192,10 @@ void add_method_options(CLI::App* app, MethodOptions& o) {
   app->add_option("--gyro-range-dps", s.gyro_range_dps, "Gyro full scale; |gz| at or beyond is saturated (paper: 100)")
       ->capture_default_str()->group(g);
   app->add_option("--accel-range-g", s.accel_range_g, "Accelerometer full scale (paper: 2)")->capture_default_str()->group(g);
+  app->add_flag("--fast-atan2", s.fast_atan2,
+                "Methods A-F: accelerometer tilt of eq. (1) by the minimax polynomial of fast_math.hpp instead of "
+                "std::atan2 (|error| <= 6e-9 rad = 3.4e-7 deg); what makes `eval`'s lock-step batch fast")
+      ->group(g);
   app->add_option("--velocity-lowpass-hz", o.velocity_lowpass_hz, "2nd-order low-pass on the velocity output; 0 = off (paper: 10)")
       ->capture_default_str()->group(g);
   app->add_option("--thigh-previous-null-dps", o.thigh_previous_null_dps,
@@ -323,22 +327,33 @@ std::vector<std::string> expand_inputs(const std::vector<std::string>& args) {
   return unique;
 }
 
+std::size_t job_threads(int jobs) {
+  return jobs > 0 ? static_cast<std::size_t>(jobs) : std::max(1u, std::thread::hardware_concurrency());
+}
+
 void parallel_for(std::size_t n, int jobs, bool progress, const std::function<void(std::size_t)>& fn) {
+  parallel_for_ranges(n, 1, jobs, progress, [&fn](std::size_t b, std::size_t) { fn(b); });
+}
+
+void parallel_for_ranges(std::size_t n, std::size_t chunk, int jobs, bool progress,
+                         const std::function<void(std::size_t, std::size_t)>& fn) {
   if (n == 0) return;
-  std::size_t threads = jobs > 0 ? static_cast<std::size_t>(jobs) : std::max(1u, std::thread::hardware_concurrency());
-  threads = std::min(threads, n);
-  std::vector<std::exception_ptr> errors(n);
+  chunk = std::max<std::size_t>(chunk, 1);
+  const std::size_t ranges = (n + chunk - 1) / chunk;
+  const std::size_t threads = std::min(job_threads(jobs), ranges);
+  std::vector<std::exception_ptr> errors(ranges);
   std::atomic<std::size_t> next{0}, done{0};
   auto worker = [&] {
     for (;;) {
-      const std::size_t i = next.fetch_add(1);
-      if (i >= n) return;
+      const std::size_t r = next.fetch_add(1);
+      if (r >= ranges) return;
+      const std::size_t b = r * chunk, e = std::min(n, b + chunk);
       try {
-        fn(i);
+        fn(b, e);
       } catch (...) {
-        errors[i] = std::current_exception();
+        errors[r] = std::current_exception();
       }
-      done.fetch_add(1);
+      done.fetch_add(e - b);
     }
   };
   const bool bar = progress && n >= 8 && ::isatty(2) == 1;

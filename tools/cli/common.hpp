@@ -89,6 +89,13 @@ void run_guarded(const std::function<void()>& fn);
 /// progress bar on stderr when `progress` is set, stderr is a terminal and n >= 8. When calls
 /// throw, the exception of the lowest index is rethrown, so failures are deterministic too.
 void parallel_for(std::size_t n, int jobs, bool progress, const std::function<void(std::size_t)>& fn);
+/// As parallel_for, a range at a time: fn(b, e) for consecutive ranges [b, e) of up to `chunk`
+/// indices, on up to `jobs` threads. The progress bar counts indices, not ranges; when calls
+/// throw, the exception of the lowest range is rethrown.
+void parallel_for_ranges(std::size_t n, std::size_t chunk, int jobs, bool progress,
+                         const std::function<void(std::size_t, std::size_t)>& fn);
+/// The threads parallel_for uses for `jobs` (0 = hardware threads).
+std::size_t job_threads(int jobs);
 
 /// Prints "gyrogonio: warning: ..." lines to stderr.
 void warn(const std::string& message);

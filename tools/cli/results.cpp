@@ -4,9 +4,11 @@
 
 #include <fmt/format.h>
 
+#include <algorithm>
 #include <charconv>
 #include <cstdio>
 #include <map>
+#include <optional>
 
 namespace gyrogonio::cli {
 
@@ -101,32 +103,53 @@ void fill(RowResult& r, const std::vector<double>& angle, const std::vector<doub
     r.vel_true = rms_difference(vel, t.true_knee_vel_dps);
   }
 }
-}  // namespace
 
-TrialResult evaluate_trial(const io::Trial& t, const EvalSettings& s) {
+/// One trial part-way through its evaluation: what every row is measured against, and the rows so far.
+struct Evaluation {
+  const io::Trial* t{nullptr};
   TrialResult res;
-  res.trial = t.path;
-  res.samples = t.size();
-  res.rate_hz = trial_rate(t, s.params);
-  res.duration_s = t.size() > 1 ? t.t_s.back() - t.t_s.front() : 0.0;
-  if (t.size() < 3) throw io::InputError(t.path, 1, 1, "too few samples to evaluate (need at least 3)");
-  const double rate = res.rate_hz;
+  double rate{NAN};
+  KneeParams kp;
   Reference ref;
+  std::vector<double> raw_vel;
+};
+
+/// The checks and the reference processing that come before any row (they throw as evaluate_trial does).
+Evaluation begin_evaluation(const io::Trial& t, const EvalSettings& s) {
+  Evaluation e;
+  e.t = &t;
+  e.res.trial = t.path;
+  e.res.samples = t.size();
+  e.res.rate_hz = trial_rate(t, s.params);
+  e.res.duration_s = t.size() > 1 ? t.t_s.back() - t.t_s.front() : 0.0;
+  if (t.size() < 3) throw io::InputError(t.path, 1, 1, "too few samples to evaluate (need at least 3)");
+  e.rate = e.res.rate_hz;
   try {
-    ref = process_reference(t.t_s, t.ref_knee_deg, s.ref_cutoff_hz, s.ref_order);
-  } catch (const std::invalid_argument& e) {
-    throw Error{kUsage, fmt::format("{}: reference processing: {}", t.path, e.what())};
+    e.ref = process_reference(t.t_s, t.ref_knee_deg, s.ref_cutoff_hz, s.ref_order);
+  } catch (const std::invalid_argument& ex) {
+    throw Error{kUsage, fmt::format("{}: reference processing: {}", t.path, ex.what())};
   }
-  const std::vector<double> raw_vel = difference_velocity(t.t_s, t.ref_knee_deg);
-  const KneeParams kp = s.params.knee_params(t.thigh_previous_null_dps, t.shank_previous_null_dps, rate);
-  for (Method m : s.methods) {
-    if (m == Method::Acc) continue;
-    const Series out = run_method(t, m, kp, rate, {}, m == Method::Robust ? s.params.robust_params(rate) : RobustParams{});
-    RowResult r;
-    r.row = std::string(method_name(m));
-    fill(r, out.knee_deg, out.knee_vel_dps, ref, t.ref_knee_deg, raw_vel, t);
-    res.rows.push_back(std::move(r));
-  }
+  e.raw_vel = difference_velocity(t.t_s, t.ref_knee_deg);
+  e.kp = s.params.knee_params(t.thigh_previous_null_dps, t.shank_previous_null_dps, e.rate);
+  return e;
+}
+
+/// Method m (not Acc) on the scalar path.
+Series run_scalar(const Evaluation& e, Method m, const EvalSettings& s) {
+  return run_method(*e.t, m, e.kp, e.rate, {}, m == Method::Robust ? s.params.robust_params(e.rate) : RobustParams{});
+}
+
+void add_method_row(Evaluation& e, Method m, const Series& out) {
+  RowResult r;
+  r.row = std::string(method_name(m));
+  fill(r, out.knee_deg, out.knee_vel_dps, e.ref, e.t->ref_knee_deg, e.raw_vel, *e.t);
+  e.res.rows.push_back(std::move(r));
+}
+
+/// The rows after the methods': the accelerometer alone and the goniometer, at every cut-off.
+TrialResult finish_evaluation(Evaluation& e, const EvalSettings& s) {
+  const io::Trial& t = *e.t;
+  const double rate = e.rate;
   const bool with_acc = std::find(s.methods.begin(), s.methods.end(), Method::Acc) != s.methods.end();
   for (double c : s.cutoffs) {
     if (!(c < rate / 2)) {
@@ -135,11 +158,11 @@ TrialResult evaluate_trial(const io::Trial& t, const EvalSettings& s) {
   }
   if (with_acc) {
     for (double c : s.cutoffs) {
-      const Series out = run_method(t, Method::Acc, kp, rate, AccelOnlyParams{c, 2});
+      const Series out = run_method(t, Method::Acc, e.kp, rate, AccelOnlyParams{c, 2});
       RowResult r;
       r.row = row_key("acc", c);
-      fill(r, out.knee_deg, out.knee_vel_dps, ref, t.ref_knee_deg, raw_vel, t);
-      res.rows.push_back(std::move(r));
+      fill(r, out.knee_deg, out.knee_vel_dps, e.ref, t.ref_knee_deg, e.raw_vel, t);
+      e.res.rows.push_back(std::move(r));
     }
   }
   // The goniometer itself, causally filtered at each cut-off (Table 2's "Gonio" rows): against
@@ -149,10 +172,86 @@ TrialResult evaluate_trial(const io::Trial& t, const EvalSettings& s) {
     const auto vel = difference_velocity(t.t_s, angle);
     RowResult r;
     r.row = row_key("gonio", c);
-    fill(r, angle, vel, ref, t.ref_knee_deg, raw_vel, t);
-    res.rows.push_back(std::move(r));
+    fill(r, angle, vel, e.ref, t.ref_knee_deg, e.raw_vel, t);
+    e.res.rows.push_back(std::move(r));
   }
-  return res;
+  return std::move(e.res);
+}
+
+/// Method m (one of A–F) over every live trial, in lock-step: one estimate_batch call per nominal
+/// rate, as the lanes share one rate and one parameter set (the trials' KneeParams differ only in
+/// the stored nulls, which BatchTrial carries). `out[i]` receives trial i's angle and velocity.
+void run_lanes(std::span<const std::optional<Evaluation>> ev, Method m, std::span<Series> out, BatchStats* stats) {
+  std::vector<bool> done(ev.size(), false);
+  std::vector<BatchTrial<double>> trials;
+  std::vector<BatchOutput<double>> outputs;
+  for (std::size_t i = 0; i < ev.size(); ++i) {
+    if (!ev[i] || done[i]) continue;
+    const double rate = ev[i]->rate;
+    trials.clear();
+    outputs.clear();
+    for (std::size_t j = i; j < ev.size(); ++j) {
+      if (!ev[j] || done[j] || ev[j]->rate != rate) continue;
+      done[j] = true;
+      const Evaluation& e = *ev[j];
+      const std::size_t n = e.t->size();
+      out[j].knee_deg.resize(n);
+      out[j].knee_vel_dps.resize(n);
+      trials.push_back({e.t->t_s, e.t->thigh, e.t->shank, e.kp.thigh.previous_null_dps, e.kp.shank.previous_null_dps});
+      outputs.push_back({.knee_deg = out[j].knee_deg, .knee_vel_dps = out[j].knee_vel_dps});
+    }
+    const BatchStats b = estimate_batch<double>(m, ev[i]->kp, rate, trials, outputs);
+    if (stats != nullptr) {
+      stats->lane_trials += b.lane_trials;
+      stats->scalar_trials += b.scalar_trials;
+    }
+  }
+}
+
+}  // namespace
+
+TrialResult evaluate_trial(const io::Trial& t, const EvalSettings& s) {
+  Evaluation e = begin_evaluation(t, s);
+  for (Method m : s.methods) {
+    if (m != Method::Acc) add_method_row(e, m, run_scalar(e, m, s));
+  }
+  return finish_evaluation(e, s);
+}
+
+void evaluate_trials(std::span<const io::Trial> trials, const EvalSettings& s, std::span<TrialResult> results,
+                     std::span<std::exception_ptr> errors, BatchStats* stats) {
+  if (results.size() != trials.size() || errors.size() != trials.size()) {
+    throw std::invalid_argument("evaluate_trials: results and errors must be as long as trials");
+  }
+  // Each trial meets the same checks in the same order as in evaluate_trial, so its first failure
+  // (and thus its exception) is the same; a failed trial drops out of the later steps.
+  std::vector<std::optional<Evaluation>> ev(trials.size());
+  auto guarded = [&](std::size_t i, auto&& step) {
+    try {
+      step();
+    } catch (...) {
+      errors[i] = std::current_exception();
+      ev[i].reset();
+    }
+  };
+  for (std::size_t i = 0; i < trials.size(); ++i) guarded(i, [&] { ev[i].emplace(begin_evaluation(trials[i], s)); });
+  std::vector<Series> series(trials.size());
+  for (Method m : s.methods) {
+    if (m == Method::Acc) continue;
+    if (batch_lanes_support(m)) {
+      run_lanes(ev, m, series, stats);
+      for (std::size_t i = 0; i < trials.size(); ++i) {
+        if (ev[i]) add_method_row(*ev[i], m, series[i]);
+      }
+    } else {
+      for (std::size_t i = 0; i < trials.size(); ++i) {
+        if (ev[i]) guarded(i, [&] { add_method_row(*ev[i], m, run_scalar(*ev[i], m, s)); });
+      }
+    }
+  }
+  for (std::size_t i = 0; i < trials.size(); ++i) {
+    if (ev[i]) guarded(i, [&] { results[i] = finish_evaluation(*ev[i], s); });
+  }
 }
 
 std::string json_string(std::string_view s) {

@@ -5,10 +5,14 @@
 #include "cli/common.hpp"
 #include "io/trial.hpp"
 
+#include <gyrogonio/batch.hpp>
+#include <gyrogonio/eval.hpp>
 #include <gyrogonio/methods.hpp>
 
 #include <cmath>
 #include <cstdint>
+#include <exception>
+#include <span>
 #include <string>
 #include <vector>
 
@@ -64,8 +68,18 @@ double trial_rate(const io::Trial& t, const MethodOptions& p);
 /// real-time system would filter; NaN stays NaN. cutoff 0 returns x.
 std::vector<double> causal_lowpass(std::span<const double> x, int order, double cutoff_hz, double rate_hz);
 
-/// Evaluates one loaded trial (it must have a reference).
+/// Evaluates one loaded trial (it must have a reference), every method on the scalar path.
 TrialResult evaluate_trial(const io::Trial& t, const EvalSettings& s);
+
+/// evaluate_trial for each of `trials`, with methods A–F run in lock-step over them
+/// (gyrogonio::estimate_batch, one call per method and nominal rate; batch.hpp): the same results,
+/// bit for bit in the default build, since each lane repeats the scalar path's operations and a
+/// trial that is not clean (a gap, a non-finite value) is run on the scalar path inside it. Only
+/// one method's series of these trials are held at a time. `results` and `errors` are as long as
+/// `trials`; a trial whose evaluation throws leaves its result untouched and its exception (the one
+/// evaluate_trial would throw) in `errors`. `stats`, when given, adds up the lanes' BatchStats.
+void evaluate_trials(std::span<const io::Trial> trials, const EvalSettings& s, std::span<TrialResult> results,
+                     std::span<std::exception_ptr> errors, BatchStats* stats = nullptr);
 
 /// Row key for the accelerometer / goniometer at a cut-off.
 std::string row_key(const std::string& base, double cutoff_hz);
