@@ -397,6 +397,39 @@ TEST_CASE("noise: a 25 Hz FES pick-up appears in the residual at its RMS", "[e2e
   CHECK(v.at("without_fes|gyro|angle_deg|none") < 1e-6);
 }
 
+TEST_CASE("noise: without a fes column, FES is read from the file name as a word", "[e2e][noise]") {
+  TempDir d;
+  const std::string dir = d.path.string();
+  // name -> with FES? ("fes" as a whole word; no/without + optional '_' or '-' + fes negates it)
+  const std::vector<std::pair<std::string, bool>> names = {
+      {"s1_fes.csv", true},        {"S2-FES-b.csv", true},         {"s3_nofes.csv", false},
+      {"s4_no_fes.csv", false},    {"s5_without-fes.csv", false},  {"s6_fesx.csv", false},
+      {"s7_piano_fes.csv", true},  {"s8_no.fes.csv", true}};
+  std::string o = "t_s,thigh_ax_g,thigh_ay_g,thigh_gz_dps,shank_ax_g,shank_ay_g,shank_gz_dps,ref_knee_deg\n";
+  char buf[256];
+  for (int k = 0; k < 600; ++k) {
+    std::snprintf(buf, sizeof buf, "%.17g,1,0,0.1,1,0,-0.1,2\n", k / 100.0);
+    o += buf;
+  }
+  for (const auto& [n, fes] : names) write_file(d / n, o);
+  const Run r = run({"noise", dir, "--format", "csv", "--fes", "name"}, dir);
+  INFO(r.err);
+  REQUIRE(r.rc == 0);
+  int with = 0, without = 0;
+  for (const auto& [n, fes] : names) (fes ? with : without)++;
+  std::istringstream in(r.out);
+  std::string line;
+  std::getline(in, line);
+  REQUIRE(line == "group,signal,quantity,cutoff_hz,mean,sd,n");
+  int rows = 0;
+  while (std::getline(in, line)) {
+    const auto f = split(line);
+    CHECK(std::stoi(f[6]) == (f[0] == "with_fes" ? with : without));
+    ++rows;
+  }
+  CHECK(rows > 0);
+}
+
 TEST_CASE("report writes one self-contained HTML file", "[e2e][report]") {
   TempDir d;
   const std::string dir = d.path.string();

@@ -11,3 +11,7 @@ if(TARGET gyrogonio)
            COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli_options.sh $<TARGET_FILE:gyrogonio> ${PROJECT_SOURCE_DIR}/data
                    ${CMAKE_CURRENT_BINARY_DIR}/cli_options)
 endif()
+# GCC 12 reports a false -Wmaybe-uninitialized inside libstdc++'s std::regex under -fsanitize=address.
+if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
+  target_compile_options(robust_ablation PRIVATE -Wno-maybe-uninitialized)
+endif()

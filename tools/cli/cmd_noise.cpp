@@ -12,7 +12,9 @@
 
 #include <algorithm>
 #include <memory>
-#include <regex>
+#include <string>
+#include <string_view>
+#include <vector>
 
 namespace gyrogonio::cli {
 
@@ -63,10 +65,26 @@ bool trial_has_fes(const io::Trial& t, const std::string& mode, std::vector<std:
   }
   std::string name = t.path.substr(t.path.find_last_of('/') == std::string::npos ? 0 : t.path.find_last_of('/') + 1);
   for (auto& c : name) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
-  static const std::regex no_fes("(^|[^a-z])(no[_-]?fes|without[_-]?fes|nofes)([^a-z]|$)");
-  static const std::regex fes("(^|[^a-z])fes([^a-z]|$)");
-  if (std::regex_search(name, no_fes)) return false;
-  return std::regex_search(name, fes);
+  // Words are the runs of letters; "no"/"without" + one '_' or '-' + "fes" is a negation too.
+  struct Word { std::string_view w; std::size_t end; };
+  std::vector<Word> words;
+  for (std::size_t i = 0; i < name.size();) {
+    if (name[i] < 'a' || name[i] > 'z') { ++i; continue; }
+    std::size_t j = i;
+    while (j < name.size() && name[j] >= 'a' && name[j] <= 'z') ++j;
+    words.push_back({std::string_view(name).substr(i, j - i), j});
+    i = j;
+  }
+  bool any_fes = false;
+  for (std::size_t k = 0; k < words.size(); ++k) {
+    const std::string_view w = words[k].w;
+    if (w == "nofes" || w == "withoutfes") return false;
+    if ((w == "no" || w == "without") && k + 1 < words.size() && words[k + 1].w == "fes" &&
+        words[k + 1].end - 3 == words[k].end + 1 && (name[words[k].end] == '_' || name[words[k].end] == '-'))
+      return false;
+    any_fes = any_fes || w == "fes";
+  }
+  return any_fes;
 }
 
 }  // namespace
