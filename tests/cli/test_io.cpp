@@ -2,6 +2,7 @@
 // file round trip used by `eval --results` / `summarize`.
 #include "cli_support.hpp"
 
+#include "cli/common.hpp"
 #include "cli/results.hpp"
 #include "io/calibration.hpp"
 #include "io/csv.hpp"
@@ -12,7 +13,11 @@
 #include <catch2/catch_test_macros.hpp>
 #include <catch2/matchers/catch_matchers_string.hpp>
 
+#include <cmath>
+#include <cstdio>
+#include <limits>
 #include <random>
+#include <vector>
 
 using namespace gyrogonio;
 using Catch::Approx;
@@ -289,4 +294,34 @@ TEST_CASE("results lines round-trip exactly", "[cli][results]") {
   }
   write_file(d / "bad.jsonl", "{\"trial\":1}\n");
   CHECK_THROWS_AS(cli::read_json_lines(d / "bad.jsonl"), io::InputError);
+}
+
+TEST_CASE("append_fixed6 prints exactly what printf %.6f prints", "[cli][format]") {
+  std::mt19937_64 rng(7);
+  std::vector<double> values = {0.0, -0.0, 1e-7, -1e-7, 4.9999995e-7, -4.9999995e-7, 5e-7, 0.5, 0.0000005,
+                                0.1234565, 2.5e-6, 1.0 / 3.0, 999999.9999995, 1e11, -1e11, 1e12, 3e15, -1e300,
+                                1e300, 123456.0000005, -88.600442, std::numeric_limits<double>::denorm_min(),
+                                std::numeric_limits<double>::infinity(), -std::numeric_limits<double>::infinity()};
+  std::uniform_real_distribution<double> mant(-1.0, 1.0);
+  std::uniform_int_distribution<int> ex(-9, 13);
+  for (int i = 0; i < 200000; ++i) values.push_back(mant(rng) * std::pow(10.0, ex(rng)));
+  // Exact ties of the sixth decimal and their neighbours: k/2 * 1e-6 rounded to double.
+  for (int k = 1; k < 20001; k += 2) {
+    const double t = k * 0.5e-6;
+    values.push_back(t);
+    values.push_back(std::nextafter(t, 0.0));
+    values.push_back(std::nextafter(t, 1.0));
+    values.push_back(-t);
+  }
+  int bad = 0;
+  for (double v : values) {
+    fmt::memory_buffer b;
+    gyrogonio::cli::append_fixed6(b, v);
+    char ref[512];
+    std::snprintf(ref, sizeof ref, "%.6f", v);
+    if (std::string(b.data(), b.size()) != ref) {
+      if (++bad < 5) UNSCOPED_INFO(fmt::format("{:a}: got {} expected {}", v, std::string(b.data(), b.size()), ref));
+    }
+  }
+  CHECK(bad == 0);
 }

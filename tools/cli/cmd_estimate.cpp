@@ -29,10 +29,18 @@ constexpr std::size_t kRateProbeRows = 256;   // rows buffered to find the nomin
 constexpr std::size_t kFlushBytes = 1 << 16;
 
 void write_row(fmt::memory_buffer& b, Convention conv, const KneeOutput<double>& o) {
-  fmt::format_to(std::back_inserter(b), "{},{:.6f},{:.6f},{:.6f},{:.6f},{:.6f},{:.6f},{:.6f},{:.6f},{}\n",
-                 fmt_double(o.t_s), convert_angle(conv, o.knee_deg), convert_rate(conv, o.knee_vel_dps),
-                 o.thigh.tilt_deg, o.shank.tilt_deg, o.thigh.rate_dps, o.shank.rate_dps, o.thigh.null_dps,
-                 o.shank.null_dps, o.flags);
+  if (std::isfinite(o.t_s)) {
+    fmt::format_to(std::back_inserter(b), "{}", o.t_s);  // shortest round trip, as fmt_double
+  } else {
+    const std::string t = fmt_double(o.t_s);
+    b.append(t.data(), t.data() + t.size());
+  }
+  for (double v : {convert_angle(conv, o.knee_deg), convert_rate(conv, o.knee_vel_dps), o.thigh.tilt_deg,
+                   o.shank.tilt_deg, o.thigh.rate_dps, o.shank.rate_dps, o.thigh.null_dps, o.shank.null_dps}) {
+    b.push_back(',');
+    append_fixed6(b, v);
+  }
+  fmt::format_to(std::back_inserter(b), ",{}\n", o.flags);
 }
 
 }  // namespace

@@ -9,6 +9,9 @@
 
 #include <algorithm>
 #include <atomic>
+#include <charconv>
+#include <cmath>
+#include <cstdint>
 #include <chrono>
 #include <exception>
 #include <thread>
@@ -26,6 +29,38 @@ std::string fmt_double(double v) {
   if (std::isnan(v)) return "nan";
   if (std::isinf(v)) return v > 0 ? "inf" : "-inf";
   return fmt::format("{}", v);
+}
+
+void append_fixed6(fmt::memory_buffer& b, double v) {
+  // y = |v|·1e6 carries a rounding error below 2^-53·y <= 1.2e-4 for y < 1e12, so where the
+  // fraction of y is more than 1e-3 away from one half, rounding y to the nearest integer gives
+  // the correctly rounded digits of the exact value. Otherwise (and for large or non-finite v) the
+  // slow, exact std::to_chars.
+  const double y = std::fabs(v) * 1e6;
+  const double fl = std::floor(y);
+  if (y < 1e12 && std::fabs(y - fl - 0.5) > 1e-3) {
+    const auto u = static_cast<std::uint64_t>(y - fl > 0.5 ? fl + 1.0 : fl);
+    char tmp[40];
+    char* p = tmp;
+    if (std::signbit(v)) *p++ = '-';
+    p = std::to_chars(p, tmp + sizeof tmp, u / 1000000).ptr;
+    *p++ = '.';
+    std::uint64_t f = u % 1000000;
+    for (int k = 5; k >= 0; --k) {
+      p[k] = static_cast<char>('0' + f % 10);
+      f /= 10;
+    }
+    p += 6;
+    b.append(tmp, p);
+    return;
+  }
+  if (!std::isfinite(v)) {
+    fmt::format_to(std::back_inserter(b), "{:.6f}", v);
+    return;
+  }
+  char tmp[400];
+  const auto r = std::to_chars(tmp, tmp + sizeof tmp, v, std::chars_format::fixed, 6);
+  b.append(tmp, r.ptr);
 }
 
 io::TrialOptions InputOptions::to_trial_options(bool require_reference) const {

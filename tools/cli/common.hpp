@@ -10,6 +10,7 @@
 #include <gyrogonio/methods.hpp>
 
 #include <CLI/CLI.hpp>
+#include <fmt/format.h>
 
 #include <functional>
 #include <string>
@@ -102,5 +103,9 @@ void warn(const std::string& message);
 
 /// Shortest round-trip decimal of a double ("nan", "inf" for non-finite).
 std::string fmt_double(double v);
+
+/// Appends v as printf("%.6f") would, byte for byte (fast path: the scaled value rounded to an
+/// integer whenever the multiplication's rounding error cannot change the result).
+void append_fixed6(fmt::memory_buffer& b, double v);
 
 }  // namespace gyrogonio::cli
