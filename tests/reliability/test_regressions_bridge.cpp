@@ -32,7 +32,8 @@ struct Sink {
   std::vector<Estimate> est;
   void estimate(const Estimate& e) { est.push_back(e); }
   void event(const Event&) {}
-  void status(const Status&) {}
+  int statuses = 0;
+  void status(const Status&) { ++statuses; }
 };
 constexpr std::int64_t kMax = std::numeric_limits<std::int64_t>::max();
 constexpr std::int64_t kMin = std::numeric_limits<std::int64_t>::min();
@@ -47,6 +48,21 @@ TEST_CASE("regression: seq numbers far apart overflow BridgeCore's int64 arithme
   core.on_sample(Cluster::kThigh, RawSample{1'000'000, kMin + 1, {1, 0, 0}}, 1, sink);
   core.on_sample(Cluster::kThigh, RawSample{1'010'000, kMax, {1, 0, 0}}, 2, sink);
   CHECK(core.health(Cluster::kThigh).dropped >= 0);
+}
+
+TEST_CASE("regression: a clock stuck at the end of int64 publishes one status, not one per poll",
+          "[regression][bridge]") {
+  // fuzz_lcm_bridge (timeout): a raw utime of INT64_MAX drives the file:// log clock to INT64_MAX,
+  // the next status time saturates there, and every poll published another status; on a bus
+  // where the bridge hears its own STATUS (memq) that was a livelock. Rule: at most one periodic
+  // status per clock value.
+  BridgeCore<Fake> core(Fake{}, BridgeParams{});
+  Sink sink;
+  core.on_sample(Cluster::kThigh, RawSample{1'000'000, 0, {1, 0, 0}}, kMax - 5, sink);
+  for (int i = 0; i < 100; ++i) core.poll(kMax, sink);
+  CHECK(sink.statuses == 1);
+  core.poll(kMax, sink);
+  CHECK(sink.statuses == 1);
 }
 
 TEST_CASE("regression: utimes far apart wrap around and pair samples 2^64 us apart", "[regression][bridge]") {

@@ -247,7 +247,9 @@ class BridgeCore {
         sink.event(Event{s.h.utime_us, EventType::kTimeout, cluster_of(s), static_cast<double>(silent) * 1e-6});
       }
     }
-    if (now_us >= next_status_us_) {
+    // At most one periodic status per clock value: a clock saturated at the end of int64 (a
+    // corrupt utime on a file:// log) must not publish at every poll.
+    if (now_us >= next_status_us_ && !(status_sent_ && now_us <= last_status_us_)) {
       publish_status(now_us, sink);
       // Next point of the status grid after now (skipping periods missed in a stall).
       const std::int64_t behind = detail::sat_sub(now_us, next_status_us_);
