@@ -470,37 +470,26 @@ class LaneKnee {
     }
     // Sample-major: each sample's lanes fill whole vectors (no strided stores); each trial is
     // still read in order. While every lane has data, a copy without branches.
+    auto put = [&](std::size_t e, double t, const ClusterSample<Scalar>& a, const ClusterSample<Scalar>& b) {
+      ct[e] = t;
+      c0[e] = static_cast<double>(a.ax_g);
+      c1[e] = static_cast<double>(a.ay_g);
+      c2[e] = static_cast<double>(a.gz_dps);
+      c3[e] = static_cast<double>(b.ax_g);
+      c4[e] = static_cast<double>(b.ay_g);
+      c5[e] = static_cast<double>(b.gz_dps);
+    };
     std::size_t j = 0;
     for (; j < m && k0 + j < n_min; ++j) {
       const std::size_t k = k0 + j;
-      for (std::size_t l = 0; l < kBatchLanes; ++l) {
-        const std::size_t e = j * W + l;
-        const ClusterSample<Scalar>& a = ap[l][k];
-        const ClusterSample<Scalar>& b = bp[l][k];
-        ct[e] = tp[l][k];
-        c0[e] = static_cast<double>(a.ax_g);
-        c1[e] = static_cast<double>(a.ay_g);
-        c2[e] = static_cast<double>(a.gz_dps);
-        c3[e] = static_cast<double>(b.ax_g);
-        c4[e] = static_cast<double>(b.ay_g);
-        c5[e] = static_cast<double>(b.gz_dps);
-      }
+      for (std::size_t l = 0; l < kBatchLanes; ++l) put(j * W + l, tp[l][k], ap[l][k], bp[l][k]);
     }
     for (; j < m; ++j) {
       const std::size_t k = k0 + j;
       for (std::size_t l = 0; l < kBatchLanes; ++l) {
         const std::size_t e = j * W + l;
         if (k < n[l]) {
-          const BatchTrial<Scalar>& tr = *trials[l];
-          const auto& a = tr.thigh[k];
-          const auto& b = tr.shank[k];
-          ct[e] = tr.t_s[k];
-          c0[e] = static_cast<double>(a.ax_g);
-          c1[e] = static_cast<double>(a.ay_g);
-          c2[e] = static_cast<double>(a.gz_dps);
-          c3[e] = static_cast<double>(b.ax_g);
-          c4[e] = static_cast<double>(b.ay_g);
-          c5[e] = static_cast<double>(b.gz_dps);
+          put(e, tp[l][k], ap[l][k], bp[l][k]);
         } else {
           const BatchTrial<Scalar>* tr = l < trials.size() ? trials[l] : nullptr;
           const std::size_t nl = n[l];
