@@ -78,7 +78,7 @@ std::string svg_plot(const std::vector<double>& t, const std::vector<Line>& line
   }
   const double pad = 0.05 * (y1 - y0);
   y0 -= pad;
-  y1 += pad;
+  y1 += 3 * pad;  // headroom: the legend's band (about 10 % of the plot's height) covers no data
   auto X = [&](double x) { return L + (x - x0) / (x1 - x0) * (W - L - R); };
   auto Y = [&](double y) { return T + (y1 - y) / (y1 - y0) * (H - T - B); };
   std::string s = fmt::format(
