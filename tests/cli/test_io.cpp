@@ -15,6 +15,7 @@
 
 #include <cmath>
 #include <cstdio>
+#include <filesystem>
 #include <limits>
 #include <random>
 #include <vector>
@@ -324,4 +325,25 @@ TEST_CASE("append_fixed6 prints exactly what printf %.6f prints", "[cli][format]
     }
   }
   CHECK(bad == 0);
+}
+
+TEST_CASE("a CSV file rejected at its header is closed again (no descriptor leak)", "[cli][io]") {
+  // Found by fuzz_calibration: the reader threw from its constructor after fopen, so its
+  // destructor never ran and every empty or header-less file kept a descriptor open.
+  TempDir d;
+  write_file(d / "empty.csv", "");
+  write_file(d / "blank.csv", "\n  \n");
+  write_file(d / "badhdr.csv", "t_s,,x\n1,2,3\n");
+  auto open_fds = [] {
+    long n = 0;
+    for ([[maybe_unused]] const auto& e : std::filesystem::directory_iterator("/proc/self/fd")) ++n;
+    return n;
+  };
+  const long before = open_fds();
+  for (int i = 0; i < 200; ++i) {
+    for (const char* f : {"empty.csv", "blank.csv", "badhdr.csv"}) {
+      CHECK_THROWS_AS(gyrogonio::io::CsvReader(d / f), gyrogonio::io::InputError);
+    }
+  }
+  CHECK(open_fds() == before);
 }

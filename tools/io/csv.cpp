@@ -119,6 +119,17 @@ CsvReader::CsvReader(std::string path, std::size_t buffer_bytes) : path_(std::mo
     if (file_ == nullptr) throw_io_error("cannot open", path_);
     owns_file_ = true;
   }
+  // The destructor does not run when the constructor throws: close the file here then.
+  try {
+    read_header(buffer_bytes);
+  } catch (...) {
+    if (owns_file_) std::fclose(file_);
+    file_ = nullptr;
+    throw;
+  }
+}
+
+void CsvReader::read_header(std::size_t buffer_bytes) {
   buf_.resize(std::max<std::size_t>(buffer_bytes, 4096));
   std::string_view line;
   // The header is the first non-blank line.

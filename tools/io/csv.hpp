@@ -52,6 +52,7 @@ class CsvReader {
   void split(std::string_view line, std::vector<std::string_view>& fields, bool is_header);
 
   std::string path_;
+  void read_header(std::size_t buffer_bytes);  ///< the constructor's work after opening the file
   std::FILE* file_{nullptr};
   bool owns_file_{false};
   std::vector<char> buf_;
