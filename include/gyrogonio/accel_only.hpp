@@ -76,7 +76,7 @@ class AccelOnlySegmentEstimator {
       if (!have_) filter_.reset(a);
       tilt = filter_.update(a);
     }
-    rate_ = have_ ? (tilt - tilt_) / (t_s - t_prev_s_) : 0.0;
+    rate_ = have_ ? (tilt - tilt_) / derivative_step(t_s - t_prev_s_) : 0.0;
     if (!have_) flags |= kInitialising;
     tilt_ = tilt;
     t_prev_s_ = t_s;

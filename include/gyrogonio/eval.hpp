@@ -208,15 +208,17 @@ inline TTest paired_ttest(std::span<const double> a, std::span<const double> b) 
 /// Eq. (10): backward difference (theta[k] - theta[k-1]) / (t[k] - t[k-1])
 /// with each sample's own dt, so irregular sampling needs no resampling.
 /// The first sample has no predecessor and is NaN, as is any sample whose
-/// dt is not positive or whose difference involves a NaN; the statistics above
-/// skip NaN, so no value is invented.
+/// dt is not positive or whose quotient is not finite (a NaN in the difference, or a
+/// step so short that it overflows); the statistics above skip NaN, so no value is invented.
 /// @throws std::invalid_argument if sizes differ.
 inline std::vector<double> difference_velocity(std::span<const double> t_s, std::span<const double> angle) {
   detail::require_same_size("difference_velocity", "t_s", t_s.size(), "angle", angle.size());
   std::vector<double> v(angle.size(), detail::kNaN);
   for (std::size_t k = 1; k < angle.size(); ++k) {
     const double dt = t_s[k] - t_s[k - 1];
-    if (dt > 0.0) v[k] = (angle[k] - angle[k - 1]) / dt;
+    if (!(dt > 0.0)) continue;
+    const double q = (angle[k] - angle[k - 1]) / dt;
+    if (std::isfinite(q)) v[k] = q;
   }
   return v;
 }

@@ -539,13 +539,17 @@ inline ChainKinematics chain_kinematics(ChainModel m, const ChainGeometry& g, do
 }
 
 /// Rate (rad/s) and low-passed angular acceleration (rad/s²) of one segment for the compensation.
+/// A step shorter than 1/20 of the nominal period (no real recording has one; the simulator's
+/// jitter stays above 1/10) updates the rate but not the acceleration: a difference quotient over
+/// a corrupt, near-zero step would throw the compensation by millions of g (finding 11).
 class AngularMotion {
  public:
   AngularMotion() = default;
-  AngularMotion(double lowpass_hz, double rate_hz) : k_(-std::expm1(-2.0 * std::numbers::pi * lowpass_hz / rate_hz)) {}
+  AngularMotion(double lowpass_hz, double rate_hz)
+      : k_(-std::expm1(-2.0 * std::numbers::pi * lowpass_hz / rate_hz)), min_step_s_(0.05 / rate_hz) {}
   void update(double rate_dps, double dt) noexcept {
     const double w = rate_dps * kRadPerDeg;
-    if (have_ && dt > 0.0) acc_ += k_ * ((w - w_) / dt - acc_);
+    if (have_ && dt >= min_step_s_) acc_ += k_ * ((w - w_) / dt - acc_);
     w_ = w;
     have_ = true;
   }
@@ -555,6 +559,7 @@ class AngularMotion {
 
  private:
   double k_{1.0};
+  double min_step_s_{0.0};
   bool have_{false};
   double w_{0.0}, acc_{0.0};
 };
@@ -589,8 +594,10 @@ class RobustKneeEstimator {
     if (time_ok) {
       const double dt = have_time_ ? t_s - t_prev_s_ : nominal_dt_s_;
       const double gt = static_cast<double>(thigh.gz_dps), gs = static_cast<double>(shank.gz_dps);
-      wt_.update(std::isfinite(gt) ? gt - thigh_.null_dps() : wt_.rate_rps() * kDegPerRad, dt);
-      ws_.update(std::isfinite(gs) ? gs - shank_.null_dps() : ws_.rate_rps() * kDegPerRad, dt);
+      // The same rule as the segments (sample.hpp): a finite but implausible rate (a flipped
+      // exponent) is held like NaN, or its derivative overflows the compensation (finding 10).
+      wt_.update(plausible_rate(gt) ? gt - thigh_.null_dps() : wt_.rate_rps() * kDegPerRad, dt);
+      ws_.update(plausible_rate(gs) ? gs - shank_.null_dps() : ws_.rate_rps() * kDegPerRad, dt);
       if (rp_.chain != ChainModel::kNone && !thigh_.initialising() && !shank_.initialising()) {
         const double knee_rad = (shank_.raw_tilt_deg() - thigh_.raw_tilt_deg()) * kRadPerDeg;
         kin = detail::chain_kinematics(rp_.chain, rp_.geometry, wt_.rate_rps(), wt_.accel_rps2(), ws_.rate_rps(),

@@ -41,6 +41,15 @@ enum Flag : std::uint32_t {
 inline constexpr double kMaxPlausibleRateDps = 1e5;
 inline constexpr double kMaxPlausibleAccelG = 1e4;
 
+/// The shortest interval a derivative is taken over (seconds). A time step that is positive but
+/// shorter (no sensor samples at 1 MHz; a denormal step from a corrupt time stamp) is divided by
+/// this instead, so a difference quotient stays finite (finding 11 in docs/reliability.md). The
+/// step itself is accepted and integrated as it is.
+inline constexpr double kMinDerivativeStepS = 1e-6;
+
+/// The step a difference quotient divides by: dt, or kMinDerivativeStepS when dt is shorter.
+inline double derivative_step(double dt_s) noexcept { return dt_s < kMinDerivativeStepS ? kMinDerivativeStepS : dt_s; }
+
 /// True when a sample's gyro value can be used.
 inline bool plausible_rate(double gz_dps) noexcept { return std::abs(gz_dps) <= kMaxPlausibleRateDps; }
 /// True when a sample's accelerometer values can be used.

@@ -2,9 +2,14 @@
 // as a failing reproducer first and states the correct behaviour; all are fixed and run in ctest.
 #include "support.hpp"
 
+#include <gyrogonio/eval.hpp>
+
 #include <catch2/catch_test_macros.hpp>
 
+#include <algorithm>
+#include <cmath>
 #include <limits>
+#include <vector>
 
 using namespace gyrogonio;
 using namespace gyrogonio::rel;
@@ -62,4 +67,110 @@ TEST_CASE("regression: method acc never flags a saturated accelerometer", "[regr
   KneeOutput<double> o{};
   for (int i = 0; i < 10; ++i) o = e.update(i * 0.01, {2.5, 0.0, 0.0}, reading<double>(40, 0));
   CHECK((o.thigh.flags & kAccelSaturated));
+}
+
+TEST_CASE("regression: an absurd finite thigh gyro value makes the robust shank tilt NaN", "[regression][robust]") {
+  // robust.hpp (finding 10): the chain compensation differentiated any finite gyro value, while
+  // the segments hold values beyond kMaxPlausibleRateDps; 1e300 °/s squared overflowed to inf and
+  // the shank's compensated specific force, then its tilt, became NaN for good.
+  for (auto& m : methods_under_test<double>(KneeParams{}, 100.0, "robust")) {
+    KneeOutput<double> o{};
+    bool all_ok = true;
+    std::uint32_t flags = 0;
+    for (int i = 0; i < 300; ++i) {
+      ClusterSample<double> th = reading<double>(10.0, 0.0);
+      if (i == 100) th.gz_dps = 1e300;
+      o = m.update(i * 0.01, th, reading<double>(40.0, 0.0));
+      all_ok = all_ok && all_finite(o);
+      if (i == 100) flags = o.thigh.flags;
+    }
+    CHECK(all_ok);
+    CHECK((flags & kInputNonFinite));
+    CHECK(std::abs(o.shank.tilt_deg - 40.0) < 1.0);
+    CHECK(std::abs(o.thigh.tilt_deg - 10.0) < 1.0);
+  }
+}
+
+namespace {
+
+/// Thigh at rest at 10°, shank at 40°, time stamps 10 ms apart, except one step of `tiny_s`
+/// (positive: the sample is accepted) where the tilt jumps by 5° and the gyro reads 20 °/s.
+template <class S>
+std::vector<KneeOutput<S>> tiny_step_run(const std::string& methods, double tiny_s, bool* all_ok) {
+  std::vector<KneeOutput<S>> last;
+  *all_ok = true;
+  for (auto& m : methods_under_test<S>(KneeParams{}, 100.0, methods)) {
+    KneeOutput<S> o{};
+    for (int i = 0; i < 400; ++i) {
+      const bool odd = i == 200;  // at t = 0, tiny_s after the previous sample
+      const double t = i == 199 ? -tiny_s : (i - 200) * 0.01;
+      ClusterSample<S> th = reading<S>(odd ? 15.0 : 10.0, odd ? 20.0 : 0.0);
+      o = m.update(t, th, reading<S>(40.0, 0.0));
+      *all_ok = *all_ok && all_finite(o);
+    }
+    last.push_back(o);
+  }
+  return last;
+}
+
+}  // namespace
+
+TEST_CASE("regression: a positive time step of denormal size overflows the difference quotients",
+          "[regression][robust][acc]") {
+  // accel_only.hpp and robust.hpp (finding 11): method acc's rate and the robust compensation's
+  // angular acceleration divided by the step itself: 20 °/s over 5e-324 s is inf, so acc's
+  // velocity became inf for a sample and the robust tilts NaN for good.
+  bool ok = false;
+  const auto d = tiny_step_run<double>("acc,robust", 5e-324, &ok);
+  CHECK(ok);
+  REQUIRE(d.size() == 2);
+  CHECK(std::abs(d[1].thigh.tilt_deg - 10.0) < 1.0);
+  CHECK(std::abs(d[1].shank.tilt_deg - 40.0) < 1.0);
+  // In float, 5° over 1e-40 s is beyond FLT_MAX.
+  const auto f = tiny_step_run<float>("acc,robust", 1e-40, &ok);
+  CHECK(ok);
+}
+
+TEST_CASE("regression: difference_velocity over a step of denormal size is inf, not skipped", "[regression][eval]") {
+  // eval.hpp (finding 11): a loaded trial's t_s is strictly increasing but may step by 5e-324;
+  // (10 - 0) / 5e-324 is inf and made the velocity RMS inf instead of skipping the sample.
+  const std::vector<double> t{0.0, 5e-324, 0.01}, a{0.0, 10.0, 10.5};
+  const auto v = difference_velocity(t, a);
+  CHECK(std::isnan(v[0]));
+  CHECK(std::isnan(v[1]));
+  CHECK(std::abs(v[2] - 50.0) < 1e-9);
+}
+
+TEST_CASE("regression: the robust clip bridge extrapolates a slope over a denormal time spread to inf",
+          "[regression][robust]") {
+  // detail/robust_rest.hpp ClipBridge (finding 12): the entry slope of a clip is a least-squares
+  // fit over the last 4 clean samples; 90 °/s over 3e-160 s is a slope of 3e161 °/s², and the
+  // extrapolated rate while clipped (3e152 °/s) is inf as a float output.
+  KneeParams p;
+  p.thigh.gyro_range_dps = p.shank.gyro_range_dps = 300.0;
+  for (auto& m : methods_under_test<float>(p, 100.0, "robust")) {
+    bool all_ok = true;
+    double max_rate = 0.0;
+    KneeOutput<float> o{};
+    for (int i = 0; i < 300; ++i) {
+      double t = 0.0, g = 0.0;
+      if (i < 100) {
+        t = -1.0 + i * 0.01;  // initialisation at rest
+      } else if (i < 104) {
+        t = -(104 - i) * 1e-160;  // four clean samples, rising, a denormal-scale time apart
+        g = (i - 100) * 30.0;
+      } else {
+        t = (i - 103) * 0.01;
+        g = i < 106 ? 300.0 : 0.0;  // two samples at full scale
+      }
+      ClusterSample<float> th = reading<float>(10.0, 0.0);
+      th.gz_dps = static_cast<float>(g);
+      o = m.update(t, th, reading<float>(40.0, 0.0));
+      all_ok = all_ok && all_finite(o);
+      max_rate = std::max(max_rate, std::abs(static_cast<double>(o.thigh.rate_dps)));
+    }
+    CHECK(all_ok);
+    CHECK(max_rate <= kMaxPlausibleRateDps);
+    CHECK(std::abs(o.shank.tilt_deg - 40.0f) < 5.0f);
+  }
 }

@@ -6,6 +6,7 @@
 /// (every rest_check_period_s), so there is no running-sum cancellation to manage.
 
 #include "gyrogonio/detail/ring.hpp"
+#include "gyrogonio/sample.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -90,9 +91,12 @@ namespace gyrogonio::detail {
 /// (α_in + α_out)·T²/12. While clipped, the rate is extrapolated with the previous clip's duration;
 /// once kSlopeSamples clean samples follow the clip, the tilt is corrected by the area not yet
 /// integrated. The excess is never negative: the estimate never falls below full scale.
+/// Bounds (never reached by a body segment, they keep corrupt input finite): a slope is at most
+/// kMaxSlopeDps2 and the estimated rate at most kMaxPlausibleRateDps.
 class ClipBridge {
  public:
   static constexpr int kSlopeSamples = 4;
+  static constexpr double kMaxSlopeDps2 = 1e6;  ///< 10 000 °/s in 10 ms; human segments stay below 1e5
 
   /// A clean (unclipped, finite) gyro sample.
   void clean(double t_s, double gz) noexcept {
@@ -116,7 +120,7 @@ class ClipBridge {
     if (state_ != kIn) start(t_s, sign);
     const double tau = t_s - t0_;
     const double T = std::max(last_T_, tau + 1e-9);
-    return full_dps + std::max(0.0, slope_in_ * tau * (1.0 - tau / T));
+    return std::min(full_dps + std::max(0.0, slope_in_ * tau * (1.0 - tau / T)), kMaxPlausibleRateDps);
   }
 
   /// The part of this sample's integrated rate above full scale, degrees.
@@ -177,7 +181,7 @@ class ClipBridge {
       stt += (hist_[i].t - mt) * (hist_[i].t - mt);
       stg += (hist_[i].t - mt) * (hist_[i].g - mg);
     }
-    return stt > 0 ? stg / stt : 0.0;
+    return stt > 0 ? std::clamp(stg / stt, -kMaxSlopeDps2, kMaxSlopeDps2) : 0.0;
   }
 
   TG hist_[kSlopeSamples]{};
