@@ -29,3 +29,11 @@ if(TARGET gyrogonio_io)
   add_executable(gyrogonio_cli_split cli_split.cpp)
   target_link_libraries(gyrogonio_cli_split PRIVATE gyrogonio_io gyrogonio::gyrogonio gyrogonio_warnings fmt::fmt)
 endif()
+
+# The LCM bridge's added latency (docs/lcm.md, "Latency"): `build/bench/bench/bridge_latency memq://`.
+if(TARGET gyrogonio_bridge)
+  add_executable(bridge_latency bridge_latency.cpp)
+  target_link_libraries(bridge_latency PRIVATE gyrogonio_bridge gyrogonio_warnings Threads::Threads)
+  target_include_directories(bridge_latency PRIVATE ${PROJECT_SOURCE_DIR}/tools)
+  target_compile_options(bridge_latency PRIVATE ${GYROGONIO_LCM_COMPILE_OPTIONS})
+endif()

@@ -11,8 +11,8 @@
 //       unshare -n sh -c 'ip link set lo up; ip route add 224.0.0.0/4 dev lo; exec CMD'
 //
 // Usage: bridge_latency [URL] [--rate-hz R] [--seconds S]
-// Build (see docs/lcm.md, "Latency"): needs the bridge headers (tools/), the library (include/),
-// the generated types (<build>/lcmtypes), liblcm from the .venv wheel, -fno-strict-aliasing.
+// Built with the benchmarks (`bench` preset, target bridge_latency; docs/lcm.md, "Latency"): the
+// bridge headers (tools/), the generated types, liblcm from the .venv wheel, -fno-strict-aliasing.
 #include "bridge/lcm_bridge.hpp"
 
 #include <gyrogonio/methods.hpp>

@@ -13,5 +13,10 @@ foreach(area common io sim cli bridge robust)
 endforeach()
 
 if(GYROGONIO_INSTALL)
+  # CMake drops the build RPATH on install; give the installed binary the wheel's lib/ (.venv),
+  # so it finds liblcm.so without LD_LIBRARY_PATH (tests/lcm/installed_binary.sh).
+  if(GYROGONIO_LCM_FOUND)
+    set_target_properties(gyrogonio PROPERTIES INSTALL_RPATH "${GYROGONIO_LCM_SITE_PACKAGES}/lib")
+  endif()
   install(TARGETS gyrogonio RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 endif()

@@ -33,3 +33,12 @@ if(TARGET gyrogonio AND EXISTS ${_lcm_trial})
                    ${CMAKE_CURRENT_BINARY_DIR}/udpm 4)
   set_tests_properties(lcm_udpm_netns PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 120 RUN_SERIAL TRUE)
 endif()
+
+# The installed binary (cmake --install of this build into a scratch prefix) runs without
+# LD_LIBRARY_PATH: it finds the wheel's liblcm through its install RPATH, and the bridge works.
+if(TARGET gyrogonio AND GYROGONIO_INSTALL)
+  add_test(NAME lcm_installed_binary_runs
+           COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/installed_binary.sh ${CMAKE_COMMAND} ${PROJECT_BINARY_DIR}
+                   ${CMAKE_CURRENT_BINARY_DIR}/installed ${PROJECT_SOURCE_DIR}/data/walking.csv)
+  set_tests_properties(lcm_installed_binary_runs PROPERTIES TIMEOUT 120)
+endif()
