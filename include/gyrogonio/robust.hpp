@@ -682,16 +682,26 @@ struct ChainFitSample {
   double thigh_null_dps{0.0}, shank_null_dps{0.0};
 };
 
+/// What fit_chain() found: the geometry, which of its distances were fitted (the rest are kept
+/// from the start geometry) and how many samples, and how many of them with each segment moving.
+struct ChainFit {
+  ChainGeometry geometry;
+  bool thigh_length{false}, thigh_cluster{false}, thigh_offset{false};
+  bool shank_length{false}, shank_cluster{false}, shank_offset{false};
+  std::size_t samples{0}, thigh_moving{0}, shank_moving{0};
+};
+
 /// Least-squares estimate of the cluster distances from a recording with motion: the residual
 /// specific force (measured − gravity at the given tilt) is linear in the distances, with the
 /// rates, angular accelerations (central differences) and knee angle as regressors. Only the
 /// combinations the model can see are fitted (e.g. for kHipFixed the hip-to-cluster distance
 /// L_t − d_t, the thigh length and the knee-to-shank-cluster distance L_s − d_s); the rest are
-/// kept from `start`. Samples with a non-finite value or a rate above `max_rate_dps` are skipped.
-/// Throws std::invalid_argument when the model is kNone or the motion does not excite the terms.
-inline ChainGeometry fit_chain_geometry(ChainModel model, std::span<const ChainFitSample> x,
-                                        const ChainGeometry& start = {},
-                                        double max_rate_dps = std::numeric_limits<double>::infinity()) {
+/// kept from `start`. A segment that does not move (fewer than 100 samples above 20 °/s) leaves
+/// its own distances at `start` (seated swinging fits the shank's, sit-to-stand the thigh's).
+/// Samples with a non-finite value or a rate above `max_rate_dps` are skipped.
+/// Throws std::invalid_argument when the model is kNone or the motion excites no term.
+inline ChainFit fit_chain(ChainModel model, std::span<const ChainFitSample> x, const ChainGeometry& start = {},
+                          double max_rate_dps = std::numeric_limits<double>::infinity()) {
   if (model == ChainModel::kNone) throw std::invalid_argument("fit_chain_geometry: model none has no distances");
   // Unknowns: hip/own model   q = [r_t = L_t − d_t, e_t, L_t, r_s = L_s − d_s, e_s]
   //           ankle model     q = [d_t, e_t, L_s, d_s, e_s]
@@ -745,16 +755,66 @@ inline ChainGeometry fit_chain_geometry(ChainModel model, std::span<const ChainF
     atb.noalias() += A.transpose() * r;
     ++used;
   }
-  ChainGeometry out = start;
-  const Eigen::LDLT<Eigen::Matrix<double, 5, 5>> ldlt(ata);
-  const double trace = ata.trace();
-  if (used < 10 || moving_t < kMinMoving || moving_s < kMinMoving || !(trace > 0.0) || ldlt.info() != Eigen::Success || !(ldlt.vectorD().minCoeff() > 1e-9 * trace)) {
+  // Which unknowns the motion excites: a segment's own distances need it to turn; the distance
+  // that carries the other joint's acceleration (hip model: L_t; ankle model: L_s) needs the
+  // segment it belongs to. Hip: [r_t e_t L_t | r_s e_s]; ankle: [d_t e_t | L_s d_s e_s].
+  const bool mt = moving_t >= kMinMoving, ms = moving_s >= kMinMoving;
+  const bool ankle = model == ChainModel::kAnkleFixed;
+  const bool on[5] = {mt, mt, ankle ? ms : mt, ms, ms};
+  Eigen::Matrix<double, 5, 1> q0;  // the start geometry in the unknowns' terms
+  if (ankle) {
+    q0 << start.thigh_cluster_m, start.thigh_offset_m, start.shank_length_m, start.shank_cluster_m, start.shank_offset_m;
+  } else {
+    q0 << start.thigh_length_m - start.thigh_cluster_m, start.thigh_offset_m, start.thigh_length_m,
+        start.shank_length_m - start.shank_cluster_m, start.shank_offset_m;
+  }
+  int idx[5];
+  int k = 0;
+  for (int i = 0; i < 5; ++i) {
+    if (on[i]) idx[k++] = i;
+  }
+  auto refuse = [&] {
     throw std::invalid_argument("fit_chain_geometry: the recording does not excite the chain (" +
                                 std::to_string(used) + " usable samples, " + std::to_string(moving_t) + " with the thigh and " +
                                 std::to_string(moving_s) + " with the shank above 20 deg/s; at least " +
-                                std::to_string(kMinMoving) + " each are needed)");
+                                std::to_string(kMinMoving) + " with one of them are needed)");
+  };
+  if (used < 10 || k == 0) refuse();
+  // Solve for the excited unknowns with the others held at q0: A_ee q_e = b_e − A_ef q0_f.
+  Eigen::MatrixXd a(k, k);
+  Eigen::VectorXd b(k);
+  for (int r = 0; r < k; ++r) {
+    b(r) = atb(idx[r]);
+    for (int c = 0; c < 5; ++c) {
+      if (!on[c]) b(r) -= ata(idx[r], c) * q0(c);
+    }
+    for (int c = 0; c < k; ++c) a(r, c) = ata(idx[r], idx[c]);
   }
-  const Eigen::Matrix<double, 5, 1> q = ldlt.solve(atb);
+  const Eigen::LDLT<Eigen::MatrixXd> ldlt(a);
+  const double trace = a.trace();
+  if (!(trace > 0.0) || ldlt.info() != Eigen::Success || !(ldlt.vectorD().minCoeff() > 1e-9 * trace)) refuse();
+  const Eigen::VectorXd qe = ldlt.solve(b);
+  Eigen::Matrix<double, 5, 1> q = q0;
+  for (int r = 0; r < k; ++r) q(idx[r]) = qe(r);
+  ChainFit fit;
+  fit.samples = used;
+  fit.thigh_moving = moving_t;
+  fit.shank_moving = moving_s;
+  ChainGeometry& out = fit.geometry;
+  out = start;
+  if (ankle) {
+    fit.thigh_cluster = on[0];
+    fit.thigh_offset = on[1];
+    fit.shank_length = on[2];
+    fit.shank_cluster = on[3];
+    fit.shank_offset = on[4];
+  } else {
+    fit.thigh_length = on[2];
+    fit.thigh_cluster = on[0] || on[2];
+    fit.thigh_offset = on[1];
+    fit.shank_cluster = on[3];
+    fit.shank_offset = on[4];
+  }
   if (model == ChainModel::kAnkleFixed) {
     out.thigh_cluster_m = q(0);
     out.thigh_offset_m = q(1);
@@ -768,7 +828,14 @@ inline ChainGeometry fit_chain_geometry(ChainModel model, std::span<const ChainF
     out.shank_cluster_m = out.shank_length_m - q(3);
     out.shank_offset_m = q(4);
   }
-  return out;
+  return fit;
+}
+
+/// fit_chain()'s geometry alone.
+inline ChainGeometry fit_chain_geometry(ChainModel model, std::span<const ChainFitSample> x,
+                                        const ChainGeometry& start = {},
+                                        double max_rate_dps = std::numeric_limits<double>::infinity()) {
+  return fit_chain(model, x, start, max_rate_dps).geometry;
 }
 
 }  // namespace gyrogonio

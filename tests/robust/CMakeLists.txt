@@ -10,6 +10,10 @@ if(TARGET gyrogonio)
   add_test(NAME robust_cli_options
            COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli_options.sh $<TARGET_FILE:gyrogonio> ${PROJECT_SOURCE_DIR}/data
                    ${CMAKE_CURRENT_BINARY_DIR}/cli_options)
+  # `gyrogonio fit-chain` recovers a simulated geometry and the fit lowers the error against truth.
+  add_test(NAME robust_fit_chain_cli
+           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/fit_chain.sh $<TARGET_FILE:gyrogonio> ${PROJECT_SOURCE_DIR}/data
+                   ${CMAKE_CURRENT_BINARY_DIR}/fit_chain)
 endif()
 # GCC 12 reports a false -Wmaybe-uninitialized inside libstdc++'s std::regex under -fsanitize=address.
 if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU")

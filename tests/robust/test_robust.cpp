@@ -324,6 +324,35 @@ TEST_CASE("cluster distances can be estimated from a recording", "[robust][compe
   // a still recording cannot be fitted
   std::vector<ChainFitSample> still(x.begin(), x.begin() + 250);
   CHECK_THROWS_AS(fit_chain_geometry(ChainModel::kHipFixed, still), std::invalid_argument);
+  const ChainFit all = fit_chain(ChainModel::kHipFixed, x, start);
+  CHECK((all.thigh_length && all.thigh_cluster && all.thigh_offset && all.shank_cluster && all.shank_offset));
+  CHECK_FALSE(all.shank_length);  // not observable with the hip fixed
+}
+
+TEST_CASE("a segment that does not move keeps its distances, the other's are fitted", "[robust][compensation]") {
+  rt::Body body;
+  rt::Errors err;
+  err.thigh_bias_dps = err.shank_bias_dps = 0.0;
+  const rt::Trial tr = rt::simulate(rt::pendulum(), body, err, kRate, 4);  // seated: thigh still, shank swinging
+  std::vector<ChainFitSample> x;
+  for (std::size_t i = 0; i < tr.t.size(); ++i) {
+    x.push_back({tr.t[i], tr.thigh[i].ax_g, tr.thigh[i].ay_g, tr.thigh[i].gz_dps, tr.shank[i].ax_g, tr.shank[i].ay_g,
+                 tr.shank[i].gz_dps, tr.thigh_deg[i], tr.shank_deg[i]});
+  }
+  ChainGeometry start;
+  start.thigh_length_m = 0.40;  // wrong, and it must stay as given
+  start.thigh_offset_m = -0.02;
+  const ChainFit f = fit_chain(ChainModel::kHipFixed, x, start);
+  CHECK(f.thigh_moving < 100);
+  CHECK(f.shank_moving >= 100);
+  CHECK_FALSE((f.thigh_length || f.thigh_cluster || f.thigh_offset));
+  CHECK(f.geometry.thigh_length_m == start.thigh_length_m);
+  CHECK(f.geometry.thigh_cluster_m == start.thigh_cluster_m);
+  CHECK(f.geometry.thigh_offset_m == start.thigh_offset_m);
+  CHECK((f.shank_cluster && f.shank_offset));
+  CHECK(f.geometry.shank_length_m - f.geometry.shank_cluster_m ==
+        Catch::Approx(body.shank_m - body.shank_cluster_m).margin(0.02));
+  CHECK(f.geometry.shank_offset_m == Catch::Approx(body.shank_offset_m).margin(0.01));
 }
 
 TEMPLATE_TEST_CASE("gyro saturation: flagged, nulling suspended, uncertain until re-converged", "[robust][saturation]",

@@ -191,6 +191,10 @@ void add_robust_options(CLI::App* app, MethodOptions& o) {
       ->capture_default_str()->group(g);
   app->add_option("--shank-cluster-m", geo.shank_cluster_m, "Ankle to shank cluster, along the shank")
       ->capture_default_str()->group(g);
+  app->add_option("--thigh-offset-m", geo.thigh_offset_m, "Thigh cluster off the segment axis, along its y (fit-chain fits it)")
+      ->capture_default_str()->group(g);
+  app->add_option("--shank-offset-m", geo.shank_offset_m, "Shank cluster off the segment axis, along its y")
+      ->capture_default_str()->group(g);
   app->add_flag("--robust-align", r.align_at_start,
                 "Remove mounting offsets at the end of the initial window (subject in the stated pose)")
       ->group(g);

@@ -1,0 +1,182 @@
+// gyrogonio fit-chain: the robust method's cluster distances from a recording with motion.
+// Runs the robust estimator over the trial, fits the distances its chain compensation can see
+// (fit_chain_geometry in robust.hpp: linear least squares on the residual specific force), runs
+// again with the fitted geometry and fits again (--passes), then prints the distances and the
+// options that give them to `estimate`, `eval` and `bridge`.
+#include "cli/common.hpp"
+#include "cli/results.hpp"
+
+#include <gyrogonio/robust.hpp>
+
+#include <fmt/format.h>
+
+#include <cmath>
+#include <limits>
+#include <memory>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+namespace gyrogonio::cli {
+
+struct FitChainOptions {
+  std::string input;
+  std::string format{"text"};
+  int passes{2};
+  InputOptions in;
+  MethodOptions params;
+  std::string config;
+};
+
+namespace {
+
+struct Distance {
+  const char* option;  // without the leading "--"
+  double value;
+  const char* how;     // "fitted", or why it was kept
+};
+
+/// One pass: the robust estimate with geometry `g`, recorded as fit samples (dropped time stamps
+/// are left out: they would break the fit's central differences).
+std::vector<ChainFitSample> first_pass(const io::Trial& tr, const KneeParams& kp, double rate, RobustParams rp,
+                                       const ChainGeometry& g) {
+  rp.geometry = g;
+  RobustKneeEstimator<double> est(kp, rate, rp);
+  std::vector<ChainFitSample> x;
+  x.reserve(tr.size());
+  for (std::size_t i = 0; i < tr.size(); ++i) {
+    const auto& a = tr.thigh[i];
+    const auto& b = tr.shank[i];
+    const KneeOutput<double> o = est.update(tr.t_s[i], a, b);
+    if ((o.thigh.flags | o.shank.flags) & (kTimeNonIncreasing | kInitialising)) continue;
+    x.push_back({tr.t_s[i], a.ax_g, a.ay_g, a.gz_dps, b.ax_g, b.ay_g, b.gz_dps, o.thigh.tilt_deg, o.shank.tilt_deg,
+                 o.thigh.null_dps, o.shank.null_dps});
+  }
+  return x;
+}
+
+/// The fitted geometry must be a leg: lengths in (0.05, 2) m, clusters on their segment, offsets
+/// within 0.3 m (the simulator's ranges). Anything else means the recording cannot tell.
+void check_plausible(const std::string& path, const ChainGeometry& g) {
+  auto bad = [&](const char* name, double v, const char* range) {
+    throw Error{kInputData, fmt::format("{}: the fitted {} is {:.3f} m, outside {}: the recording does not determine "
+                                        "the cluster distances (more motion of both segments, or check --robust-chain)",
+                                        path, name, v, range)};
+  };
+  if (!(g.thigh_length_m > 0.05 && g.thigh_length_m < 2.0)) bad("thigh_length_m", g.thigh_length_m, "(0.05, 2) m");
+  if (!(g.shank_length_m > 0.05 && g.shank_length_m < 2.0)) bad("shank_length_m", g.shank_length_m, "(0.05, 2) m");
+  if (!(g.thigh_cluster_m >= 0.0 && g.thigh_cluster_m <= g.thigh_length_m)) {
+    bad("thigh_cluster_m", g.thigh_cluster_m, "[0, thigh_length_m]");
+  }
+  if (!(g.shank_cluster_m >= 0.0 && g.shank_cluster_m <= g.shank_length_m)) {
+    bad("shank_cluster_m", g.shank_cluster_m, "[0, shank_length_m]");
+  }
+  if (!(std::abs(g.thigh_offset_m) <= 0.3)) bad("thigh_offset_m", g.thigh_offset_m, "[-0.3, 0.3] m");
+  if (!(std::abs(g.shank_offset_m) <= 0.3)) bad("shank_offset_m", g.shank_offset_m, "[-0.3, 0.3] m");
+}
+
+}  // namespace
+
+void run_fit_chain(const FitChainOptions& o) {
+  if (o.passes < 1 || o.passes > 10) throw Error{kUsage, fmt::format("--passes {}: expected 1 to 10", o.passes)};
+  io::TrialOptions topts = o.in.to_trial_options(false);
+  topts.accel_range_g = o.params.seg.accel_range_g;
+  topts.gyro_range_dps = o.params.seg.gyro_range_dps;
+  const io::Trial tr = io::load_trial(o.input, topts);
+  if (tr.size() < 3) throw io::InputError(o.input, 2, 1, "fit-chain needs at least 3 data rows");
+  const double rate = o.params.sample_rate_hz > 0.0 ? o.params.sample_rate_hz : tr.sample_rate_hz();
+  if (!std::isfinite(rate)) throw io::InputError(o.input, 2, 1, "no sample rate from the time stamps: give --sample-rate-hz");
+  const KneeParams kp = o.params.knee_params(tr.thigh_previous_null_dps, tr.shank_previous_null_dps, rate);
+  const RobustParams rp = o.params.robust_params(rate);
+  if (rp.chain == ChainModel::kNone) {
+    throw Error{kUsage, "--robust-chain none has no distances to fit: give --robust-chain hip or ankle"};
+  }
+  // Clipped samples carry no usable rate: leave out everything near the gyro's full scale.
+  const double range = std::min(kp.thigh.gyro_range_dps, kp.shank.gyro_range_dps);
+  const double max_rate = std::isfinite(range) ? 0.98 * range : std::numeric_limits<double>::infinity();
+
+  ChainFit fit;
+  fit.geometry = rp.geometry;
+  for (int pass = 0; pass < o.passes; ++pass) {
+    const std::vector<ChainFitSample> x = first_pass(tr, kp, rate, rp, fit.geometry);
+    try {
+      fit = fit_chain(rp.chain, x, fit.geometry, max_rate);
+    } catch (const std::invalid_argument& e) {
+      throw Error{kInputData, fmt::format("{}: {}", o.input, e.what())};
+    }
+    check_plausible(o.input, fit.geometry);
+  }
+  const ChainGeometry& g = fit.geometry;
+  const std::size_t used = fit.samples;
+
+  const bool hip = rp.chain == ChainModel::kHipFixed;
+  const char* chain = hip ? "hip" : "ankle";
+  auto how = [&](bool fitted, bool observable, const char* as, bool segment_moving) -> const char* {
+    if (fitted) return as;
+    if (!observable) return hip ? "kept (not observable with the hip fixed)" : "kept (not observable with the ankle fixed)";
+    return segment_moving ? "kept" : "kept (its segment hardly moves)";
+  };
+  const bool tm = fit.thigh_moving >= 100, sm = fit.shank_moving >= 100;
+  const std::vector<Distance> d = {
+      {"thigh-length-m", g.thigh_length_m, how(fit.thigh_length, hip, "fitted", tm)},
+      {"thigh-cluster-m", g.thigh_cluster_m, how(fit.thigh_cluster, true, "fitted", tm)},
+      {"thigh-offset-m", g.thigh_offset_m, how(fit.thigh_offset, true, "fitted", tm)},
+      {"shank-length-m", g.shank_length_m, how(fit.shank_length, !hip, "fitted", sm)},
+      {"shank-cluster-m", g.shank_cluster_m,
+       how(fit.shank_cluster, true, hip ? "fitted as knee-to-cluster, given shank-length-m" : "fitted", sm)},
+      {"shank-offset-m", g.shank_offset_m, how(fit.shank_offset, true, "fitted", sm)},
+  };
+  std::string opts = fmt::format("--robust-chain {}", chain);
+  for (const auto& x : d) opts += fmt::format(" --{} {:.4f}", x.option, x.value);
+
+  if (o.format == "options") {
+    fmt::print("{}\n", opts);
+  } else if (o.format == "json") {
+    std::string body;
+    for (const auto& x : d) {
+      if (!body.empty()) body += ", ";
+      body += fmt::format("\"{}\": {{\"value_m\": {:.6f}, \"fitted\": {}}}", x.option, x.value,
+                          std::string_view(x.how).starts_with("fitted") ? "true" : "false");
+    }
+    fmt::print("{{\"trial\": {}, \"chain\": \"{}\", \"passes\": {}, \"sample_rate_hz\": {}, \"samples_used\": {}, "
+               "\"thigh_moving\": {}, \"shank_moving\": {}, \"geometry\": {{{}}}, \"options\": {}}}\n",
+               json_string(o.input), chain, o.passes, json_number(rate), used, fit.thigh_moving, fit.shank_moving, body,
+               json_string(opts));
+  } else {
+    fmt::print("fit-chain: {}, chain {} ({} fixed), {} pass{}, {:g} Hz, {} samples used ({} with the thigh, {} with "
+               "the shank above 20 deg/s)\n",
+               o.input, chain, chain, o.passes, o.passes == 1 ? "" : "es", rate, used, fit.thigh_moving, fit.shank_moving);
+    for (const auto& x : d) fmt::print("  --{:<16} {:8.4f} m  {}\n", x.option, x.value, x.how);
+    fmt::print("options: {}\n", opts);
+  }
+  for (const auto& w : io::describe(tr.stats, topts)) warn(w);
+}
+
+void setup_fit_chain(CLI::App& app) {
+  auto o = std::make_shared<FitChainOptions>();
+  auto* sub = app.add_subcommand(
+      "fit-chain", "The robust method's cluster distances from a recording with motion of both segments (docs/robust.md)");
+  sub->add_option("trial", o->input, "Trial CSV or .lcmlog; swinging or walking, both segments above 20 deg/s for 1 s or more")
+      ->required();
+  sub->add_option("--format", o->format, "text (table and options), json, or options (the options line alone)")
+      ->check(CLI::IsMember({"text", "json", "options"}))->capture_default_str();
+  sub->add_option("--passes", o->passes, "Estimate-then-fit passes; each starts from the previous fit (1-10)")
+      ->capture_default_str();
+  add_input_options(sub, o->in);
+  add_method_options(sub, o->params);
+  add_config_option(sub, o->config);
+  sub->footer(
+      "The distances the chain model can see are fitted (hip fixed: thigh length, knee-to-thigh-cluster, "
+      "knee-to-shank-cluster and both offsets; ankle fixed: shank length, both clusters, both offsets); the others "
+      "are kept from the options given (--thigh-length-m etc., defaults otherwise). Exit 3 when the recording does "
+      "not excite the chain.");
+  sub->callback([sub, o] {
+    apply_config(sub, o->config);
+    o->in.max_gap_s = o->params.seg.max_gap_s;
+    run_guarded([&] { run_fit_chain(*o); });
+  });
+}
+
+static const Registrar reg{55, setup_fit_chain};
+
+}  // namespace gyrogonio::cli
