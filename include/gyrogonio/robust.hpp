@@ -808,20 +808,17 @@ inline ChainFit fit_chain(ChainModel model, std::span<const ChainFitSample> x, c
     fit.shank_length = on[2];
     fit.shank_cluster = on[3];
     fit.shank_offset = on[4];
-  } else {
-    fit.thigh_length = on[2];
-    fit.thigh_cluster = on[0] || on[2];
-    fit.thigh_offset = on[1];
-    fit.shank_cluster = on[3];
-    fit.shank_offset = on[4];
-  }
-  if (model == ChainModel::kAnkleFixed) {
     out.thigh_cluster_m = q(0);
     out.thigh_offset_m = q(1);
     out.shank_length_m = q(2);
     out.shank_cluster_m = q(3);
     out.shank_offset_m = q(4);
   } else {
+    fit.thigh_length = on[2];
+    fit.thigh_cluster = on[0] || on[2];
+    fit.thigh_offset = on[1];
+    fit.shank_cluster = on[3];
+    fit.shank_offset = on[4];
     out.thigh_length_m = q(2);
     out.thigh_cluster_m = out.thigh_length_m - q(0);
     out.thigh_offset_m = q(1);

@@ -38,7 +38,7 @@ struct Distance {
 
 /// One pass: the robust estimate with geometry `g`, recorded as fit samples (dropped time stamps
 /// are left out: they would break the fit's central differences).
-std::vector<ChainFitSample> first_pass(const io::Trial& tr, const KneeParams& kp, double rate, RobustParams rp,
+std::vector<ChainFitSample> estimate_pass(const io::Trial& tr, const KneeParams& kp, double rate, RobustParams rp,
                                        const ChainGeometry& g) {
   rp.geometry = g;
   RobustKneeEstimator<double> est(kp, rate, rp);
@@ -98,7 +98,7 @@ void run_fit_chain(const FitChainOptions& o) {
   ChainFit fit;
   fit.geometry = rp.geometry;
   for (int pass = 0; pass < o.passes; ++pass) {
-    const std::vector<ChainFitSample> x = first_pass(tr, kp, rate, rp, fit.geometry);
+    const std::vector<ChainFitSample> x = estimate_pass(tr, kp, rate, rp, fit.geometry);
     try {
       fit = fit_chain(rp.chain, x, fit.geometry, max_rate);
     } catch (const std::invalid_argument& e) {
@@ -111,20 +111,20 @@ void run_fit_chain(const FitChainOptions& o) {
 
   const bool hip = rp.chain == ChainModel::kHipFixed;
   const char* chain = hip ? "hip" : "ankle";
-  auto how = [&](bool fitted, bool observable, const char* as, bool segment_moving) -> const char* {
+  // An observable distance that was not fitted belongs to a segment that hardly moved (fit_chain).
+  auto how = [&](bool fitted, bool observable, const char* as) -> const char* {
     if (fitted) return as;
     if (!observable) return hip ? "kept (not observable with the hip fixed)" : "kept (not observable with the ankle fixed)";
-    return segment_moving ? "kept" : "kept (its segment hardly moves)";
+    return "kept (its segment hardly moves)";
   };
-  const bool tm = fit.thigh_moving >= 100, sm = fit.shank_moving >= 100;
   const std::vector<Distance> d = {
-      {"thigh-length-m", g.thigh_length_m, how(fit.thigh_length, hip, "fitted", tm)},
-      {"thigh-cluster-m", g.thigh_cluster_m, how(fit.thigh_cluster, true, "fitted", tm)},
-      {"thigh-offset-m", g.thigh_offset_m, how(fit.thigh_offset, true, "fitted", tm)},
-      {"shank-length-m", g.shank_length_m, how(fit.shank_length, !hip, "fitted", sm)},
+      {"thigh-length-m", g.thigh_length_m, how(fit.thigh_length, hip, "fitted")},
+      {"thigh-cluster-m", g.thigh_cluster_m, how(fit.thigh_cluster, true, "fitted")},
+      {"thigh-offset-m", g.thigh_offset_m, how(fit.thigh_offset, true, "fitted")},
+      {"shank-length-m", g.shank_length_m, how(fit.shank_length, !hip, "fitted")},
       {"shank-cluster-m", g.shank_cluster_m,
-       how(fit.shank_cluster, true, hip ? "fitted as knee-to-cluster, given shank-length-m" : "fitted", sm)},
-      {"shank-offset-m", g.shank_offset_m, how(fit.shank_offset, true, "fitted", sm)},
+       how(fit.shank_cluster, true, hip ? "fitted as knee-to-cluster, given shank-length-m" : "fitted")},
+      {"shank-offset-m", g.shank_offset_m, how(fit.shank_offset, true, "fitted")},
   };
   std::string opts = fmt::format("--robust-chain {}", chain);
   for (const auto& x : d) opts += fmt::format(" --{} {:.4f}", x.option, x.value);
