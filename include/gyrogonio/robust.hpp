@@ -815,7 +815,7 @@ inline ChainFit fit_chain(ChainModel model, std::span<const ChainFitSample> x, c
     out.shank_offset_m = q(4);
   } else {
     fit.thigh_length = on[2];
-    fit.thigh_cluster = on[0] || on[2];
+    fit.thigh_cluster = on[0];  // L_t − r_t: both need the thigh to turn
     fit.thigh_offset = on[1];
     fit.shank_cluster = on[3];
     fit.shank_offset = on[4];

@@ -127,7 +127,7 @@ TEST_CASE("regression: a positive time step of denormal size overflows the diffe
   CHECK(std::abs(d[1].thigh.tilt_deg - 10.0) < 1.0);
   CHECK(std::abs(d[1].shank.tilt_deg - 40.0) < 1.0);
   // In float, 5° over 1e-40 s is beyond FLT_MAX.
-  const auto f = tiny_step_run<float>("acc,robust", 1e-40, &ok);
+  (void)tiny_step_run<float>("acc,robust", 1e-40, &ok);
   CHECK(ok);
 }
 

@@ -1,6 +1,6 @@
 // gyrogonio fit-chain: the robust method's cluster distances from a recording with motion.
 // Runs the robust estimator over the trial, fits the distances its chain compensation can see
-// (fit_chain_geometry in robust.hpp: linear least squares on the residual specific force), runs
+// (fit_chain() in robust.hpp: linear least squares on the residual specific force), runs
 // again with the fitted geometry and fits again (--passes), then prints the distances and the
 // options that give them to `estimate`, `eval` and `bridge`.
 #include "cli/common.hpp"
@@ -33,7 +33,8 @@ namespace {
 struct Distance {
   const char* option;  // without the leading "--"
   double value;
-  const char* how;     // "fitted", or why it was kept
+  bool fitted;
+  const char* how;     // how it was fitted, or why it was kept
 };
 
 /// One pass: the robust estimate with geometry `g`, recorded as fit samples (dropped time stamps
@@ -112,19 +113,23 @@ void run_fit_chain(const FitChainOptions& o) {
   const bool hip = rp.chain == ChainModel::kHipFixed;
   const char* chain = hip ? "hip" : "ankle";
   // An observable distance that was not fitted belongs to a segment that hardly moved (fit_chain).
-  auto how = [&](bool fitted, bool observable, const char* as) -> const char* {
-    if (fitted) return as;
-    if (!observable) return hip ? "kept (not observable with the hip fixed)" : "kept (not observable with the ankle fixed)";
-    return "kept (its segment hardly moves)";
+  auto distance = [&](const char* option, double value, bool fitted, bool observable,
+                      const char* as = "fitted") -> Distance {
+    if (fitted) return {option, value, true, as};
+    if (!observable) {
+      return {option, value, false,
+              hip ? "kept (not observable with the hip fixed)" : "kept (not observable with the ankle fixed)"};
+    }
+    return {option, value, false, "kept (its segment hardly moves)"};
   };
   const std::vector<Distance> d = {
-      {"thigh-length-m", g.thigh_length_m, how(fit.thigh_length, hip, "fitted")},
-      {"thigh-cluster-m", g.thigh_cluster_m, how(fit.thigh_cluster, true, "fitted")},
-      {"thigh-offset-m", g.thigh_offset_m, how(fit.thigh_offset, true, "fitted")},
-      {"shank-length-m", g.shank_length_m, how(fit.shank_length, !hip, "fitted")},
-      {"shank-cluster-m", g.shank_cluster_m,
-       how(fit.shank_cluster, true, hip ? "fitted as knee-to-cluster, given shank-length-m" : "fitted")},
-      {"shank-offset-m", g.shank_offset_m, how(fit.shank_offset, true, "fitted")},
+      distance("thigh-length-m", g.thigh_length_m, fit.thigh_length, hip),
+      distance("thigh-cluster-m", g.thigh_cluster_m, fit.thigh_cluster, true),
+      distance("thigh-offset-m", g.thigh_offset_m, fit.thigh_offset, true),
+      distance("shank-length-m", g.shank_length_m, fit.shank_length, !hip),
+      distance("shank-cluster-m", g.shank_cluster_m, fit.shank_cluster, true,
+               hip ? "fitted as knee-to-cluster, given shank-length-m" : "fitted"),
+      distance("shank-offset-m", g.shank_offset_m, fit.shank_offset, true),
   };
   std::string opts = fmt::format("--robust-chain {}", chain);
   for (const auto& x : d) opts += fmt::format(" --{} {:.4f}", x.option, x.value);
@@ -136,7 +141,7 @@ void run_fit_chain(const FitChainOptions& o) {
     for (const auto& x : d) {
       if (!body.empty()) body += ", ";
       body += fmt::format("\"{}\": {{\"value_m\": {:.6f}, \"fitted\": {}}}", x.option, x.value,
-                          std::string_view(x.how).starts_with("fitted") ? "true" : "false");
+                          x.fitted ? "true" : "false");
     }
     fmt::print("{{\"trial\": {}, \"chain\": \"{}\", \"passes\": {}, \"sample_rate_hz\": {}, \"samples_used\": {}, "
                "\"thigh_moving\": {}, \"shank_moving\": {}, \"geometry\": {{{}}}, \"options\": {}}}\n",
