@@ -19,3 +19,11 @@ foreach(area lib consumer sim cli lcm robust reliability)
     add_subdirectory(${area})
   endif()
 endforeach()
+
+# Every output of the tools on the shipped trials, byte for byte (scripts/check-outputs): a refactor
+# that changes any result fails here. After an intended change: scripts/check-outputs BUILD --update.
+if(TARGET gyrogonio AND GYROGONIO_LCM_FOUND AND TARGET gyrogonio_bridge)
+  add_test(NAME outputs_unchanged
+           COMMAND ${GYROGONIO_LCM_PYTHON} ${PROJECT_SOURCE_DIR}/scripts/check-outputs ${PROJECT_BINARY_DIR})
+  set_tests_properties(outputs_unchanged PROPERTIES TIMEOUT 600 RUN_SERIAL TRUE)
+endif()

@@ -1,7 +1,7 @@
 #pragma once
 /// @file knee.hpp
 /// Knee flexion and angular velocity from a thigh and a shank segment estimator (eq. 5 of
-/// Williamson & Andrews 2001, with the signs of conventions.md).
+/// Williamson & Andrews 2001, with the signs of docs/conventions.md).
 
 #include "gyrogonio/accel_only.hpp"
 #include "gyrogonio/butterworth.hpp"

@@ -8,7 +8,7 @@
 
 namespace gyrogonio {
 
-/// One sample of one sensor cluster, in the cluster axes of conventions.md: x along the segment
+/// One sample of one sensor cluster, in the cluster axes of docs/conventions.md: x along the segment
 /// pointing proximally, y in the plane of motion, z = x × y. Units are in the names.
 template <class Scalar>
 struct ClusterSample {

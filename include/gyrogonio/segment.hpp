@@ -19,7 +19,7 @@ namespace gyrogonio {
 /// What a segment estimator reports for one sample.
 template <class Scalar>
 struct SegmentOutput {
-  Scalar tilt_deg{};    ///< tilt of the segment from vertical (conventions.md), degrees
+  Scalar tilt_deg{};    ///< tilt of the segment from vertical (docs/conventions.md), degrees
   Scalar rate_dps{};    ///< nulled gyro rate used for this sample (gz − null), °/s
   Scalar null_dps{};    ///< gyro null after this sample (its new value when kNullUpdated), °/s
   Scalar reset_deg{};   ///< correction subtracted at this sample when kResetApplied, else 0, degrees

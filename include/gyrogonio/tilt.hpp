@@ -20,7 +20,7 @@ inline constexpr double kDegPerRad = 180.0 / std::numbers::pi;
 inline constexpr double kRadPerDeg = std::numbers::pi / 180.0;
 
 /// Tilt of a segment from its accelerometer, in degrees: θ = atan2(−ay, ax).
-/// A still segment at tilt θ reads ax = cos θ, ay = −sin θ (conventions.md). atan2 rather than
+/// A still segment at tilt θ reads ax = cos θ, ay = −sin θ (docs/conventions.md). atan2 rather than
 /// asin: defined for any input and less sensitive to noise, eq. (1) of Williamson & Andrews 2001.
 template <class Scalar>
 Scalar accel_tilt_deg(Scalar ax_g, Scalar ay_g) noexcept {
@@ -85,7 +85,7 @@ struct AccelCalibration {
   }
 };
 
-/// Maps a mounted cluster's sensor axes onto the segment axes of conventions.md:
+/// Maps a mounted cluster's sensor axes onto the segment axes of docs/conventions.md:
 /// each of x and y is ±ax or ±ay of the sensor, z is ±gz. Mounting is configuration, not code.
 struct AxisMap {
   enum class Source : unsigned char { kAx, kAy };

@@ -47,7 +47,7 @@ class Rng {
   std::uint64_t s_;
 };
 
-/// The readings of a segment rotating about its cluster: gravity only (conventions.md).
+/// The readings of a segment rotating about its cluster: gravity only (docs/conventions.md).
 template <class S>
 ClusterSample<S> reading(double tilt_deg, double rate_dps) noexcept {
   return {static_cast<S>(std::cos(tilt_deg * kDeg)), static_cast<S>(-std::sin(tilt_deg * kDeg)),

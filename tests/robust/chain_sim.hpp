@@ -4,7 +4,7 @@
 // the specific force at its mounting point, computed in the world frame from the positions' exact
 // second derivatives (tangential and centripetal terms of every segment between the fixed joint and
 // the cluster), then projected on the cluster axes; gyro noise, bias, drift, scale error and
-// clipping are layered on top. Conventions: ../../../shared/conventions.md.
+// clipping are layered on top. Conventions: docs/conventions.md.
 #include "gyrogonio/sample.hpp"
 
 #include <algorithm>

@@ -1,6 +1,6 @@
 #pragma once
 /// @file trial.hpp
-/// Trials: the canonical CSV of conventions.md (or a mapped layout) read row by row
+/// Trials: the canonical CSV of docs/conventions.md (or a mapped layout) read row by row
 /// (TrialStream, flat memory, for `estimate`) or whole (load_trial, for `eval`, `noise`, `report`),
 /// with units, calibration, per-cluster axis map and static tilt offset applied on the way in.
 #include "io/calibration.hpp"

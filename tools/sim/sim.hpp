@@ -6,7 +6,7 @@
 // accelerometer's specific force follows analytically from the chain kinematics (tangential and
 // centripetal terms of every segment above the anchored point). Sensor errors are layered on top,
 // each drawn from its own random stream so that switching one effect off leaves every other
-// number unchanged. Conventions: ../../shared/conventions.md (cluster x proximal along the
+// number unchanged. Conventions: docs/conventions.md (cluster x proximal along the
 // segment, z = x × y, tilt from vertical about z, knee flexion = shank tilt − thigh tilt).
 //
 // Williamson & Andrews, Med. Biol. Eng. Comput. 2001, 39, 1–9, §3 gives the protocol mirrored by
