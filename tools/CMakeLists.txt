@@ -6,10 +6,8 @@ target_link_libraries(gyrogonio PRIVATE gyrogonio::gyrogonio gyrogonio_warnings 
 target_include_directories(gyrogonio PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 
 # Each area adds its sources to the gyrogonio executable (and to libraries the tests reuse).
-foreach(area common io sim cli bridge robust)
-  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${area}/CMakeLists.txt)
-    add_subdirectory(${area})
-  endif()
+foreach(area io sim cli bridge)
+  add_subdirectory(${area})
 endforeach()
 
 if(GYROGONIO_INSTALL)

@@ -5,9 +5,9 @@
 /// cut-off, or unfiltered, and its rate by differentiation.
 
 #include "gyrogonio/butterworth.hpp"
+#include "gyrogonio/detail/prologue.hpp"
 #include "gyrogonio/fast_math.hpp"
 #include "gyrogonio/sample.hpp"
-#include "gyrogonio/segment.hpp"
 #include "gyrogonio/tilt.hpp"
 
 #include <cmath>
@@ -56,18 +56,17 @@ class AccelOnlySegmentEstimator {
   }
 
   SegmentOutput<Scalar> update(double t_s, const ClusterSample<Scalar>& s) noexcept {
-    std::uint32_t flags = 0;
-    if (!std::isfinite(t_s) || (have_time_ && !(t_s > t_seen_s_))) {
-      return out(flags | kTimeNonIncreasing | (have_ ? 0u : kInitialising), rate_);
-    }
+    if (!seen_.accepts(t_s)) return out(kTimeNonIncreasing | (have_ ? 0u : kInitialising), rate_);
+    seen_.commit(t_s);
     const double ax = static_cast<double>(s.ax_g), ay = static_cast<double>(s.ay_g);
-    have_time_ = true;
-    t_seen_s_ = t_s;
-    if (!plausible_accel(ax, ay)) {  // also rejects NaN/Inf
+    // No gyro here: the rate slot of the shared rules is a plausible 0 °/s that never clips.
+    const detail::SampleCheck chk =
+        detail::check_sample(ax, ay, 0.0, std::numeric_limits<double>::infinity(), params_.accel_range_g);
+    if (!chk.accel_ok) {
       // the tilt is held over the bad sample; the next rate's dt spans it
-      return out(flags | kInputNonFinite | (have_ ? 0u : kInitialising), 0.0);
+      return out(kInputNonFinite | (have_ ? 0u : kInitialising), 0.0);
     }
-    if (std::abs(ax) >= params_.accel_range_g || std::abs(ay) >= params_.accel_range_g) flags |= kAccelSaturated;
+    std::uint32_t flags = chk.flags;
     double a = (params_.fast_atan2 ? fast_atan2(-ay, ax) : std::atan2(-ay, ax)) * kDegPerRad;
     if (have_) a = unwrap_near_deg(a, raw_prev_deg_);
     raw_prev_deg_ = a;
@@ -84,7 +83,11 @@ class AccelOnlySegmentEstimator {
     return out(flags, rate_);
   }
 
-  void reset() noexcept { have_ = have_time_ = false; tilt_ = rate_ = 0.0; }
+  void reset() noexcept {
+    have_ = false;
+    seen_.reset();
+    tilt_ = rate_ = 0.0;
+  }
   double tilt_deg() const noexcept { return tilt_; }
 
  private:
@@ -93,10 +96,9 @@ class AccelOnlySegmentEstimator {
   }
   AccelOnlyParams params_;
   SosFilter<double> filter_{};
-  bool have_{false};       // a valid tilt exists
-  bool have_time_{false};  // a time has been seen (for the non-increasing check)
-  double t_seen_s_{0.0};   // the last time seen, valid sample or not
-  double t_prev_s_{0.0};   // the time of the last valid tilt
+  bool have_{false};           // a valid tilt exists
+  detail::SampleClock seen_{};  // the last time seen, valid sample or not (the non-increasing rule)
+  double t_prev_s_{0.0};       // the time of the last valid tilt
   double raw_prev_deg_{0.0};
   double tilt_{0.0};
   double rate_{0.0};

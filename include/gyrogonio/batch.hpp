@@ -22,12 +22,13 @@
 /// call std::atan2 one lane at a time and match the scalar paper-faithful mode exactly.
 
 #include "gyrogonio/butterworth.hpp"
+#include "gyrogonio/concepts.hpp"
+#include "gyrogonio/detail/lanes.hpp"
 #include "gyrogonio/fast_math.hpp"
 #include "gyrogonio/knee.hpp"
+#include "gyrogonio/method_table.hpp"
 #include "gyrogonio/methods.hpp"
-#include "gyrogonio/nuller.hpp"
 #include "gyrogonio/params.hpp"
-#include "gyrogonio/resetter.hpp"
 #include "gyrogonio/sample.hpp"
 #include "gyrogonio/tilt.hpp"
 
@@ -36,8 +37,6 @@
 #include <cmath>
 #include <cstddef>
 #include <cstdint>
-#include <cstring>
-#include <numeric>
 #include <optional>
 #include <span>
 #include <stdexcept>
@@ -50,20 +49,6 @@ namespace gyrogonio {
 /// Largest difference between the batch and the scalar path on any angle (degrees) or velocity
 /// (°/s) output; flags are identical (tests/lib/test_batch.cpp).
 inline constexpr double kBatchToleranceDeg = 1e-9;
-
-/// Number of trials one group of lanes carries: as many doubles as the widest vector unit the
-/// headers are compiled for holds, at least 2 (more would spill registers: measured in bench/),
-/// or GYROGONIO_BATCH_LANES (2, 4 or 8).
-#if defined(GYROGONIO_BATCH_LANES)
-inline constexpr std::size_t kBatchLanes = GYROGONIO_BATCH_LANES;
-#elif defined(__AVX512F__)
-inline constexpr std::size_t kBatchLanes = 8;
-#elif defined(__AVX__)
-inline constexpr std::size_t kBatchLanes = 4;
-#else
-inline constexpr std::size_t kBatchLanes = 2;
-#endif
-static_assert(kBatchLanes == 2 || kBatchLanes == 4 || kBatchLanes == 8, "GYROGONIO_BATCH_LANES: 2, 4 or 8");
 
 /// One trial to estimate: columns of equal length (the layout of an in-memory trial).
 template <class Scalar>
@@ -94,104 +79,12 @@ struct BatchStats {
 
 namespace detail::batch {
 
-using LaneD = double __attribute__((vector_size(kBatchLanes * sizeof(double))));
-using LaneF = float __attribute__((vector_size(kBatchLanes * sizeof(float))));
-using LaneI = decltype(LaneD{} < LaneD{});  // 64-bit lane masks: all ones or zero
-using LaneIElem = std::remove_cvref_t<decltype(LaneI{}[0])>;
-/// True if any lane of the mask is set: shuffle-and-or folds, no per-lane extraction.
-template <class M>  // a template so that only the branch for this width is instantiated
-[[gnu::always_inline]] inline bool any(const M& m) noexcept {
-  if constexpr (sizeof(M) / sizeof(m[0]) == 8) {
-    const M a = m | __builtin_shufflevector(m, m, 4, 5, 6, 7, 0, 1, 2, 3);
-    const M b = a | __builtin_shufflevector(a, a, 2, 3, 0, 1, 6, 7, 4, 5);
-    return (b[0] | b[1]) != 0;
-  } else if constexpr (sizeof(M) / sizeof(m[0]) == 4) {
-    const M a = m | __builtin_shufflevector(m, m, 2, 3, 0, 1);
-    return (a[0] | a[1]) != 0;
-  } else {
-    return (m[0] | m[1]) != 0;
-  }
-}
-
-[[gnu::noinline]] inline void wrap_slow(LaneD& a) noexcept {
-  for (std::size_t l = 0; l < kBatchLanes; ++l) a[l] = wrap_deg(a[l]);
-}
-
-/// wrap_deg lane-wise: the in-range lanes are returned unchanged (as the scalar function does) and
-/// the rare others go through the scalar function itself.
-[[gnu::always_inline]] inline void wrap_lanes(LaneD& a) noexcept {
-  const LaneI out = (a < -180.0) | (a >= 180.0);
-  if (__builtin_expect(any(out), 0)) wrap_slow(a);
-}
-
-/// The value the scalar path would produce after rounding through Scalar (identity for double).
-template <class Scalar>
-inline void round_through(LaneD& v) noexcept {
-  if constexpr (std::is_same_v<Scalar, float>) {
-    const LaneF f = __builtin_convertvector(v, LaneF);
-    v = __builtin_convertvector(f, LaneD);
-  }
-}
-
-/// SosFilter<double> over lanes: the same DF2T recursion, in the same order.
-class LaneSos {
- public:
-  LaneSos() = default;
-  explicit LaneSos(const Sos& sos) : sos_(sos), zi_(sosfilt_zi(sos)) {}
-  void reset(const LaneD& x0) noexcept {
-    for (std::size_t i = 0; i < state_.size(); ++i) {
-      state_[i][0] = zi_[i][0] * x0;
-      state_[i][1] = zi_[i][1] * x0;
-    }
-  }
-  [[gnu::always_inline]] void update(LaneD& v) noexcept {
-    for (int i = 0; i < sos_.n_sections; ++i) {
-      const auto si = static_cast<std::size_t>(i);
-      const Biquad& s = sos_.sections[si];
-      auto& z = state_[si];
-      const LaneD y = s.b0 * v + z[0];
-      z[0] = s.b1 * v - s.a1 * y + z[1];
-      z[1] = s.b2 * v - s.a2 * y;
-      v = y;
-    }
-  }
-  int sections() const noexcept { return sos_.n_sections; }
-
- private:
-  Sos sos_{};
-  std::array<std::array<double, 2>, 4> zi_{};
-  std::array<std::array<LaneD, 2>, 4> state_{};
-};
-
-/// A history shared by all lanes: one head, one fill count (lanes run in step).
-class LaneRing {
- public:
-  LaneRing() = default;
-  explicit LaneRing(std::size_t capacity) : buf_(capacity == 0 ? 1 : capacity) {}
-  void push(const LaneD& v) noexcept {
-    head_ = head_ + 1 == buf_.size() ? 0 : head_ + 1;
-    buf_[head_] = v;
-    if (size_ < buf_.size()) ++size_;
-  }
-  std::size_t index(std::size_t i) const noexcept { return head_ >= i ? head_ - i : head_ + buf_.size() - i; }
-  const LaneD& back(std::size_t i) const noexcept { return buf_[index(i)]; }
-  std::size_t size() const noexcept { return size_; }
-  std::vector<LaneD>& data() noexcept { return buf_; }
-  /// f(back(0)), f(back(1)), ..., f(back(n − 1)) in that order, n <= capacity.
-  template <class F>
-  [[gnu::always_inline]] void for_newest(std::size_t n, F&& f) const noexcept {
-    const LaneD* b = buf_.data();
-    const std::size_t first = std::min(n, head_ + 1);
-    for (std::size_t i = 0; i < first; ++i) f(b[head_ - i]);
-    for (std::size_t i = first; i < n; ++i) f(b[head_ + buf_.size() - i]);
-  }
-  void clear() noexcept { size_ = 0; }
-
- private:
-  std::vector<LaneD> buf_{LaneD{}};
-  std::size_t head_{0};
-  std::size_t size_{0};
-};
+/// A method-table row the lanes can carry: a paper row whose policies both have a lane form.
+template <class Row>
+concept has_lanes = requires {
+  typename Row::nuller;
+  typename Row::resetter;
+} && LaneNuller<typename Row::nuller> && LaneResetter<typename Row::resetter>;
 
 /// One sample's outputs of a segment, lane-wise.
 struct LaneOut {
@@ -199,36 +92,23 @@ struct LaneOut {
   LaneI flags;
 };
 
-/// SegmentEstimator<Scalar, Nuller, Resetter>::update on clean samples, for kBatchLanes trials.
-template <class Nuller, class Resetter>
+/// SegmentEstimator<Scalar, N, R>::update on clean samples, for kBatchLanes trials. The nulling and
+/// resetting are each policy's own lane form (`N::Lanes`, `R::Lanes`: nuller.hpp, resetter.hpp).
+template <LaneNuller N, LaneResetter R>
 class LaneSegment {
-  static constexpr bool kPreviousDay = std::is_same_v<Nuller, PreviousDayNuller>;
-  static constexpr bool kAutoNull = std::is_same_v<Nuller, AutoNuller>;
-  static constexpr bool kAutoReset = std::is_same_v<Resetter, AutoResetter>;
-  static_assert(kPreviousDay || kAutoNull || std::is_same_v<Nuller, StartOfTrialNuller>,
-                "the batch path knows the three nullers of nuller.hpp");
-  static_assert(kAutoReset || std::is_same_v<Resetter, NoResetter>,
-                "the batch path knows the two resetters of resetter.hpp");
-
  public:
   LaneSegment(const SegmentParams& p, double rate_hz, const char* name)
-      : p_(p), c_(p, rate_hz, name), null_window_(static_cast<std::size_t>(c_.null_samples)),
-        reset_window_(static_cast<std::size_t>(c_.reset_samples)),
-        gd_(static_cast<std::size_t>(c_.group_delay_samples)), acc_(kAutoNull ? null_window_ : 1),
-        gyro_(kAutoNull ? null_window_ : 1), gyro_tilt_(kAutoReset ? reset_window_ + gd_ : 1),
-        acc_lp_(kAutoReset ? reset_window_ : 1), filter_(c_.accel_filter),
+      : p_(p), c_(p, rate_hz, name), nuller_(p_, c_), resetter_(p_, c_),
         gyro_range_finite_(std::isfinite(p.gyro_range_dps)), accel_range_finite_(std::isfinite(p.accel_range_g)) {}
 
-  /// Back to initialising, with each lane's stored null (used by methods A and D only).
+  /// Back to initialising, with each lane's stored null (used by the previous-day nuller only).
   void reset(const LaneD& previous_null_dps) noexcept {
     stored_null_ = previous_null_dps;
     k_ = init_count_ = since_init_ = 0;
     acc_sum_ = gyro_sum_ = tilt_ = LaneD{};
-    null_ = kPreviousDay ? stored_null_ : LaneD{};
-    acc_.clear();
-    gyro_.clear();
-    gyro_tilt_.clear();
-    acc_lp_.clear();
+    null_ = N::Lanes::initial_null(LaneD{}, stored_null_);
+    nuller_.reset();
+    resetter_.reset();
   }
 
   [[gnu::always_inline]] void step(const LaneD& t, const LaneD& ax, const LaneD& ay, const LaneD& gz,
@@ -271,7 +151,7 @@ class LaneSegment {
       ++init_count_;
       const double n = static_cast<double>(init_count_);
       tilt_ = acc_sum_ / n;
-      null_ = kPreviousDay ? stored_null_ : gyro_sum_ / n;
+      null_ = N::Lanes::initial_null(gyro_sum_ / n, stored_null_);
       rate = gz - null_;
     } else {
       rate = gz - null_;
@@ -281,22 +161,13 @@ class LaneSegment {
     }
     ++k_;
 
-    if constexpr (kAutoNull) {
-      acc_.push(a);
-      gyro_.push(gz);
-    }
-    if constexpr (kAutoReset) {
-      gyro_tilt_.push(tilt_);
-      if (first) filter_.reset(a);
-      LaneD lp = a;
-      filter_.update(lp);
-      acc_lp_.push(lp);
-    }
+    nuller_.push(a, gz);
+    resetter_.push(a, tilt_, first);
 
     LaneD correction = LaneD{};
     if (check_now) {
-      if constexpr (kAutoNull) check_null(flags);
-      if constexpr (kAutoReset) check_reset(flags, correction);
+      nuller_.check(null_, flags);
+      resetter_.check(k_, tilt_, correction, flags);
     }
     o.tilt = tilt_;
     o.rate = rate;
@@ -306,65 +177,10 @@ class LaneSegment {
   }
 
  private:
-  // AutoNuller::check, eqs. (6)–(7): two-pass SD, summed newest to oldest as the scalar path does.
-  void check_null(LaneI& flags) noexcept {
-    if (acc_.size() < null_window_) return;
-    const double n = static_cast<double>(null_window_);
-    LaneD mean = LaneD{};
-    acc_.for_newest(null_window_, [&](const LaneD& v) { mean += v; });
-    mean /= n;
-    LaneD ss = LaneD{};
-    acc_.for_newest(null_window_, [&](const LaneD& v) {
-      const LaneD d = v - mean;
-      ss += d * d;
-    });
-    LaneD sd = ss / n;
-    for (std::size_t l = 0; l < kBatchLanes; ++l) sd[l] = std::sqrt(sd[l]);
-    const LaneI still = sd < p_.still_sigma_deg;
-    if (!any(still)) return;
-    LaneD g = LaneD{};
-    gyro_.for_newest(null_window_, [&](const LaneD& v) { g += v; });
-    null_ = still ? g / n : null_;
-    flags |= still & static_cast<LaneIElem>(kNullUpdated);
-  }
-
-  // AutoResetter::check and apply, eqs. (8)–(9).
-  void check_reset(LaneI& flags, LaneD& correction) noexcept {
-    if (acc_lp_.size() < reset_window_ || k_ < reset_window_ + gd_) return;
-    // wrap_deg leaves in-range differences unchanged: sum them straight, and only if some lane
-    // had one out of range sum again with the scalar wrap (identical values either way).
-    LaneD sum = LaneD{};
-    LaneI out = LaneI{};
-    for (std::size_t i = 0; i < reset_window_; ++i) {
-      const LaneD d = gyro_tilt_.back(i + gd_) - acc_lp_.back(i);
-      out |= (d < -180.0) | (d >= 180.0);
-      sum += d;
-    }
-    if (__builtin_expect(any(out), 0)) {
-      sum = LaneD{};
-      for (std::size_t i = 0; i < reset_window_; ++i) {
-        LaneD d = gyro_tilt_.back(i + gd_) - acc_lp_.back(i);
-        wrap_slow(d);
-        sum += d;
-      }
-    }
-    const LaneD mean = sum / static_cast<double>(reset_window_);
-    const LaneD amean = mean < 0.0 ? -mean : mean;
-    const LaneI applied = amean > p_.reset_threshold_deg;
-    if (!any(applied)) return;
-    correction = applied ? mean : LaneD{};
-    tilt_ = applied ? tilt_ - correction : tilt_;
-    flags |= applied & static_cast<LaneIElem>(kResetApplied);
-    if (p_.reset_rule == ResetRule::kLiteral) return;
-    // x − 0 is x exactly, so the lanes without a reset keep their history bit for bit.
-    for (LaneD& v : gyro_tilt_.data()) v -= correction;
-  }
-
   SegmentParams p_;
   SegmentCoefficients c_;
-  std::size_t null_window_, reset_window_, gd_;
-  LaneRing acc_, gyro_, gyro_tilt_, acc_lp_;
-  LaneSos filter_;
+  typename N::Lanes nuller_;
+  typename R::Lanes resetter_;
   bool gyro_range_finite_, accel_range_finite_;  // |x| >= inf never holds: skip the compares
   std::size_t k_{0};
   long init_count_{0}, since_init_{0};
@@ -383,7 +199,7 @@ struct Chunk {
 };
 
 /// Methods A–F on kBatchLanes clean trials at a time.
-template <class Scalar, class Nuller, class Resetter>
+template <class Scalar, LaneNuller N, LaneResetter R>
 class LaneKnee {
  public:
   LaneKnee(const KneeParams& p, double rate_hz)
@@ -553,7 +369,7 @@ class LaneKnee {
     }
   }
 
-  LaneSegment<Nuller, Resetter> thigh_, shank_;
+  LaneSegment<N, R> thigh_, shank_;
   double thigh_null_, shank_null_, nominal_dt_s_, max_gap_s_;
   bool velocity_lowpass_;
   std::uint32_t dirty_{0};
@@ -581,10 +397,10 @@ void run_scalar(Method m, const KneeParams& p, double rate_hz, const BatchTrial<
 
 /// Runs the trials in groups of kBatchLanes; appends to `dirty` the positions of those that were
 /// not clean.
-template <class Scalar, class Nuller, class Resetter>
+template <class Scalar, LaneNuller N, LaneResetter R>
 void run_lanes(const KneeParams& p, double rate_hz, std::span<const BatchTrial<Scalar>* const> trials,
                std::span<const BatchOutput<Scalar>* const> outs, std::vector<std::size_t>& dirty) {
-  LaneKnee<Scalar, Nuller, Resetter> lanes(p, rate_hz);
+  LaneKnee<Scalar, N, R> lanes(p, rate_hz);
   for (std::size_t g = 0; g < trials.size(); g += kBatchLanes) {
     const std::size_t w = std::min(kBatchLanes, trials.size() - g);
     const std::uint32_t d = lanes.run(trials.subspan(g, w), outs.subspan(g, w));
@@ -596,9 +412,10 @@ void run_lanes(const KneeParams& p, double rate_hz, std::span<const BatchTrial<S
 
 }  // namespace detail::batch
 
-/// True for the methods the lanes carry (A–F); any other runs on the scalar path.
-inline constexpr bool batch_lanes_support(Method m) noexcept {
-  return m == Method::A || m == Method::B || m == Method::C || m == Method::D || m == Method::E || m == Method::F;
+/// True for the methods the lanes carry (every row of the method table whose null and reset
+/// policies have a lane form: A–F); any other runs on the scalar path.
+inline bool batch_lanes_support(Method m) noexcept {
+  return visit_method(m, [](auto tag) { return detail::batch::has_lanes<MethodRow<decltype(tag)::value>>; });
 }
 
 /// Estimates every trial with method `m` (all at `sample_rate_hz`, with the same parameters except
@@ -655,16 +472,12 @@ BatchStats estimate_batch(Method m, const KneeParams& p, double sample_rate_hz,
   const std::span<const BatchOutput<Scalar>* const> os(op);
   std::vector<std::size_t> dirty;
   if (!tp.empty()) {
-    const double r = sample_rate_hz;
-    switch (m) {
-      case Method::A: run_lanes<Scalar, PreviousDayNuller, NoResetter>(p, r, ts, os, dirty); break;
-      case Method::B: run_lanes<Scalar, StartOfTrialNuller, NoResetter>(p, r, ts, os, dirty); break;
-      case Method::C: run_lanes<Scalar, AutoNuller, NoResetter>(p, r, ts, os, dirty); break;
-      case Method::D: run_lanes<Scalar, PreviousDayNuller, AutoResetter>(p, r, ts, os, dirty); break;
-      case Method::E: run_lanes<Scalar, StartOfTrialNuller, AutoResetter>(p, r, ts, os, dirty); break;
-      case Method::F: run_lanes<Scalar, AutoNuller, AutoResetter>(p, r, ts, os, dirty); break;
-      default: break;  // not carried by the lanes: already run above
-    }
+    visit_method(m, [&](auto tag) {
+      using Row = MethodRow<decltype(tag)::value>;
+      if constexpr (has_lanes<Row>) {
+        run_lanes<Scalar, typename Row::nuller, typename Row::resetter>(p, sample_rate_hz, ts, os, dirty);
+      }
+    });
   }
   for (std::size_t j : dirty) run_scalar(m, p, sample_rate_hz, *tp[j], *op[j], extra...);
   stats.lane_trials = tp.size() - dirty.size();

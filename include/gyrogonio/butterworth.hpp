@@ -226,6 +226,23 @@ inline std::array<std::array<double, 2>, 4> sosfilt_zi(const Sos& sos) {
   return zi;
 }
 
+namespace detail {
+/// One sample `v` through the cascade `sos`, direct form II transposed, in place: for a double
+/// (SosFilter) or a lane of doubles (the batch path), the same operations in the same order.
+template <class V>
+inline void sos_df2t_step(const Sos& sos, std::array<std::array<V, 2>, 4>& state, V& v) noexcept {
+  for (int i = 0; i < sos.n_sections; ++i) {
+    const auto si = static_cast<std::size_t>(i);
+    const Biquad& s = sos.sections[si];
+    auto& z = state[si];
+    const V y = s.b0 * v + z[0];
+    z[0] = s.b1 * v - s.a1 * y + z[1];
+    z[1] = s.b2 * v - s.a2 * y;
+    v = y;
+  }
+}
+}  // namespace detail
+
 /// Streaming cascade of second-order sections for the real-time estimators.
 /// State and arithmetic are double whatever Scalar is: rounding in the
 /// recursion is amplified roughly by 1 / (1 - |p|)^2, which grows fast as the
@@ -260,15 +277,7 @@ class SosFilter {
   Scalar update(Scalar x) noexcept {
     if (!std::isfinite(x)) return std::numeric_limits<Scalar>::quiet_NaN();
     double v = static_cast<double>(x);
-    for (int i = 0; i < sos_.n_sections; ++i) {
-      const auto si = static_cast<std::size_t>(i);
-      const Biquad& s = sos_.sections[si];
-      auto& z = state_[si];
-      const double y = s.b0 * v + z[0];
-      z[0] = s.b1 * v - s.a1 * y + z[1];
-      z[1] = s.b2 * v - s.a2 * y;
-      v = y;
-    }
+    detail::sos_df2t_step(sos_, state_, v);
     return static_cast<Scalar>(v);
   }
 

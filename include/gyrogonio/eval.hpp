@@ -1,3 +1,4 @@
+#pragma once
 /// @file eval.hpp
 /// Offline evaluation as in Williamson & Andrews 2001: RMS differences against
 /// the goniometer (Tables 2-4), paired t-tests between methods, the goniometer
@@ -11,9 +12,8 @@
 /// samples or pairs; filters run separately over each contiguous finite run,
 /// because filtering through a gap would smear the NaN (or a fill value) over
 /// the whole record.
-#pragma once
 
-#include <gyrogonio/butterworth.hpp>
+#include "gyrogonio/butterworth.hpp"
 
 #include <algorithm>
 #include <cmath>

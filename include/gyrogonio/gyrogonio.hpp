@@ -3,16 +3,22 @@
 /// Include this file to get everything: absolute knee angle and angular velocity from two
 /// accelerometer + rate-gyroscope clusters, after R. Williamson and B. J. Andrews, "Detecting
 /// absolute human knee angle and angular velocity using accelerometers and rate gyroscopes",
-/// Med. Biol. Eng. Comput. 39:1–9, 2001.
+/// Med. Biol. Eng. Comput. 39:1–9, 2001. The layout of the headers: docs/architecture.md.
 
 #include "gyrogonio/accel_only.hpp"
+#include "gyrogonio/batch.hpp"
 #include "gyrogonio/butterworth.hpp"
+#include "gyrogonio/calibration.hpp"
+#include "gyrogonio/concepts.hpp"
 #include "gyrogonio/eval.hpp"
 #include "gyrogonio/knee.hpp"
+#include "gyrogonio/method_table.hpp"
 #include "gyrogonio/methods.hpp"
 #include "gyrogonio/nuller.hpp"
 #include "gyrogonio/params.hpp"
 #include "gyrogonio/resetter.hpp"
+#include "gyrogonio/robust.hpp"
+#include "gyrogonio/robust/fit.hpp"
 #include "gyrogonio/sample.hpp"
 #include "gyrogonio/segment.hpp"
 #include "gyrogonio/tilt.hpp"

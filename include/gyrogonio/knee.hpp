@@ -5,6 +5,7 @@
 
 #include "gyrogonio/accel_only.hpp"
 #include "gyrogonio/butterworth.hpp"
+#include "gyrogonio/concepts.hpp"
 #include "gyrogonio/params.hpp"
 #include "gyrogonio/sample.hpp"
 #include "gyrogonio/segment.hpp"
@@ -14,6 +15,7 @@
 #include <cstdint>
 #include <sstream>
 #include <stdexcept>
+#include <utility>
 
 namespace gyrogonio {
 
@@ -51,11 +53,45 @@ namespace detail {
 inline SosFilter<double> velocity_filter(double hz, double rate) {
   return hz > 0.0 ? SosFilter<double>(butterworth_lowpass(2, hz, rate)) : SosFilter<double>{};
 }
+
+/// The knee from its two segments' outputs, eq. (5) with the signs of docs/conventions.md: flexion =
+/// shank tilt − thigh tilt (wrapped), velocity = shank rate − thigh rate through the optional
+/// low-pass, flags packed. Every knee estimator (methods A–F, acc, robust) combines through this.
+class KneeCombiner {
+ public:
+  KneeCombiner() = default;
+  KneeCombiner(double velocity_lowpass_hz, double sample_rate_hz)
+      : velocity_lowpass_hz_(velocity_lowpass_hz), filter_(velocity_filter(velocity_lowpass_hz, sample_rate_hz)) {}
+
+  /// Fills knee_deg, knee_vel_dps and flags of `o` from o.thigh and o.shank.
+  template <class Scalar>
+  void combine(KneeOutput<Scalar>& o) noexcept {
+    o.knee_deg = static_cast<Scalar>(
+        wrap_deg(static_cast<double>(o.shank.tilt_deg) - static_cast<double>(o.thigh.tilt_deg)));
+    double vel = static_cast<double>(o.shank.rate_dps) - static_cast<double>(o.thigh.rate_dps);
+    if (velocity_lowpass_hz_ > 0.0) {
+      if (!started_) {
+        filter_.reset(vel);
+        started_ = true;
+      }
+      vel = filter_.update(vel);
+    }
+    o.knee_vel_dps = static_cast<Scalar>(vel);
+    o.flags = o.thigh.flags | (o.shank.flags << kShankShift);
+  }
+
+  void reset() noexcept { started_ = false; }
+
+ private:
+  double velocity_lowpass_hz_{0.0};
+  SosFilter<double> filter_{};
+  bool started_{false};
+};
 }  // namespace detail
 
 /// Two segment estimators of any kind with the same update() (SegmentEstimator,
 /// AccelOnlySegmentEstimator, ...) combined into a knee.
-template <class Segment>
+template <SegmentTiltEstimator Segment>
 class BasicKneeEstimator {
  public:
   using segment_type = Segment;
@@ -63,8 +99,7 @@ class BasicKneeEstimator {
   using Scalar = scalar_type;
 
   BasicKneeEstimator(Segment thigh, Segment shank, double velocity_lowpass_hz, double sample_rate_hz)
-      : thigh_(std::move(thigh)), shank_(std::move(shank)), velocity_lowpass_hz_(velocity_lowpass_hz),
-        velocity_filter_(detail::velocity_filter(velocity_lowpass_hz, sample_rate_hz)) {}
+      : thigh_(std::move(thigh)), shank_(std::move(shank)), combiner_(velocity_lowpass_hz, sample_rate_hz) {}
 
   KneeOutput<Scalar> update(double t_s, const ClusterSample<Scalar>& thigh,
                             const ClusterSample<Scalar>& shank) noexcept {
@@ -72,25 +107,14 @@ class BasicKneeEstimator {
     o.t_s = t_s;
     o.thigh = thigh_.update(t_s, thigh);
     o.shank = shank_.update(t_s, shank);
-    o.knee_deg = static_cast<Scalar>(
-        wrap_deg(static_cast<double>(o.shank.tilt_deg) - static_cast<double>(o.thigh.tilt_deg)));
-    double vel = static_cast<double>(o.shank.rate_dps) - static_cast<double>(o.thigh.rate_dps);
-    if (velocity_lowpass_hz_ > 0.0) {
-      if (!velocity_started_) {
-        velocity_filter_.reset(vel);
-        velocity_started_ = true;
-      }
-      vel = velocity_filter_.update(vel);
-    }
-    o.knee_vel_dps = static_cast<Scalar>(vel);
-    o.flags = o.thigh.flags | (o.shank.flags << kShankShift);
+    combiner_.combine(o);
     return o;
   }
 
   void reset() noexcept {
     thigh_.reset();
     shank_.reset();
-    velocity_started_ = false;
+    combiner_.reset();
   }
 
   const Segment& thigh() const noexcept { return thigh_; }
@@ -101,21 +125,18 @@ class BasicKneeEstimator {
  private:
   Segment thigh_;
   Segment shank_;
-  double velocity_lowpass_hz_{0.0};
-  SosFilter<double> velocity_filter_{};
-  bool velocity_started_{false};
+  detail::KneeCombiner combiner_;
 };
 
 /// The knee from two SegmentEstimator<Scalar, Nuller, Resetter>: methods A–F (methods.hpp).
-template <class Scalar, class Nuller, class Resetter>
-class KneeEstimator : public BasicKneeEstimator<SegmentEstimator<Scalar, Nuller, Resetter>> {
-  using Base = BasicKneeEstimator<SegmentEstimator<Scalar, Nuller, Resetter>>;
+template <class Scalar, Nuller N, Resetter R>
+class KneeEstimator : public BasicKneeEstimator<SegmentEstimator<Scalar, N, R>> {
+  using Base = BasicKneeEstimator<SegmentEstimator<Scalar, N, R>>;
 
  public:
   KneeEstimator(const KneeParams& p, double sample_rate_hz)
-      : Base((p.validate(sample_rate_hz), SegmentEstimator<Scalar, Nuller, Resetter>(p.thigh, sample_rate_hz, "thigh")),
-             SegmentEstimator<Scalar, Nuller, Resetter>(p.shank, sample_rate_hz, "shank"), p.velocity_lowpass_hz,
-             sample_rate_hz) {}
+      : Base((p.validate(sample_rate_hz), SegmentEstimator<Scalar, N, R>(p.thigh, sample_rate_hz, "thigh")),
+             SegmentEstimator<Scalar, N, R>(p.shank, sample_rate_hz, "shank"), p.velocity_lowpass_hz, sample_rate_hz) {}
 };
 
 /// The knee from the two accelerometers alone (the paper's comparison, Table 2).

@@ -4,13 +4,11 @@
 /// previous day (methods A, D), at the start of the trial (eq. 3; methods B, E), and auto-nulling
 /// whenever the accelerometer tilt is still (eqs. 6–7; methods C, F).
 ///
-/// A policy is a plain class the SegmentEstimator owns and calls; no virtual calls:
-///   double initial_null(double start_mean_dps) const  — the null used after initialisation
-///   void push(double acc_tilt_deg, double gyro_dps, bool acc_ok, bool gyro_ok)  — every sample
-///   void invalidate()                                  — a time gap: windows restart
-///   bool check(double& null_dps)                       — at check samples; true if re-estimated
-///   void reset()                                       — back to the state after construction
+/// A policy is a plain class the SegmentEstimator owns and calls, no virtual calls; the contract is
+/// the concept `Nuller` (concepts.hpp). Its nested class `Lanes` is the same policy on kBatchLanes
+/// trials at once for the batch path (concept `LaneNuller`): a new policy is this one file.
 
+#include "gyrogonio/detail/lanes.hpp"
 #include "gyrogonio/detail/ring.hpp"
 #include "gyrogonio/params.hpp"
 
@@ -33,6 +31,18 @@ class PreviousDayNuller {
   double stored_null_dps() const noexcept { return stored_; }
   void set_stored_null_dps(double v) noexcept { stored_ = v; }
 
+#if GYROGONIO_HAS_LANES
+  /// The lane form: each lane's stored null (one per trial) throughout.
+  class Lanes : detail::batch::LaneTypes {
+   public:
+    Lanes(const SegmentParams&, const SegmentCoefficients&) {}
+    static LaneD initial_null(const LaneD& /*start_mean_dps*/, const LaneD& stored_dps) noexcept { return stored_dps; }
+    void push(const LaneD&, const LaneD&) noexcept {}
+    void check(LaneD&, LaneI&) noexcept {}
+    void reset() noexcept {}
+  };
+#endif
+
  private:
   double stored_{0.0};
 };
@@ -47,6 +57,20 @@ class StartOfTrialNuller {
   void invalidate() noexcept {}
   bool check(double&) noexcept { return false; }
   void reset() noexcept {}
+
+#if GYROGONIO_HAS_LANES
+  /// The lane form: the start-of-trial mean, never re-estimated.
+  class Lanes : detail::batch::LaneTypes {
+   public:
+    Lanes(const SegmentParams&, const SegmentCoefficients&) {}
+    static LaneD initial_null(const LaneD& start_mean_dps, const LaneD& /*stored_dps*/) noexcept {
+      return start_mean_dps;
+    }
+    void push(const LaneD&, const LaneD&) noexcept {}
+    void check(LaneD&, LaneI&) noexcept {}
+    void reset() noexcept {}
+  };
+#endif
 };
 
 /// Methods C and F: auto-nulling, eqs. (6)–(7) of Williamson & Andrews 2001. Starts from the
@@ -105,6 +129,55 @@ class AutoNuller {
 
   /// The accelerometer-tilt SD found at the last check with a full window, in degrees.
   double last_sd_deg() const noexcept { return last_sd_deg_; }
+
+#if GYROGONIO_HAS_LANES
+  /// The lane form of check(): the same two-pass SD and mean, summed newest to oldest as above, so
+  /// every lane's decision and null equal the scalar ones bit for bit (lanes carry clean samples only).
+  class Lanes : detail::batch::LaneTypes {
+   public:
+    Lanes(const SegmentParams& p, const SegmentCoefficients& c)
+        : sigma_deg_(p.still_sigma_deg), window_(static_cast<std::size_t>(c.null_samples)), acc_(window_),
+          gyro_(window_) {}
+    static LaneD initial_null(const LaneD& start_mean_dps, const LaneD& /*stored_dps*/) noexcept {
+      return start_mean_dps;
+    }
+    [[gnu::always_inline]] void push(const LaneD& acc_tilt_deg, const LaneD& gyro_dps) noexcept {
+      acc_.push(acc_tilt_deg);
+      gyro_.push(gyro_dps);
+    }
+    /// Eqs. (6)–(7) in every lane: where still, the null becomes the window's mean gyro and
+    /// kNullUpdated is set.
+    void check(LaneD& null_dps, LaneI& flags) noexcept {
+      if (acc_.size() < window_) return;
+      const double n = static_cast<double>(window_);
+      LaneD mean = LaneD{};
+      acc_.for_newest(window_, [&](const LaneD& v) { mean += v; });
+      mean /= n;
+      LaneD ss = LaneD{};
+      acc_.for_newest(window_, [&](const LaneD& v) {
+        const LaneD d = v - mean;
+        ss += d * d;
+      });
+      LaneD sd = ss / n;
+      for (std::size_t l = 0; l < kBatchLanes; ++l) sd[l] = std::sqrt(sd[l]);
+      const LaneI still = sd < sigma_deg_;
+      if (!detail::batch::any(still)) return;
+      LaneD g = LaneD{};
+      gyro_.for_newest(window_, [&](const LaneD& v) { g += v; });
+      null_dps = still ? g / n : null_dps;
+      flags |= still & static_cast<LaneIElem>(kNullUpdated);
+    }
+    void reset() noexcept {
+      acc_.clear();
+      gyro_.clear();
+    }
+
+   private:
+    double sigma_deg_;
+    std::size_t window_;
+    detail::batch::LaneRing acc_, gyro_;
+  };
+#endif
 
  private:
   double sigma_deg_{0.1};

@@ -3,14 +3,12 @@
 /// Integrator reset policies of Williamson & Andrews 2001: none (methods A–C) and auto-resetting
 /// against the low-passed accelerometer tilt (eqs. 8–9; methods D–F).
 ///
-/// A policy is a plain class the SegmentEstimator owns and calls; no virtual calls:
-///   void push(double acc_tilt_deg, bool acc_ok, double gyro_tilt_deg)  — every sample
-///   void invalidate()                        — a time gap: windows restart
-///   bool check(double& correction_deg)       — at check samples; true if the tilt must change
-///   void apply(double correction_deg)        — the estimator subtracted it from the tilt
-///   void reset()
+/// A policy is a plain class the SegmentEstimator owns and calls, no virtual calls; the contract is
+/// the concept `Resetter` (concepts.hpp). Its nested class `Lanes` is the same policy on kBatchLanes
+/// trials at once for the batch path (concept `LaneResetter`): a new policy is this one file.
 
 #include "gyrogonio/butterworth.hpp"
+#include "gyrogonio/detail/lanes.hpp"
 #include "gyrogonio/detail/ring.hpp"
 #include "gyrogonio/params.hpp"
 #include "gyrogonio/tilt.hpp"
@@ -30,6 +28,17 @@ class NoResetter {
   bool check(double&) noexcept { return false; }
   void apply(double) noexcept {}
   void reset() noexcept {}
+
+#if GYROGONIO_HAS_LANES
+  /// The lane form: nothing to do.
+  class Lanes : detail::batch::LaneTypes {
+   public:
+    Lanes(const SegmentParams&, const SegmentCoefficients&) {}
+    void push(const LaneD&, const LaneD&, bool) noexcept {}
+    void check(std::size_t, LaneD&, LaneD&, LaneI&) noexcept {}
+    void reset() noexcept {}
+  };
+#endif
 };
 
 /// Methods D–F: auto-resetting, eqs. (8)–(9) of Williamson & Andrews 2001.
@@ -103,6 +112,72 @@ class AutoResetter {
 
   /// The low-passed accelerometer tilt of the last valid sample, in degrees.
   double filtered_accel_tilt_deg() const noexcept { return last_lp_deg_; }
+
+#if GYROGONIO_HAS_LANES
+  /// The lane form of push(), check() and apply() on clean samples: the same filter recursion and
+  /// sums in the same order, so every lane's decision and correction equal the scalar ones.
+  class Lanes : detail::batch::LaneTypes {
+   public:
+    Lanes(const SegmentParams& p, const SegmentCoefficients& c)
+        : threshold_deg_(p.reset_threshold_deg), literal_(p.reset_rule == ResetRule::kLiteral),
+          window_(static_cast<std::size_t>(c.reset_samples)), gd_(static_cast<std::size_t>(c.group_delay_samples)),
+          filter_(c.accel_filter), gyro_tilt_(window_ + gd_), acc_lp_(window_) {}
+
+    /// Every sample; `first` = the trial's first sample (the filter starts in steady state there).
+    [[gnu::always_inline]] void push(const LaneD& acc_tilt_deg, const LaneD& gyro_tilt_deg, bool first) noexcept {
+      gyro_tilt_.push(gyro_tilt_deg);
+      if (first) filter_.reset(acc_tilt_deg);
+      LaneD lp = acc_tilt_deg;
+      filter_.update(lp);
+      acc_lp_.push(lp);
+    }
+
+    /// Eqs. (8)–(9) in every lane after `samples` samples of the trial: where the mean difference
+    /// exceeds λ, the tilt is corrected, `correction_deg` set and kResetApplied flagged.
+    void check(std::size_t samples, LaneD& tilt_deg, LaneD& correction_deg, LaneI& flags) noexcept {
+      if (acc_lp_.size() < window_ || samples < window_ + gd_) return;
+      // wrap_deg leaves in-range differences unchanged: sum them straight, and only if some lane
+      // had one out of range sum again with the scalar wrap (identical values either way).
+      LaneD sum = LaneD{};
+      LaneI out = LaneI{};
+      for (std::size_t i = 0; i < window_; ++i) {
+        const LaneD d = gyro_tilt_.back(i + gd_) - acc_lp_.back(i);
+        out |= (d < -180.0) | (d >= 180.0);
+        sum += d;
+      }
+      if (__builtin_expect(detail::batch::any(out), 0)) {
+        sum = LaneD{};
+        for (std::size_t i = 0; i < window_; ++i) {
+          LaneD d = gyro_tilt_.back(i + gd_) - acc_lp_.back(i);
+          detail::batch::wrap_slow(d);
+          sum += d;
+        }
+      }
+      const LaneD mean = sum / static_cast<double>(window_);
+      const LaneD amean = mean < 0.0 ? -mean : mean;
+      const LaneI applied = amean > threshold_deg_;
+      if (!detail::batch::any(applied)) return;
+      correction_deg = applied ? mean : LaneD{};
+      tilt_deg = applied ? tilt_deg - correction_deg : tilt_deg;
+      flags |= applied & static_cast<LaneIElem>(kResetApplied);
+      if (literal_) return;
+      // x − 0 is x exactly, so the lanes without a reset keep their history bit for bit.
+      for (LaneD& v : gyro_tilt_.data()) v -= correction_deg;
+    }
+
+    void reset() noexcept {
+      gyro_tilt_.clear();
+      acc_lp_.clear();
+    }
+
+   private:
+    double threshold_deg_;
+    bool literal_;
+    std::size_t window_, gd_;
+    detail::batch::LaneSos filter_;
+    detail::batch::LaneRing gyro_tilt_, acc_lp_;
+  };
+#endif
 
  private:
   double threshold_deg_{1.0};

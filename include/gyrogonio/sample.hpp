@@ -1,6 +1,6 @@
 #pragma once
 /// @file sample.hpp
-/// Input samples and the status flags every estimator reports.
+/// Input samples, what a segment estimator reports for one, and the status flags.
 
 #include <cmath>
 #include <cstdint>
@@ -20,6 +20,16 @@ struct ClusterSample {
 
 using ClusterSamplef = ClusterSample<float>;
 using ClusterSampled = ClusterSample<double>;
+
+/// What a segment estimator reports for one sample.
+template <class Scalar>
+struct SegmentOutput {
+  Scalar tilt_deg{};    ///< tilt of the segment from vertical (docs/conventions.md), degrees
+  Scalar rate_dps{};    ///< nulled gyro rate used for this sample (gz − null), °/s
+  Scalar null_dps{};    ///< gyro null after this sample (its new value when kNullUpdated), °/s
+  Scalar reset_deg{};   ///< correction subtracted at this sample when kResetApplied, else 0, degrees
+  std::uint32_t flags{};  ///< Flag bits
+};
 
 /// Status flags of one segment's sample. A knee output packs the thigh's flags in bits 0–15 and
 /// the shank's in bits 16–31 (see kShankShift).
@@ -56,6 +66,9 @@ inline bool plausible_rate(double gz_dps) noexcept { return std::abs(gz_dps) <= 
 inline bool plausible_accel(double ax_g, double ay_g) noexcept {
   return std::abs(ax_g) <= kMaxPlausibleAccelG && std::abs(ay_g) <= kMaxPlausibleAccelG;
 }
+
+/// Standard gravity, m/s² per g: the one definition (accelerations are in g throughout).
+inline constexpr double kStandardGravity_mps2 = 9.80665;
 
 /// Bit position of the shank's flags inside a knee output's flags.
 inline constexpr unsigned kShankShift = 16;

@@ -3,6 +3,8 @@
 /// One segment's tilt from its accelerometer and rate gyroscope: Williamson & Andrews 2001,
 /// section 2, with a nulling and a resetting policy.
 
+#include "gyrogonio/concepts.hpp"
+#include "gyrogonio/detail/prologue.hpp"
 #include "gyrogonio/fast_math.hpp"
 #include "gyrogonio/nuller.hpp"
 #include "gyrogonio/params.hpp"
@@ -16,19 +18,9 @@
 
 namespace gyrogonio {
 
-/// What a segment estimator reports for one sample.
-template <class Scalar>
-struct SegmentOutput {
-  Scalar tilt_deg{};    ///< tilt of the segment from vertical (docs/conventions.md), degrees
-  Scalar rate_dps{};    ///< nulled gyro rate used for this sample (gz − null), °/s
-  Scalar null_dps{};    ///< gyro null after this sample (its new value when kNullUpdated), °/s
-  Scalar reset_deg{};   ///< correction subtracted at this sample when kResetApplied, else 0, degrees
-  std::uint32_t flags{};  ///< Flag bits
-};
-
 /// Tilt of one segment: initial tilt and null from the initialisation window (eqs. 2–3), then the
 /// integral of the nulled gyro with each sample's own dt (eq. 4), nulled by `Nuller` and reset by
-/// `Resetter` (nuller.hpp, resetter.hpp).
+/// `Resetter` (nuller.hpp, resetter.hpp; the contracts are the concepts of concepts.hpp).
 ///
 /// Semantics where the paper is ambiguous (the `paper` behaviour, fixed so results reproduce):
 /// - During the initialisation window (init_window_s, counted in samples with finite accelerometer
@@ -45,14 +37,14 @@ struct SegmentOutput {
 ///   held for that sample); an accelerometer value that is non-finite or beyond kMaxPlausibleAccelG is
 ///   left out of every window; both are flagged kInputNonFinite.
 /// - Before the first valid sample the tilt is 0 and flagged kInitialising: outputs are always finite.
-template <class Scalar, class Nuller, class Resetter>
+template <class Scalar, Nuller N, Resetter R>
 class SegmentEstimator {
   static_assert(std::is_floating_point_v<Scalar>, "SegmentEstimator needs a floating-point Scalar");
 
  public:
   using scalar_type = Scalar;
-  using nuller_type = Nuller;
-  using resetter_type = Resetter;
+  using nuller_type = N;
+  using resetter_type = R;
 
   /// Validates `params` (std::invalid_argument names the parameter and its range).
   SegmentEstimator(const SegmentParams& params, double sample_rate_hz, const char* name = "segment")
@@ -62,33 +54,24 @@ class SegmentEstimator {
   }
 
   SegmentOutput<Scalar> update(double t_s, const ClusterSample<Scalar>& s) noexcept {
-    std::uint32_t flags = 0;
     double dt = coeffs_.nominal_dt_s;
-    if (!std::isfinite(t_s) || (have_time_ && !(t_s > t_prev_s_))) {
-      return output(flags | kTimeNonIncreasing | (initialising() ? kInitialising : 0u), last_rate_, 0.0);
+    const auto step = clock_.advance(t_s, params_.max_gap_s, coeffs_.nominal_dt_s, dt);
+    if (step == detail::SampleClock::Step::kDrop) {
+      return output(kTimeNonIncreasing | (initialising() ? kInitialising : 0u), last_rate_, 0.0);
     }
-    if (have_time_) {
-      dt = t_s - t_prev_s_;
-      if (dt > params_.max_gap_s) {
-        flags |= kTimeGap;
-        dt = coeffs_.nominal_dt_s;
-        nuller_.invalidate();
-        resetter_.invalidate();
-      }
+    std::uint32_t flags = 0;
+    if (step == detail::SampleClock::Step::kGap) {
+      flags |= kTimeGap;
+      nuller_.invalidate();
+      resetter_.invalidate();
     }
-    t_prev_s_ = t_s;
-    have_time_ = true;
 
     const double ax = static_cast<double>(s.ax_g), ay = static_cast<double>(s.ay_g);
     const double gz = static_cast<double>(s.gz_dps);
-    // NaN fails both comparisons, so these also reject non-finite values.
-    const bool gyro_ok = plausible_rate(gz);
-    const bool acc_ok = plausible_accel(ax, ay);
-    if (!gyro_ok || !acc_ok) flags |= kInputNonFinite;
-    if (gyro_ok && std::abs(gz) >= params_.gyro_range_dps) flags |= kGyroSaturated;
-    if (acc_ok && (std::abs(ax) >= params_.accel_range_g || std::abs(ay) >= params_.accel_range_g)) {
-      flags |= kAccelSaturated;
-    }
+    const detail::SampleCheck chk = detail::check_sample(ax, ay, gz, params_.gyro_range_dps, params_.accel_range_g);
+    flags |= chk.flags;
+    const bool gyro_ok = chk.gyro_ok;
+    const bool acc_ok = chk.accel_ok;
 
     double acc_tilt = 0.0;
     if (acc_ok) {
@@ -143,7 +126,8 @@ class SegmentEstimator {
   void reset() noexcept {
     nuller_.reset();
     resetter_.reset();
-    have_time_ = have_acc_ = false;
+    clock_.reset();
+    have_acc_ = false;
     acc_sum_ = gyro_sum_ = tilt_ = last_rate_ = 0.0;
     init_count_ = since_init_ = 0;
     null_ = nuller_.initial_null(0.0);
@@ -156,9 +140,9 @@ class SegmentEstimator {
   void set_null_dps(double v) noexcept { null_ = v; }
   const SegmentParams& params() const noexcept { return params_; }
   const SegmentCoefficients& coefficients() const noexcept { return coeffs_; }
-  const Nuller& nuller() const noexcept { return nuller_; }
-  Nuller& nuller() noexcept { return nuller_; }
-  const Resetter& resetter() const noexcept { return resetter_; }
+  const N& nuller() const noexcept { return nuller_; }
+  N& nuller() noexcept { return nuller_; }
+  const R& resetter() const noexcept { return resetter_; }
 
  private:
   SegmentOutput<Scalar> output(std::uint32_t flags, double rate, double correction) const noexcept {
@@ -168,12 +152,11 @@ class SegmentEstimator {
 
   SegmentParams params_;
   SegmentCoefficients coeffs_;
-  Nuller nuller_;
-  Resetter resetter_;
+  N nuller_;
+  R resetter_;
   // State. The integral, the null and the time stay double in the float build: a day at 100 Hz
   // adds 8.6 M increments, which float would round away.
-  double t_prev_s_{0.0};
-  bool have_time_{false};
+  detail::SampleClock clock_{};
   bool have_acc_{false};
   double acc_prev_deg_{0.0};
   double acc_sum_{0.0};

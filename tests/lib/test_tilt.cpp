@@ -1,6 +1,7 @@
 // Accelerometer tilt, wrapping, calibration and axis mapping.
 #include "support.hpp"
 
+#include "gyrogonio/calibration.hpp"
 #include "gyrogonio/tilt.hpp"
 
 #include <catch2/catch_approx.hpp>

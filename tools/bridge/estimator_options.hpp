@@ -31,8 +31,7 @@ struct EstimatorOptions {
 
 inline void add_estimator_options(CLI::App* app, EstimatorOptions& o) {
   o.params.sample_rate_hz = 100.0;
-  app->add_option("-m,--method", o.method,
-                  "A|B|C|D|E|F (null: A,D previous day; B,E start of trial; C,F auto. Reset: D,E,F) or acc")
+  app->add_option("-m,--method", o.method, "One of " + method_choices("|") + ". " + cli::method_help())
       ->capture_default_str();
   app->add_option("--accel-cutoff-hz", o.accel_cutoff_hz, "Method acc: 2nd-order low-pass cut-off, 0 = unfiltered")
       ->capture_default_str();

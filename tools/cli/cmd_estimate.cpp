@@ -139,8 +139,7 @@ void setup_estimate(CLI::App& app) {
                   "Output CSV: t_s,knee_deg,knee_vel_dps,thigh_tilt_deg,shank_tilt_deg,thigh_rate_dps,"
                   "shank_rate_dps,thigh_null_dps,shank_null_dps,flags (- = stdout; written atomically)")
       ->capture_default_str();
-  sub->add_option("-m,--method", o->method, "A|B|C|D|E|F (null: A,D previous day; B,E start of trial; C,F auto. "
-                                            "Reset: D,E,F auto), acc (accelerometers only) or robust (docs/robust.md)")
+  sub->add_option("-m,--method", o->method, "One of " + method_choices("|") + ". " + cli::method_help())
       ->capture_default_str();
   sub->add_option("--convention", o->convention, "Print knee_deg as flexion (0 = straight) or included (180 - flexion, the paper's)")
       ->check(CLI::IsMember({"flexion", "included"}))->capture_default_str();

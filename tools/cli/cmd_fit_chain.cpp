@@ -7,6 +7,7 @@
 #include "cli/results.hpp"
 
 #include <gyrogonio/robust.hpp>
+#include <gyrogonio/robust/fit.hpp>
 
 #include <fmt/format.h>
 

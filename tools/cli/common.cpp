@@ -251,6 +251,17 @@ Convention parse_convention(const std::string& s) {
   throw Error{kUsage, "--convention '" + s + "': expected flexion or included"};
 }
 
+std::string method_help(bool paper_only) {
+  std::string s;
+  for (Method m : kEveryMethod) {
+    const MethodInfo& i = method_info(m);
+    if (paper_only && !i.paper) continue;
+    if (!s.empty()) s += "; ";
+    s += fmt::format("{}: {}", i.name, i.summary);
+  }
+  return s;
+}
+
 std::vector<Method> parse_methods(const std::vector<std::string>& names) {
   std::vector<Method> out;
   for (const auto& n : names) {

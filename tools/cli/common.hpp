@@ -68,6 +68,10 @@ inline double convert_rate(Convention c, double flexion_dps) noexcept {
 
 /// Parses a --methods list such as "A,B,E,F,acc" (library parse_method); Error{kUsage} on failure.
 std::vector<Method> parse_methods(const std::vector<std::string>& names);
+
+/// The --method help of every subcommand, from the method table: "A: null from a previous day, no
+/// reset; B: ...; robust: ...".
+std::string method_help(bool paper_only = false);
 /// Parses --cutoffs "none,10,5": 0 stands for none (unfiltered). Error{kUsage} on failure.
 std::vector<double> parse_cutoffs(const std::vector<std::string>& items);
 std::string cutoff_label(double hz);  ///< "unfiltered" or "10 Hz"

@@ -1,6 +1,7 @@
 #include "cli/tables.hpp"
 
 #include <gyrogonio/eval.hpp>
+#include <gyrogonio/method_table.hpp>
 
 #include <fmt/format.h>
 
@@ -78,22 +79,29 @@ std::string mean_sd_cell(const MeanSd& m, bool mark) {
   return s;
 }
 
+namespace {
+/// The method table's row named `name` exactly, if any.
+const MethodInfo* find_method(std::string_view name) {
+  for (Method m : kEveryMethod) {
+    if (method_name(m) == name) return &method_info(m);
+  }
+  return nullptr;
+}
+}  // namespace
+
 std::string describe_method(const std::string& key) {
-  static const std::map<std::string, std::pair<const char*, const char*>> d = {
-      {"A", {"previous day", "no"}}, {"B", {"start of trial", "no"}}, {"C", {"auto", "no"}},
-      {"D", {"previous day", "auto"}}, {"E", {"start of trial", "auto"}}, {"F", {"auto", "auto"}},
-      {"robust", {"rest detection", "continuous"}}};
-  const auto it = d.find(key);
-  if (it == d.end()) return "";
-  return std::string(it->second.first) + " / " + it->second.second;
+  const MethodInfo* i = find_method(key);
+  if (i == nullptr || i->null_source.empty()) return "";
+  return fmt::format("{} / {}", i->null_source, i->reset);
 }
 
 std::string row_label(const std::string& key) {
   const auto [base, c] = split_row_key(key);
-  if (base == "acc") return c == 0.0 ? "Accel" : fmt::format("Accel {} Hz", c);
   if (base == "gonio") return c == 0.0 ? "Gonio" : fmt::format("Gonio {} Hz", c);
-  if (base == "robust") return "Robust";
-  return "Method " + key;
+  const MethodInfo* i = find_method(base);
+  if (i == nullptr) return "Method " + key;
+  if (c != 0.0) return fmt::format("{} {} Hz", i->label, c);
+  return std::string(i->label);
 }
 
 std::string trial_label(const std::string& path) {

@@ -7,6 +7,7 @@
 ///     thigh,ax,2047.5,612.25
 ///     ...
 /// Axes absent from the file keep offset 0, scale 1.
+#include <gyrogonio/calibration.hpp>
 #include <gyrogonio/sample.hpp>
 #include <gyrogonio/tilt.hpp>
 

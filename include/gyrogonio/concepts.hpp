@@ -1,0 +1,90 @@
+#pragma once
+/// @file concepts.hpp
+/// The contracts the estimators are composed by, as C++20 concepts: a gyro-null policy (`Nuller`),
+/// an integrator-reset policy (`Resetter`), their lane forms for the batch path (`LaneNuller`,
+/// `LaneResetter`), a segment tilt estimator and a knee estimator. A class that satisfies `Nuller`
+/// and `Resetter` plugs into SegmentEstimator (segment.hpp); one that also carries a `Lanes` class
+/// satisfying the lane concepts runs on the batch path (batch.hpp) too, with no edit elsewhere.
+
+#include "gyrogonio/detail/lanes.hpp"
+#include "gyrogonio/params.hpp"
+#include "gyrogonio/sample.hpp"
+
+#include <concepts>
+#include <cstddef>
+#include <utility>
+
+namespace gyrogonio {
+
+/// A gyro-null policy (nuller.hpp), owned and called by SegmentEstimator:
+///   initial_null(start_mean_dps)          the null during and after initialisation, from the window's mean
+///   push(acc_tilt_deg, gyro_dps, acc_ok, gyro_ok)   every sample
+///   invalidate()                          a time gap: windows restart
+///   check(null_dps&) -> bool              at check samples; true (and null_dps set) when re-estimated
+///   reset()                               back to the state after construction
+template <class N>
+concept Nuller = std::copy_constructible<N> && std::constructible_from<N, const SegmentParams&, const SegmentCoefficients&> &&
+                 requires(N n, const N& cn, double x, bool b, double& out) {
+                   { cn.initial_null(x) } noexcept -> std::same_as<double>;
+                   { n.push(x, x, b, b) } noexcept;
+                   { n.invalidate() } noexcept;
+                   { n.check(out) } noexcept -> std::same_as<bool>;
+                   { n.reset() } noexcept;
+                 };
+
+/// An integrator-reset policy (resetter.hpp), owned and called by SegmentEstimator:
+///   push(acc_tilt_deg, acc_ok, gyro_tilt_deg)   every sample
+///   invalidate()                               a time gap: windows restart
+///   check(correction_deg&) -> bool             at check samples; true when the tilt must change
+///   apply(correction_deg)                      the estimator subtracted it from the tilt
+///   reset()
+template <class R>
+concept Resetter = std::copy_constructible<R> &&
+                   std::constructible_from<R, const SegmentParams&, const SegmentCoefficients&> &&
+                   requires(R r, double x, bool b, double& out) {
+                     { r.push(x, b, x) } noexcept;
+                     { r.invalidate() } noexcept;
+                     { r.check(out) } noexcept -> std::same_as<bool>;
+                     { r.apply(x) } noexcept;
+                     { r.reset() } noexcept;
+                   };
+
+#if GYROGONIO_HAS_LANES
+/// A Nuller whose nested `Lanes` runs it on kBatchLanes clean trials at once:
+///   Lanes::initial_null(start_mean, stored)   static; stored = each lane's previous-day null
+///   push(acc_tilt, gyro)   check(null&, flags&)   reset()
+template <class N>
+concept LaneNuller = Nuller<N> && requires { typename N::Lanes; } &&
+                     std::constructible_from<typename N::Lanes, const SegmentParams&, const SegmentCoefficients&> &&
+                     requires(typename N::Lanes l, const detail::batch::LaneD& v, detail::batch::LaneD& out,
+                              detail::batch::LaneI& flags) {
+                       { N::Lanes::initial_null(v, v) } noexcept -> std::same_as<detail::batch::LaneD>;
+                       { l.push(v, v) } noexcept;
+                       { l.check(out, flags) } noexcept;
+                       { l.reset() } noexcept;
+                     };
+
+/// A Resetter whose nested `Lanes` runs it on kBatchLanes clean trials at once:
+///   push(acc_tilt, gyro_tilt, first)   check(samples, tilt&, correction&, flags&)   reset()
+template <class R>
+concept LaneResetter = Resetter<R> && requires { typename R::Lanes; } &&
+                       std::constructible_from<typename R::Lanes, const SegmentParams&, const SegmentCoefficients&> &&
+                       requires(typename R::Lanes l, const detail::batch::LaneD& v, detail::batch::LaneD& out,
+                                detail::batch::LaneI& flags, std::size_t k, bool first) {
+                         { l.push(v, v, first) } noexcept;
+                         { l.check(k, out, out, flags) } noexcept;
+                         { l.reset() } noexcept;
+                       };
+#endif
+
+/// One segment's tilt estimator (SegmentEstimator, AccelOnlySegmentEstimator, RobustSegmentEstimator):
+/// a sample in, SegmentOutput out, never throwing, never allocating.
+template <class E>
+concept SegmentTiltEstimator = requires(E e, const E& ce, double t_s, const ClusterSample<typename E::scalar_type>& s) {
+  typename E::scalar_type;
+  { e.update(t_s, s) } noexcept -> std::same_as<SegmentOutput<typename E::scalar_type>>;
+  { e.reset() } noexcept;
+  { ce.tilt_deg() } noexcept -> std::convertible_to<double>;
+};
+
+}  // namespace gyrogonio

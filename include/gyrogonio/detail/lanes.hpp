@@ -1,0 +1,140 @@
+#pragma once
+/// @file detail/lanes.hpp
+/// The vector primitives of the lock-step batch path (batch.hpp): lanes of doubles (GCC/Clang vector
+/// extensions), their masks, the lane-wise Butterworth and history. Each policy's lane form (the
+/// `Lanes` class of nuller.hpp and resetter.hpp) is written with these, so batch.hpp never names a
+/// concrete policy. Not part of the public API.
+
+#include "gyrogonio/butterworth.hpp"
+#include "gyrogonio/tilt.hpp"
+
+#include <algorithm>
+#include <array>
+#include <cstddef>
+#include <type_traits>
+#include <vector>
+
+#if defined(__GNUC__)  // GCC and Clang: the vector extensions the lanes are written in
+#define GYROGONIO_HAS_LANES 1
+#else
+#define GYROGONIO_HAS_LANES 0
+#endif
+
+namespace gyrogonio {
+
+/// Number of trials one group of lanes carries: as many doubles as the widest vector unit the
+/// headers are compiled for holds, at least 2 (more would spill registers: measured in bench/),
+/// or GYROGONIO_BATCH_LANES (2, 4 or 8).
+#if defined(GYROGONIO_BATCH_LANES)
+inline constexpr std::size_t kBatchLanes = GYROGONIO_BATCH_LANES;
+#elif defined(__AVX512F__)
+inline constexpr std::size_t kBatchLanes = 8;
+#elif defined(__AVX__)
+inline constexpr std::size_t kBatchLanes = 4;
+#else
+inline constexpr std::size_t kBatchLanes = 2;
+#endif
+static_assert(kBatchLanes == 2 || kBatchLanes == 4 || kBatchLanes == 8, "GYROGONIO_BATCH_LANES: 2, 4 or 8");
+
+#if GYROGONIO_HAS_LANES
+namespace detail::batch {
+
+using LaneD = double __attribute__((vector_size(kBatchLanes * sizeof(double))));
+using LaneF = float __attribute__((vector_size(kBatchLanes * sizeof(float))));
+using LaneI = decltype(LaneD{} < LaneD{});  // 64-bit lane masks: all ones or zero
+using LaneIElem = std::remove_cvref_t<decltype(LaneI{}[0])>;
+
+/// The lane types by their short names, for a policy's `Lanes` class to inherit.
+struct LaneTypes {
+  using LaneD = batch::LaneD;
+  using LaneI = batch::LaneI;
+  using LaneIElem = batch::LaneIElem;
+};
+/// True if any lane of the mask is set: shuffle-and-or folds, no per-lane extraction.
+template <class M>  // a template so that only the branch for this width is instantiated
+[[gnu::always_inline]] inline bool any(const M& m) noexcept {
+  if constexpr (sizeof(M) / sizeof(m[0]) == 8) {
+    const M a = m | __builtin_shufflevector(m, m, 4, 5, 6, 7, 0, 1, 2, 3);
+    const M b = a | __builtin_shufflevector(a, a, 2, 3, 0, 1, 6, 7, 4, 5);
+    return (b[0] | b[1]) != 0;
+  } else if constexpr (sizeof(M) / sizeof(m[0]) == 4) {
+    const M a = m | __builtin_shufflevector(m, m, 2, 3, 0, 1);
+    return (a[0] | a[1]) != 0;
+  } else {
+    return (m[0] | m[1]) != 0;
+  }
+}
+
+[[gnu::noinline]] inline void wrap_slow(LaneD& a) noexcept {
+  for (std::size_t l = 0; l < kBatchLanes; ++l) a[l] = wrap_deg(a[l]);
+}
+
+/// wrap_deg lane-wise: the in-range lanes are returned unchanged (as the scalar function does) and
+/// the rare others go through the scalar function itself.
+[[gnu::always_inline]] inline void wrap_lanes(LaneD& a) noexcept {
+  const LaneI out = (a < -180.0) | (a >= 180.0);
+  if (__builtin_expect(any(out), 0)) wrap_slow(a);
+}
+
+/// The value the scalar path would produce after rounding through Scalar (identity for double).
+template <class Scalar>
+inline void round_through(LaneD& v) noexcept {
+  if constexpr (std::is_same_v<Scalar, float>) {
+    const LaneF f = __builtin_convertvector(v, LaneF);
+    v = __builtin_convertvector(f, LaneD);
+  }
+}
+
+/// SosFilter<double> over lanes: the same DF2T recursion, in the same order.
+class LaneSos {
+ public:
+  LaneSos() = default;
+  explicit LaneSos(const Sos& sos) : sos_(sos), zi_(sosfilt_zi(sos)) {}
+  void reset(const LaneD& x0) noexcept {
+    for (std::size_t i = 0; i < state_.size(); ++i) {
+      state_[i][0] = zi_[i][0] * x0;
+      state_[i][1] = zi_[i][1] * x0;
+    }
+  }
+  [[gnu::always_inline]] void update(LaneD& v) noexcept { sos_df2t_step(sos_, state_, v); }
+  int sections() const noexcept { return sos_.n_sections; }
+
+ private:
+  Sos sos_{};
+  std::array<std::array<double, 2>, 4> zi_{};
+  std::array<std::array<LaneD, 2>, 4> state_{};
+};
+
+/// A history shared by all lanes: one head, one fill count (lanes run in step).
+class LaneRing {
+ public:
+  LaneRing() = default;
+  explicit LaneRing(std::size_t capacity) : buf_(capacity == 0 ? 1 : capacity) {}
+  void push(const LaneD& v) noexcept {
+    head_ = head_ + 1 == buf_.size() ? 0 : head_ + 1;
+    buf_[head_] = v;
+    if (size_ < buf_.size()) ++size_;
+  }
+  std::size_t index(std::size_t i) const noexcept { return head_ >= i ? head_ - i : head_ + buf_.size() - i; }
+  const LaneD& back(std::size_t i) const noexcept { return buf_[index(i)]; }
+  std::size_t size() const noexcept { return size_; }
+  std::vector<LaneD>& data() noexcept { return buf_; }
+  /// f(back(0)), f(back(1)), ..., f(back(n − 1)) in that order, n <= capacity.
+  template <class F>
+  [[gnu::always_inline]] void for_newest(std::size_t n, F&& f) const noexcept {
+    const LaneD* b = buf_.data();
+    const std::size_t first = std::min(n, head_ + 1);
+    for (std::size_t i = 0; i < first; ++i) f(b[head_ - i]);
+    for (std::size_t i = first; i < n; ++i) f(b[head_ + buf_.size() - i]);
+  }
+  void clear() noexcept { size_ = 0; }
+
+ private:
+  std::vector<LaneD> buf_{LaneD{}};
+  std::size_t head_{0};
+  std::size_t size_{0};
+};
+
+}  // namespace detail::batch
+#endif  // GYROGONIO_HAS_LANES
+}  // namespace gyrogonio
