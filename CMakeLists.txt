@@ -23,8 +23,11 @@ endif()
 add_library(gyrogonio_headers INTERFACE)
 add_library(gyrogonio::gyrogonio ALIAS gyrogonio_headers)
 set_target_properties(gyrogonio_headers PROPERTIES EXPORT_NAME gyrogonio)
+# gyrogonio/version.hpp is generated from the project version into the build tree.
+configure_file(cmake/version.hpp.in ${CMAKE_CURRENT_BINARY_DIR}/generated/include/gyrogonio/version.hpp @ONLY)
 target_include_directories(gyrogonio_headers INTERFACE
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
+  $<BUILD_INTERFACE:${CMAKE_CURRENT_BINARY_DIR}/generated/include>
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 target_compile_features(gyrogonio_headers INTERFACE cxx_std_20)
 target_link_libraries(gyrogonio_headers INTERFACE Eigen3::Eigen)
@@ -72,4 +75,12 @@ if(GYROGONIO_INSTALL)
   install(FILES ${CMAKE_CURRENT_BINARY_DIR}/gyrogonioConfig.cmake
                 ${CMAKE_CURRENT_BINARY_DIR}/gyrogonioConfigVersion.cmake
           DESTINATION ${GYROGONIO_CMAKE_DIR})
+  install(FILES ${CMAKE_CURRENT_BINARY_DIR}/generated/include/gyrogonio/version.hpp
+          DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/gyrogonio)
+  # pkg-config, beside the CMake package (the prefix is the one given at configure time).
+  configure_file(cmake/gyrogonio.pc.in ${CMAKE_CURRENT_BINARY_DIR}/gyrogonio.pc @ONLY)
+  install(FILES ${CMAKE_CURRENT_BINARY_DIR}/gyrogonio.pc DESTINATION ${CMAKE_INSTALL_DATADIR}/pkgconfig)
+  # The licence and the documentation (share/doc/gyrogonio).
+  install(FILES LICENSE README.md DESTINATION ${CMAKE_INSTALL_DOCDIR})
+  install(DIRECTORY docs/ DESTINATION ${CMAKE_INSTALL_DOCDIR} FILES_MATCHING PATTERN "*.md")
 endif()

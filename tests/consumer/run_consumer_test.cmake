@@ -35,11 +35,27 @@ step("configure gyrogonio"
   -DGYROGONIO_BUILD_BENCH=OFF -DGYROGONIO_INSTALL=ON)
 step("cmake --install" "${CMAKE_COMMAND}" --install "${lib_build}" --prefix "${prefix}")
 
-foreach(f include/gyrogonio/gyrogonio.hpp include/gyrogonio/butterworth.hpp include/gyrogonio/eval.hpp)
+foreach(f include/gyrogonio/gyrogonio.hpp include/gyrogonio/butterworth.hpp include/gyrogonio/eval.hpp
+          include/gyrogonio/version.hpp include/gyrogonio/robust/fit.hpp share/pkgconfig/gyrogonio.pc
+          share/doc/gyrogonio/LICENSE share/doc/gyrogonio/README.md share/doc/gyrogonio/conventions.md
+          share/doc/gyrogonio/architecture.md share/doc/gyrogonio/cli.md)
   if(NOT EXISTS "${prefix}/${f}")
     message(FATAL_ERROR "consumer test: ${f} was not installed under ${prefix}")
   endif()
 endforeach()
+file(READ "${prefix}/share/doc/gyrogonio/LICENSE" _licence)
+if(NOT _licence MATCHES "MIT License")
+  message(FATAL_ERROR "consumer test: the installed LICENSE is not the MIT licence")
+endif()
+# The version header says the project's version.
+file(READ "${SOURCE_DIR}/CMakeLists.txt" _top)
+string(REGEX MATCH "project[(]gyrogonio VERSION ([0-9]+[.][0-9]+[.][0-9]+)" _m "${_top}")
+set(_project_version "${CMAKE_MATCH_1}")
+file(READ "${prefix}/include/gyrogonio/version.hpp" _ver)
+string(FIND "${_ver}" "GYROGONIO_VERSION_STRING \"${_project_version}\"" _at)
+if(_project_version STREQUAL "" OR _at EQUAL -1)
+  message(FATAL_ERROR "consumer test: version.hpp does not carry the project version '${_project_version}'")
+endif()
 
 # The README's example is the consumer's main program: extract it, so the README cannot go stale.
 file(READ "${SOURCE_DIR}/README.md" readme)
@@ -57,6 +73,21 @@ step("configure consumer"
 step("build consumer" "${CMAKE_COMMAND}" --build "${app_build}")
 
 step("run headers" "${app_build}/headers")
+# pkg-config (scripts/install-deps installs it): the same example built by the compiler alone with the
+# .pc's flags.
+find_program(PKG_CONFIG pkg-config REQUIRED)
+if(PKG_CONFIG)
+  set(ENV{PKG_CONFIG_PATH} "${prefix}/share/pkgconfig")
+  step("pkg-config --cflags gyrogonio" "${PKG_CONFIG}" --cflags gyrogonio)
+  string(STRIP "${step_output}" _pc_flags)
+  separate_arguments(_pc_flags UNIX_COMMAND "${_pc_flags}")
+  step("build with pkg-config flags" "${CXX_COMPILER}" ${_pc_flags} -O1 "${WORK_DIR}/readme_example.cpp"
+       -o "${WORK_DIR}/example_pc")
+  step("run pkg-config build" "${WORK_DIR}/example_pc")
+  if(NOT step_output MATCHES "knee_deg=60.00")
+    message(FATAL_ERROR "consumer test: the pkg-config build printed\n${step_output}")
+  endif()
+endif()
 step("run example" "${app_build}/example")
 message(STATUS "example output:\n${step_output}")
 # The README says what it prints: the still 60° knee, once initialised.

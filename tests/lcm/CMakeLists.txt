@@ -42,3 +42,12 @@ if(TARGET gyrogonio AND GYROGONIO_INSTALL)
                    ${CMAKE_CURRENT_BINARY_DIR}/installed ${PROJECT_SOURCE_DIR}/data/walking.csv)
   set_tests_properties(lcm_installed_binary_runs PROPERTIES TIMEOUT 120)
 endif()
+
+# The shipped service example's configuration is accepted by the bridge as it is (every key a real
+# option, every value in range): examples/systemd/bridge.ini on memq:// for 0.2 s.
+if(TARGET gyrogonio)
+  add_test(NAME lcm_example_service_config
+           COMMAND $<TARGET_FILE:gyrogonio> bridge --config ${PROJECT_SOURCE_DIR}/examples/systemd/bridge.ini
+                   --lcm-url memq:// --duration-s 0.2 --quiet)
+  set_tests_properties(lcm_example_service_config PROPERTIES TIMEOUT 30)
+endif()
