@@ -9,6 +9,7 @@ include(Catch)
 function(gyrogonio_add_test name)
   add_executable(${name} ${ARGN})
   target_link_libraries(${name} PRIVATE gyrogonio::gyrogonio gyrogonio_warnings Catch2::Catch2WithMain)
+  target_include_directories(${name} PRIVATE ${CMAKE_CURRENT_FUNCTION_LIST_DIR})  # shared_data.hpp
   target_compile_definitions(${name} PRIVATE
     GYROGONIO_SOURCE_DIR="${PROJECT_SOURCE_DIR}" GYROGONIO_BINARY_DIR="${PROJECT_BINARY_DIR}")
   catch_discover_tests(${name} DISCOVERY_MODE PRE_TEST)

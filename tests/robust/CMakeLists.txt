@@ -19,3 +19,16 @@ endif()
 if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
   target_compile_options(robust_ablation PRIVATE -Wno-maybe-uninitialized)
 endif()
+
+# The rule of tests/shared_data.hpp, on the real-data test itself: with the shared folder absent it
+# skips (Catch2's exit code 4), unless GYROGONIO_REQUIRE_SHARED is set, when it fails.
+if(TARGET test_robust)
+  add_test(NAME shared_data_absent_skips COMMAND test_robust "[real]")
+  set_tests_properties(shared_data_absent_skips PROPERTIES
+    ENVIRONMENT "GYROGONIO_SHARED_DIR=${CMAKE_CURRENT_BINARY_DIR}/no-such-shared;GYROGONIO_REQUIRE_SHARED="
+    SKIP_RETURN_CODE 4)
+  add_test(NAME shared_data_absent_fails_when_required COMMAND test_robust "[real]")
+  set_tests_properties(shared_data_absent_fails_when_required PROPERTIES
+    ENVIRONMENT "GYROGONIO_SHARED_DIR=${CMAKE_CURRENT_BINARY_DIR}/no-such-shared;GYROGONIO_REQUIRE_SHARED=1"
+    PASS_REGULAR_EXPRESSION "is missing, and GYROGONIO_REQUIRE_SHARED is set")
+endif()

@@ -1,6 +1,8 @@
 // The robust method on real sensor noise: BROAD trial 02 (Laidig et al., Data 6(7):72, 2021), one
 // hand-held IMU with an optical reference, converted to the project's single-segment columns in
-// ../shared/real-data/broad-02/ (not part of the repository: the test skips when it is absent).
+// ../shared/real-data/broad-02/ (not part of the repository: tests/shared_data.hpp says when it may skip).
+#include "shared_data.hpp"
+
 #include "gyrogonio/gyrogonio.hpp"
 
 #include <catch2/catch_test_macros.hpp>
@@ -22,12 +24,6 @@ struct Broad {
   std::vector<int> movement;
 };
 
-std::filesystem::path broad_path() {
-  // CI and the developer tree both keep shared/ beside the clone.
-  const auto p = std::filesystem::path(GYROGONIO_SOURCE_DIR) / ".." / "shared" / "real-data" / "broad-02" /
-                 "broad_02_slow_rotation.csv";
-  return std::filesystem::exists(p) ? p : std::filesystem::path{};
-}
 
 Broad load(const std::filesystem::path& p) {
   std::ifstream in(p);
@@ -87,8 +83,7 @@ std::pair<double, double> tilt_rms(const Broad& b, Est& e, std::vector<std::uint
 }  // namespace
 
 TEST_CASE("BROAD trial 02: real noise, rest detection and tilt", "[robust][real]") {
-  const auto path = broad_path();
-  if (path.empty()) SKIP("../shared/real-data/broad-02 not present");
+  const auto path = test::real_data_or_skip("broad-02/broad_02_slow_rotation.csv");
   const Broad b = load(path);
   REQUIRE(b.t.size() > 50000);
   const double rate = (static_cast<double>(b.t.size()) - 1) / (b.t.back() - b.t.front());
