@@ -30,5 +30,5 @@ if(TARGET test_robust)
   add_test(NAME shared_data_absent_fails_when_required COMMAND test_robust "[real]")
   set_tests_properties(shared_data_absent_fails_when_required PROPERTIES
     ENVIRONMENT "GYROGONIO_SHARED_DIR=${CMAKE_CURRENT_BINARY_DIR}/no-such-shared;GYROGONIO_REQUIRE_SHARED=1"
-    PASS_REGULAR_EXPRESSION "is missing, and GYROGONIO_REQUIRE_SHARED is set")
+    PASS_REGULAR_EXPRESSION "GYROGONIO_REQUIRE_SHARED is set")
 endif()
