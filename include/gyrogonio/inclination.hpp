@@ -43,7 +43,10 @@
 #include <cstdint>
 #include <limits>
 #include <numbers>
+#include <cstddef>
+#include <span>
 #include <sstream>
+#include <stdexcept>
 #include <type_traits>
 
 namespace gyrogonio {
@@ -61,19 +64,24 @@ using ImuSampled = ImuSample<double>;
 
 /// Parameters of the 3-D inclination estimator. Physical and sample-rate independent.
 struct InclinationParams {
-  double tau_acc_s{3.0};            ///< time constant of the inertial-frame accelerometer low-pass. Default 3 s
+  double tau_acc_s{3.0};            ///< time constant of the inertial-frame accelerometer low-pass. Default 3 s (VQF's)
   double rest_filter_tau_s{0.5};    ///< low-pass of the rest test's reference signals. Default 0.5 s
   double rest_gyro_dps{2.0};        ///< rest: |gyro − its low-pass| below this. Default 2 °/s
   double rest_accel_g{0.05};        ///< rest: |acc − its low-pass| below this. Default 0.05 g
   double rest_min_s{1.5};           ///< the rest test must hold this long. Default 1.5 s
   double rest_bias_tau_s{2.0};      ///< at rest the bias approaches the low-passed gyro with this. Default 2 s
-  double bias_motion_tau_s{30.0};   ///< bias from the correction in motion, time constant; 0 = off. Default 30 s
+  double bias_motion_tau_s{10.0};   ///< bias from the correction in motion, time constant; 0 = off. Default 10 s
   double bias_max_dps{5.0};         ///< every bias component stays within ± this (and a rest needs |LP gyro| below it). Default 5 °/s
   double reconverge_s{1.5};         ///< kUncertain is held this long after a saturated gyro sample or a gap. Default 1.5 s
   double max_gap_s{0.25};           ///< a dt above this is a gap (kTimeGap). Default 0.25 s
   double gyro_range_dps{std::numeric_limits<double>::infinity()};  ///< gyro full scale. Default: none
   double accel_range_g{std::numeric_limits<double>::infinity()};   ///< accelerometer full scale. Default: none
   double saturation_margin{0.005};  ///< |x| >= (1 − margin)·range counts as clipped. Default 0.005
+  /// The output is the orientation carried this far ahead by the current rate (negative: back),
+  /// for a sensor whose samples are late on their time stamps (a MEMS filter's group delay; the
+  /// clock skew to a reference system). The state is not changed. Default 0 s (a sensor property:
+  /// docs/six-axis.md measures it for the BROAD IMU).
+  double output_lead_s{0.0};
 
   /// Throws std::invalid_argument naming the parameter, its value and the allowed range.
   void validate(double sample_rate_hz) const {
@@ -113,6 +121,8 @@ struct InclinationParams {
             "> 0 (inf: none)");
     require(std::isfinite(saturation_margin) && saturation_margin >= 0.0 && saturation_margin < 0.5, seg,
             "saturation_margin", saturation_margin, "0 <= saturation_margin < 0.5");
+    require(std::isfinite(output_lead_s) && std::abs(output_lead_s) <= 1.0, seg, "output_lead_s", output_lead_s,
+            "-1 s <= output_lead_s <= 1 s");
   }
 };
 
@@ -149,7 +159,19 @@ struct InclinationState {
   double t_prev_s{0.0};
   double recover_until_s{-std::numeric_limits<double>::infinity()};
   detail::Vec3 last_rate_dps{};
+  detail::Vec3 prev_gyro_dps{};  ///< the last valid gyro sample (the trapezoidal rule's left end)
+  bool have_prev_gyro{false};
 };
+
+/// Sets `o.up` to the unit vector along `up` and the two tilts from it.
+template <class Scalar>
+void set_tilts(InclinationOutput<Scalar>& o, const detail::Vec3& up) noexcept {
+  const double len = detail::norm3(up);
+  const detail::Vec3 u = len > 0.0 ? detail::Vec3{up[0] / len, up[1] / len, up[2] / len} : detail::Vec3{0, 0, 1};
+  for (int i = 0; i < 3; ++i) o.up[i] = static_cast<Scalar>(u[i]);
+  o.tilt_deg = static_cast<Scalar>(std::acos(std::clamp(u[0], -1.0, 1.0)) * 180.0 / std::numbers::pi);
+  o.sagittal_tilt_deg = static_cast<Scalar>(std::atan2(-u[1], u[0]) * 180.0 / std::numbers::pi);
+}
 
 /// 3-D inclination of one segment (see the file comment). Scalar is the type of the samples and of
 /// the outputs; the state is double.
@@ -219,11 +241,20 @@ class InclinationEstimator {
     // Strapdown integration of the bias-corrected rate.
     detail::Vec3 rate{};
     if (gyro_ok) {
-      for (int i = 0; i < 3; ++i) rate[i] = g[i] - s_.bias_dps[i];
+      // Trapezoidal rule: the mean of the interval's two samples (the same in reversed time, which
+      // the offline smoother relies on). After a gap or an invalid sample the current one alone.
+      const bool pair = s_.have_prev_gyro && !(flags & kTimeGap);
+      detail::Vec3 w{};
+      for (int i = 0; i < 3; ++i) {
+        rate[i] = g[i] - s_.bias_dps[i];
+        w[i] = (pair ? 0.5 * (g[i] + s_.prev_gyro_dps[i]) : g[i]) - s_.bias_dps[i];
+      }
       const double k = dt * std::numbers::pi / 180.0;
       s_.q_gyr = detail::quat_normalised(
-          detail::quat_mul(s_.q_gyr, detail::quat_from_rotvec({rate[0] * k, rate[1] * k, rate[2] * k})));
+          detail::quat_mul(s_.q_gyr, detail::quat_from_rotvec({w[0] * k, w[1] * k, w[2] * k})));
+      s_.prev_gyro_dps = g;
     }
+    s_.have_prev_gyro = gyro_ok;
     s_.last_rate_dps = rate;
     const detail::Mat3 r_gyr = detail::quat_matrix(s_.q_gyr);
     s_.rot_lp_out = s_.rot_lp.step(acc_c_, r_gyr);
@@ -334,19 +365,19 @@ class InclinationEstimator {
 
   InclinationOutput<Scalar> output(std::uint32_t flags, const detail::Vec3& rate) const noexcept {
     InclinationOutput<Scalar> o;
-    const detail::Quat q = detail::quat_mul(s_.q_inc, s_.q_gyr);
+    detail::Quat q = detail::quat_mul(s_.q_inc, s_.q_gyr);
+    if (p_.output_lead_s != 0.0) {
+      const double k = p_.output_lead_s * std::numbers::pi / 180.0;
+      q = detail::quat_mul(q, detail::quat_from_rotvec({rate[0] * k, rate[1] * k, rate[2] * k}));
+    }
     const detail::Mat3 m = detail::quat_matrix(q);
     // Up in sensor axes: the third row of the sensor → world matrix.
-    detail::Vec3 up{m[6], m[7], m[8]};
-    const double len = detail::norm3(up);
-    for (auto& x : up) x /= len;
+    const detail::Vec3 up{m[6], m[7], m[8]};
     for (int i = 0; i < 3; ++i) {
-      o.up[i] = static_cast<Scalar>(up[i]);
       o.rate_dps[i] = static_cast<Scalar>(rate[i]);
       o.bias_dps[i] = static_cast<Scalar>(s_.bias_dps[i]);
     }
-    o.tilt_deg = static_cast<Scalar>(std::acos(std::clamp(up[0], -1.0, 1.0)) * 180.0 / std::numbers::pi);
-    o.sagittal_tilt_deg = static_cast<Scalar>(std::atan2(-up[1], up[0]) * 180.0 / std::numbers::pi);
+    set_tilts(o, up);
     o.flags = flags;
     return o;
   }
@@ -359,6 +390,46 @@ class InclinationEstimator {
   double accel_clip_{};
   InclinationState s_{};
 };
+
+/// **Offline** (batch) inclination of a whole recording: the online estimator run forwards and, on
+/// the time-reversed recording (negated rates, reversed output lead), backwards; the output's up is
+/// the normalised sum of the two. Each pass's error comes mostly from its own past (the low-pass lag
+/// of the correction, drift since the last rest), so the two are nearly independent and the sum
+/// roughly halves their variance. Not causal: for recordings, never for a live stream.
+///
+/// `out[i]` gets the forward pass's rate, bias and time/input flags; kUncertain and kInitialising
+/// only where both passes have them, kAtRest where either has it. The samples need increasing times
+/// for the backward pass to see the same intervals; a non-increasing sample is flagged in both.
+/// Allocation free; throws std::invalid_argument when the spans differ in length or a parameter is
+/// out of range.
+template <class Scalar>
+void smooth_inclination(const InclinationParams& p, double sample_rate_hz, std::span<const double> t_s,
+                        std::span<const ImuSample<Scalar>> in, std::span<InclinationOutput<Scalar>> out) {
+  if (t_s.size() != in.size() || out.size() != in.size())
+    throw std::invalid_argument("smooth_inclination: t_s, in and out must have the same length");
+  const std::size_t n = in.size();
+  if (n == 0) return;
+  InclinationEstimator<Scalar> fwd(p, sample_rate_hz);
+  for (std::size_t i = 0; i < n; ++i) out[i] = fwd.update(t_s[i], in[i]);
+  InclinationParams pb = p;
+  pb.output_lead_s = -p.output_lead_s;
+  InclinationEstimator<Scalar> bwd(pb, sample_rate_hz);
+  const double t_end = t_s[n - 1];
+  constexpr std::uint32_t kBoth = kUncertain | kInitialising;
+  for (std::size_t j = 0; j < n; ++j) {
+    const std::size_t i = n - 1 - j;
+    ImuSample<Scalar> r = in[i];
+    r.gx_dps = -r.gx_dps;
+    r.gy_dps = -r.gy_dps;
+    r.gz_dps = -r.gz_dps;
+    const auto b = bwd.update(std::isfinite(t_s[i]) ? t_end - t_s[i] : t_s[i], r);
+    auto& o = out[i];
+    const detail::Vec3 up{double(o.up[0]) + double(b.up[0]), double(o.up[1]) + double(b.up[1]),
+                          double(o.up[2]) + double(b.up[2])};
+    set_tilts(o, up);
+    o.flags = (o.flags & ~kBoth) | (o.flags & b.flags & kBoth) | (b.flags & kAtRest);
+  }
+}
 
 using InclinationEstimatorf = InclinationEstimator<float>;
 using InclinationEstimatord = InclinationEstimator<double>;

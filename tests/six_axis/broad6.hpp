@@ -141,4 +141,18 @@ std::vector<std::array<double, 3>> run_online(const Broad6& b, const gyrogonio::
   return up;
 }
 
+template <class Scalar>
+std::vector<std::array<double, 3>> run_offline(const Broad6& b, const gyrogonio::InclinationParams& p) {
+  std::vector<gyrogonio::ImuSample<Scalar>> in(b.t.size());
+  for (std::size_t i = 0; i < b.t.size(); ++i) {
+    const auto& s = b.imu[i];
+    in[i] = {Scalar(s[0]), Scalar(s[1]), Scalar(s[2]), Scalar(s[3]), Scalar(s[4]), Scalar(s[5])};
+  }
+  std::vector<gyrogonio::InclinationOutput<Scalar>> out(b.t.size());
+  gyrogonio::smooth_inclination<Scalar>(p, b.rate_hz, b.t, in, out);
+  std::vector<std::array<double, 3>> up(b.t.size());
+  for (std::size_t i = 0; i < b.t.size(); ++i) up[i] = {double(out[i].up[0]), double(out[i].up[1]), double(out[i].up[2])};
+  return up;
+}
+
 }  // namespace six_axis_test

@@ -1,6 +1,6 @@
 // Not a test: the table of docs/six-axis.md. Runs the inclination estimator on the ten BROAD
 // trials and prints its RMS beside VQF's and Fusion's published figures.
-//   six_axis_table [KEY=VALUE ...]   (InclinationParams members, for the tuning record)
+//   six_axis_table [--offline] [KEY=VALUE ...]   (InclinationParams members, for the tuning record)
 #include "broad6.hpp"
 
 #include <cstdio>
@@ -11,11 +11,16 @@ using namespace six_axis_test;
 
 int main(int argc, char** argv) {
   gyrogonio::InclinationParams p;
+  bool offline = false;
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
+    if (a == "--offline") {
+      offline = true;
+      continue;
+    }
     const auto eq = a.find('=');
     if (eq == std::string::npos) {
-      std::fprintf(stderr, "usage: six_axis_table [KEY=VALUE ...]\n");
+      std::fprintf(stderr, "usage: six_axis_table [--offline] [KEY=VALUE ...]\n");
       return 2;
     }
     const std::string k = a.substr(0, eq);
@@ -28,6 +33,7 @@ int main(int argc, char** argv) {
     else if (k == "rest_bias_tau_s") p.rest_bias_tau_s = v;
     else if (k == "bias_motion_tau_s") p.bias_motion_tau_s = v;
     else if (k == "bias_max_dps") p.bias_max_dps = v;
+    else if (k == "output_lead_s") p.output_lead_s = v;
     else {
       std::fprintf(stderr, "six_axis_table: unknown parameter %s\n", k.c_str());
       return 2;
@@ -35,11 +41,12 @@ int main(int argc, char** argv) {
   }
   double sum = 0, sum_t = 0, sum_h = 0;
   int n_t = 0, n_h = 0;
-  std::printf("| trial | set | online, moving | online, all rows | VQF online | VQF offline | Fusion |\n");
+  std::printf(offline ? "| trial | set | offline, moving | offline, all rows |" : "| trial | set | online, moving | online, all rows |");
+  std::printf(" VQF online | VQF offline | Fusion |\n");
   std::printf("|---|---|---:|---:|---:|---:|---:|\n");
   for (const auto& t : kTrials) {
     const auto b = load_broad6(broad6_dir() / (std::string(t.file) + ".csv.gz"));
-    const auto s = score(b, run_online<double>(b, p));
+    const auto s = score(b, offline ? run_offline<double>(b, p) : run_online<double>(b, p));
     std::printf("| %.2s | %s | %.2f | %.2f | %.2f | %.2f | %.2f |\n", t.file, t.tuning ? "tuning" : "held out",
                 s.moving_deg, s.all_deg, t.vqf_online_deg, t.vqf_offline_deg, t.fusion_deg);
     std::fflush(stdout);
