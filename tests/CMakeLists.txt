@@ -14,7 +14,7 @@ function(gyrogonio_add_test name)
   catch_discover_tests(${name} DISCOVERY_MODE PRE_TEST)
 endfunction()
 
-foreach(area lib consumer sim cli lcm robust reliability)
+foreach(area lib consumer sim cli lcm robust reliability six_axis)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${area}/CMakeLists.txt)
     add_subdirectory(${area})
   endif()

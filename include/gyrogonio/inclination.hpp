@@ -93,9 +93,10 @@ struct InclinationParams {
     // A second-order low-pass of time constant τ has fc = √2/(2πτ); it must lie below Nyquist.
     const double min_tau = 2.0 * std::numbers::sqrt2 / (2.0 * std::numbers::pi) * dt * 1.01;
     auto tau = [&](const char* name, double v) {
+      if (std::isfinite(v) && v >= min_tau && v <= 3600.0) return;  // the message only when it is needed
       std::ostringstream r;
       r << min_tau << " s (cut-off below Nyquist at " << sample_rate_hz << " Hz) <= " << name << " <= 3600 s";
-      require(std::isfinite(v) && v >= min_tau && v <= 3600.0, seg, name, v, r.str().c_str());
+      require(false, seg, name, v, r.str().c_str());
     };
     tau("tau_acc_s", tau_acc_s);
     tau("rest_filter_tau_s", rest_filter_tau_s);

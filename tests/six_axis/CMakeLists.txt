@@ -1,0 +1,10 @@
+# The 6-axis estimators (include/gyrogonio/inclination.hpp): analytic and real-data tests.
+find_package(ZLIB REQUIRED)  # the BROAD 6-axis trials are read as .csv.gz (Debian: zlib1g-dev)
+gyrogonio_add_test(test_six_axis test_inclination.cpp test_inclination_real.cpp)
+target_link_libraries(test_six_axis PRIVATE ZLIB::ZLIB)
+gyrogonio_add_test(test_six_axis_alloc test_inclination_alloc.cpp)
+
+# Not a test: the table of docs/six-axis.md (six_axis_table [--offline] [KEY=VALUE ...]).
+add_executable(six_axis_table broad6_table.cpp)
+target_link_libraries(six_axis_table PRIVATE gyrogonio::gyrogonio gyrogonio_warnings ZLIB::ZLIB)
+target_compile_definitions(six_axis_table PRIVATE GYROGONIO_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

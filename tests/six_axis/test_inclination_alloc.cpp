@@ -1,0 +1,75 @@
+// InclinationEstimator::update() allocates nothing: a counting global operator new around the hot
+// loop, over a trial that takes every branch (start, rest, motion, saturation, NaN, a gap, time
+// going back). smooth_inclination() writes into the caller's span and allocates nothing either.
+#include "sim6.hpp"
+
+#include "gyrogonio/inclination.hpp"
+
+#include <catch2/catch_template_test_macros.hpp>
+#include <catch2/catch_test_macros.hpp>
+
+#include <atomic>
+#include <cstdlib>
+#include <limits>
+#include <new>
+#include <vector>
+
+#if defined(__GNUC__) && !defined(__clang__)
+#pragma GCC diagnostic ignored "-Wmismatched-new-delete"
+#endif
+
+namespace {
+std::atomic<long> g_allocations{0};
+std::atomic<bool> g_counting{false};
+}  // namespace
+
+void* operator new(std::size_t n) {
+  if (g_counting.load(std::memory_order_relaxed)) g_allocations.fetch_add(1, std::memory_order_relaxed);
+  if (void* p = std::malloc(n == 0 ? 1 : n)) return p;
+  throw std::bad_alloc();
+}
+void operator delete(void* p) noexcept { std::free(p); }
+void operator delete(void* p, std::size_t) noexcept { std::free(p); }
+void* operator new(std::size_t n, const std::nothrow_t&) noexcept {
+  if (g_counting.load(std::memory_order_relaxed)) g_allocations.fetch_add(1, std::memory_order_relaxed);
+  return std::malloc(n == 0 ? 1 : n);
+}
+void operator delete(void* p, const std::nothrow_t&) noexcept { std::free(p); }
+
+TEMPLATE_TEST_CASE("inclination update() and smooth_inclination() allocate nothing", "[six_axis][alloc]", float,
+                   double) {
+  using namespace gyrogonio;
+  six_axis_test::SimSpec s;
+  s.duration_s = 30;
+  s.omega_dps = [](double t) {
+    return detail::Vec3{t < 5 ? 0.0 : 80 * std::sin(t), t < 5 ? 0.0 : 40 * std::cos(0.7 * t), 0.0};
+  };
+  const auto tr = six_axis_test::simulate6(s);
+  InclinationParams p;
+  p.gyro_range_dps = 70;
+  InclinationEstimator<TestType> e(p, 200.0);
+  std::vector<ImuSample<TestType>> in(tr.t.size());
+  std::vector<double> t(tr.t.size());
+  for (std::size_t i = 0; i < tr.t.size(); ++i) {
+    const auto& x = tr.imu[i];
+    in[i] = {TestType(x[0]), TestType(x[1]), TestType(x[2]), TestType(x[3]), TestType(x[4]), TestType(x[5])};
+    t[i] = tr.t[i] + (i > 4000 ? 1.0 : 0.0);
+  }
+  in[3000].ax_g = std::numeric_limits<TestType>::quiet_NaN();
+  std::vector<InclinationOutput<TestType>> out(in.size());
+  std::uint32_t seen = 0;
+  g_allocations = 0;
+  g_counting = true;
+  for (std::size_t i = 0; i < in.size(); ++i) {
+    const auto o = e.update(i == 2000 ? 0.0 : t[i], in[i]);
+    seen |= o.flags;
+  }
+  smooth_inclination<TestType>(p, 200.0, t, in, out);
+  g_counting = false;
+  CHECK(g_allocations == 0);
+  CHECK((seen & kAtRest) != 0);
+  CHECK((seen & kGyroSaturated) != 0);
+  CHECK((seen & kInputNonFinite) != 0);
+  CHECK((seen & kTimeGap) != 0);
+  CHECK((seen & kTimeNonIncreasing) != 0);
+}
