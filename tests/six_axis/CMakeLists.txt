@@ -8,3 +8,11 @@ gyrogonio_add_test(test_six_axis_alloc test_inclination_alloc.cpp)
 add_executable(six_axis_table broad6_table.cpp)
 target_link_libraries(six_axis_table PRIVATE gyrogonio::gyrogonio gyrogonio_warnings ZLIB::ZLIB)
 target_compile_definitions(six_axis_table PRIVATE GYROGONIO_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+
+# `gyrogonio segment` and `eval --segment` on real trials, scored independently with awk.
+if(TARGET gyrogonio)
+  add_test(NAME six_axis_segment_cli
+           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/segment_cli.sh $<TARGET_FILE:gyrogonio>
+                   ${PROJECT_SOURCE_DIR}/../shared/real-data ${CMAKE_CURRENT_BINARY_DIR}/segment_cli)
+  set_tests_properties(six_axis_segment_cli PROPERTIES SKIP_RETURN_CODE 77)
+endif()

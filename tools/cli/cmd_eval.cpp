@@ -2,6 +2,7 @@
 // paper's summary tables, paired t-tests; optionally one JSON line per trial for `summarize`.
 #include "cli/common.hpp"
 #include "cli/results.hpp"
+#include "cli/segment.hpp"
 #include "cli/tables.hpp"
 #include "io/output.hpp"
 
@@ -28,6 +29,8 @@ struct EvalOptions {
   InputOptions in;
   MethodOptions params;
   std::string config;
+  bool segment{false};          ///< single-segment trials, scored against ref_up_* or ref_tilt_deg
+  double output_lead_s{0.0};    ///< --segment: InclinationParams::output_lead_s
 };
 
 namespace {
@@ -148,9 +151,31 @@ void setup_eval(CLI::App& app) {
   add_input_options(sub, o->in);
   add_method_options(sub, o->params);
   add_config_option(sub, o->config);
-  sub->callback([sub, o] {
+  auto* methods_opt = sub->get_option("--methods");
+  sub->add_flag("--segment", o->segment,
+                "Single-segment trials (`gyrogonio segment` input) scored against ref_up_x,ref_up_y,ref_up_z "
+                "(angle between the up vectors) or ref_tilt_deg; methods inclination, inclination-offline, robust "
+                "(default: the first two for 6-axis files, robust for planar); RMS over rows with movement == 1 "
+                "and over all rows")
+      ->group("Single segment (docs/six-axis.md)");
+  sub->add_option("--output-lead-s", o->output_lead_s,
+                  "--segment: carry the inclination output this far ahead (the sensor's delay; BROAD's IMU: 0.004)")
+      ->capture_default_str()->group("Single segment (docs/six-axis.md)");
+  sub->callback([sub, o, methods_opt] {
     apply_config(sub, o->config);
     o->in.max_gap_s = o->params.seg.max_gap_s;
+    if (o->segment) {
+      SegmentEvalOptions so;
+      so.trials = o->trials;
+      if (methods_opt->count() > 0) so.methods = o->methods;
+      so.format = o->format;
+      so.output = o->output;
+      so.sample_rate_hz = o->params.sample_rate_hz;
+      so.incl.output_lead_s = o->output_lead_s;
+      so.incl.max_gap_s = o->params.seg.max_gap_s;
+      run_guarded([&] { run_eval_segment(so); });
+      return;
+    }
     run_guarded([&] { run_eval(*o); });
   });
 }
