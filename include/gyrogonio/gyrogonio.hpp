@@ -8,6 +8,8 @@
 #include "gyrogonio/accel_only.hpp"
 #include "gyrogonio/butterworth.hpp"
 #include "gyrogonio/eval.hpp"
+#include "gyrogonio/hinge.hpp"
+#include "gyrogonio/inclination.hpp"
 #include "gyrogonio/knee.hpp"
 #include "gyrogonio/methods.hpp"
 #include "gyrogonio/nuller.hpp"
