@@ -217,6 +217,55 @@ inline HingeAxes identify_hinge_axes(std::span<const std::array<double, 3>> thig
   return detail::hinge_result(x, cost, n);
 }
 
+/// One cluster's hinge plane: its hinge axis j (unit), and in the plane perpendicular to it the
+/// cluster's x axis projected (a; y's when x is within 1° of j) and b = j × a. Knee flexion about
+/// the hinge is then the planar rule of conventions.md on each cluster's projection onto its plane:
+///
+///     tilt_k = atan2(−up·b_k, up·a_k),   knee = tilt_shank − tilt_thigh   (+ the mounting offset),
+///
+/// where up is the world up in the cluster's axes (InclinationEstimator). The shank's rotation
+/// relative to the thigh about the hinge turns the in-plane part of up by the same angle in
+/// either cluster, and keeps its part along the axis; the heading, unobservable without a
+/// magnetometer, is not needed. For boards mounted in the sagittal plane (j = z) this is exactly
+/// the planar tilt. Singular when the hinge is vertical (up along j): flagged by up_in_plane().
+struct HingePlane {
+  std::array<double, 3> j{0.0, 0.0, 1.0};
+  std::array<double, 3> a{1.0, 0.0, 0.0};
+  std::array<double, 3> b{0.0, 1.0, 0.0};
+
+  static HingePlane from_axis(const std::array<double, 3>& axis) noexcept {
+    HingePlane h;
+    const double n = detail::norm3(axis);
+    if (!(n > 0.0) || !std::isfinite(n)) return h;
+    h.j = {axis[0] / n, axis[1] / n, axis[2] / n};
+    detail::Vec3 x{1.0, 0.0, 0.0};
+    if (std::abs(h.j[0]) > std::cos(3.14159265358979323846 / 180.0)) x = {0.0, 1.0, 0.0};
+    const double d = detail::dot3(x, h.j);
+    detail::Vec3 a{x[0] - d * h.j[0], x[1] - d * h.j[1], x[2] - d * h.j[2]};
+    const double na = detail::norm3(a);
+    h.a = {a[0] / na, a[1] / na, a[2] / na};
+    h.b = detail::cross3(h.j, h.a);
+    return h;
+  }
+  /// The cluster's tilt in its hinge plane, degrees.
+  double tilt_deg(const std::array<double, 3>& up) const noexcept {
+    return std::atan2(-detail::dot3(up, b), detail::dot3(up, a)) * 180.0 / 3.14159265358979323846;
+  }
+  /// Length of up's projection onto the plane (1 = hinge horizontal; near 0 the tilt is undefined).
+  double up_in_plane(const std::array<double, 3>& up) const noexcept {
+    const double p = detail::dot3(up, a), q = detail::dot3(up, b);
+    return std::sqrt(p * p + q * q);
+  }
+  /// The cluster's rate about its hinge axis, °/s.
+  double rate_dps(const std::array<double, 3>& gyro_dps) const noexcept { return detail::dot3(gyro_dps, j); }
+};
+
+/// Knee flexion about the hinge (degrees, wrapped to ±180°), before any mounting offset is removed.
+inline double hinge_knee_deg(const HingePlane& thigh, const std::array<double, 3>& thigh_up, const HingePlane& shank,
+                             const std::array<double, 3>& shank_up) noexcept {
+  return std::remainder(shank.tilt_deg(shank_up) - thigh.tilt_deg(thigh_up), 360.0);
+}
+
 /// Online hinge-axis estimator with a fixed buffer of Capacity informative sample pairs.
 template <std::size_t Capacity = 1024>
 class HingeAxisEstimator {

@@ -1,6 +1,6 @@
 # The 6-axis estimators (include/gyrogonio/inclination.hpp): analytic and real-data tests.
 find_package(ZLIB REQUIRED)  # the BROAD 6-axis trials are read as .csv.gz (Debian: zlib1g-dev)
-gyrogonio_add_test(test_six_axis test_inclination.cpp test_inclination_real.cpp test_hinge.cpp)
+gyrogonio_add_test(test_six_axis test_inclination.cpp test_inclination_real.cpp test_hinge.cpp test_hinge_knee.cpp)
 target_link_libraries(test_six_axis PRIVATE ZLIB::ZLIB)
 gyrogonio_add_test(test_six_axis_alloc test_inclination_alloc.cpp)
 
