@@ -11,6 +11,8 @@
 #include "gyrogonio/calibration.hpp"
 #include "gyrogonio/concepts.hpp"
 #include "gyrogonio/eval.hpp"
+#include "gyrogonio/hinge.hpp"
+#include "gyrogonio/inclination.hpp"
 #include "gyrogonio/knee.hpp"
 #include "gyrogonio/method_table.hpp"
 #include "gyrogonio/methods.hpp"
