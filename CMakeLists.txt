@@ -11,6 +11,7 @@ option(GYROGONIO_BUILD_LCM "Build the LCM bridge (needs LCM 1.5.3 from the proje
 option(GYROGONIO_BUILD_BENCH "Build the Google Benchmark benchmarks" OFF)
 option(GYROGONIO_INSTALL "Generate the install target" ${PROJECT_IS_TOP_LEVEL})
 option(GYROGONIO_WARNINGS_AS_ERRORS "Treat compiler warnings as errors" OFF)
+option(GYROGONIO_BUILD_PYTHON "Build the Python extension (pip install . sets it; needs nanobind)" OFF)
 
 find_package(Eigen3 3.4 CONFIG)
 if(NOT Eigen3_FOUND)
@@ -60,6 +61,9 @@ if(GYROGONIO_BUILD_TESTS)
 endif()
 if(GYROGONIO_BUILD_BENCH)
   add_subdirectory(bench)
+endif()
+if(GYROGONIO_BUILD_PYTHON)
+  add_subdirectory(python)
 endif()
 
 # --- install / package -------------------------------------------------------

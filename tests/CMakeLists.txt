@@ -28,3 +28,12 @@ if(TARGET gyrogonio AND GYROGONIO_LCM_FOUND AND TARGET gyrogonio_bridge)
            COMMAND ${GYROGONIO_LCM_PYTHON} ${PROJECT_SOURCE_DIR}/scripts/check-outputs ${PROJECT_BINARY_DIR})
   set_tests_properties(outputs_unchanged PROPERTIES TIMEOUT 600 RUN_SERIAL TRUE)
 endif()
+
+# The Python package (pyproject.toml, python/): pip-installed into a fresh venv and checked against the
+# command line. Not in the sanitizer build (pip builds the extension with its own flags).
+if(TARGET gyrogonio AND NOT CMAKE_CXX_FLAGS MATCHES "sanitize")
+  add_test(NAME python_package
+           COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/python/run.sh $<TARGET_FILE:gyrogonio> ${PROJECT_SOURCE_DIR}
+                   ${CMAKE_CURRENT_BINARY_DIR}/python)
+  set_tests_properties(python_package PROPERTIES TIMEOUT 1200 LABELS python)
+endif()

@@ -1,0 +1,18 @@
+#!/usr/bin/env bash
+# The Python package from the source tree into a fresh venv, then tests/python/test_package.py against
+# the command line. ctest runs it as `python_package` (not in the sanitizer build: the extension is
+# built by pip, not by that preset).
+#   tests/python/run.sh GYROGONIO_BINARY SOURCE_DIR WORK_DIR
+set -euo pipefail
+bin=$1 src=$2 work=$3
+rm -rf "$work"
+mkdir -p "$work"
+python3 -m venv "$work/venv"
+py="$work/venv/bin/python"
+"$py" -m pip install -q --disable-pip-version-check numpy pandas
+# pip builds the extension with scikit-build-core and nanobind (from PyPI, in an isolated build env).
+"$py" -m pip install -q --disable-pip-version-check "$src"
+cd "$work"   # so that `import gyrogonio` is the installed package, not the source folder
+"$py" -c "import gyrogonio, sys; print('gyrogonio', gyrogonio.__version__, 'from', gyrogonio.__file__)"
+"$py" -c "import gyrogonio; help(gyrogonio.estimate)" | grep -q "robust_tau_motion_s"
+exec "$py" "$src/tests/python/test_package.py" "$bin" "$src"
