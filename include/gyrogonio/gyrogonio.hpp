@@ -17,4 +17,5 @@
 #include "gyrogonio/resetter.hpp"
 #include "gyrogonio/sample.hpp"
 #include "gyrogonio/segment.hpp"
+#include "gyrogonio/six_axis_knee.hpp"
 #include "gyrogonio/tilt.hpp"

@@ -7,6 +7,7 @@
 // within 0.2° of the aligned boards, hinge axes within 2° of the truth, for at least 20 seeds.
 #include "gyrogonio/hinge.hpp"
 #include "gyrogonio/inclination.hpp"
+#include "gyrogonio/six_axis_knee.hpp"
 
 #include <catch2/catch_test_macros.hpp>
 
@@ -184,3 +185,73 @@ TEST_CASE("knee about the identified hinge: random mountings match aligned board
               "%.3f deg, aligned boards vs truth worst %.3f deg\n",
               worst_rms, worst_axis, worst_truth);
 }
+
+TEST_CASE("SixAxisKnee: online axes and alignment at random mountings", "[six_axis][hinge]") {
+  const dq::Mat3 eye{1, 0, 0, 0, 1, 0, 0, 0, 1};
+  double worst = 0, worst_stated = 0, worst_vel = 0;
+  for (unsigned seed = 31; seed <= 50; ++seed) {
+    std::mt19937 rng(seed);
+    std::uniform_real_distribution<double> ph(0, 2 * kPi);
+    const Motion mo{ph(rng), ph(rng), ph(rng), ph(rng)};
+    auto lateral_z = [](dq::Mat3 m) {
+      if (dq::mat_t_vec(m, {0, 0, 1})[2] >= 0) return m;
+      for (int r = 0; r < 3; ++r) {
+        m[3 * r + 1] = -m[3 * r + 1];
+        m[3 * r + 2] = -m[3 * r + 2];
+      }
+      return m;
+    };
+    const dq::Mat3 m1 = lateral_z(dq::quat_matrix(random_quat(rng))), m2 = lateral_z(dq::quat_matrix(random_quat(rng)));
+    const Boards aligned = measure(mo, eye, eye, seed, 40);
+    const Boards mounted = measure(mo, m1, m2, seed, 40);
+    SixAxisKneeParams pa;
+    pa.thigh_hinge_axis = pa.shank_hinge_axis = std::array<double, 3>{0, 0, 1};
+    pa.align_at_start = true;
+    SixAxisKneeParams pm;
+    pm.align_at_start = true;
+    SixAxisKneeParams ps = pm;  // the true axes, stated
+    ps.thigh_hinge_axis = dq::mat_t_vec(m1, {0, 0, 1});
+    ps.shank_hinge_axis = dq::mat_t_vec(m2, {0, 0, 1});
+    SixAxisKnee<double> ka(pa, kRate), km(pm, kRate), kst(ps, kRate);
+    double s = 0, s2 = 0, sv = 0;
+    long n = 0;
+    bool uncertain_before = false;
+    for (std::size_t i = 0; i < aligned.thigh.size(); ++i) {
+      const double t = static_cast<double>(i) / kRate;
+      const auto oa = ka.update(t, aligned.thigh[i], aligned.shank[i]);
+      const auto om = km.update(t, mounted.thigh[i], mounted.shank[i]);
+      const auto os = kst.update(t, mounted.thigh[i], mounted.shank[i]);
+      if (t < 3) uncertain_before |= (om.flags & kUncertain) != 0 && !om.axes_known;
+      if (t < 15) continue;  // the online axes: first estimate within the first cycles, then refined
+      s += std::pow(om.knee_deg - oa.knee_deg, 2);
+      s2 += std::pow(os.knee_deg - oa.knee_deg, 2);
+      const double h = 1e-4;  // true knee rate by a central difference
+      sv += std::pow(om.knee_vel_dps - (mo.knee(t + h) - mo.knee(t - h)) / (2 * h) * 180 / kPi, 2);
+      ++n;
+    }
+    const double rms = std::sqrt(s / static_cast<double>(n)), rms_stated = std::sqrt(s2 / static_cast<double>(n));
+    const double rms_vel = std::sqrt(sv / static_cast<double>(n));
+    CAPTURE(seed, rms, rms_stated, rms_vel);
+    CHECK(uncertain_before);  // no axes yet: said so
+    CHECK(rms < 0.2);
+    CHECK(rms_stated < 0.05);
+    CHECK(rms_vel < 1.0);  // gyro noise 0.1 °/s per axis, bias removed by the inclination estimator
+    worst = std::max(worst, rms);
+    worst_stated = std::max(worst_stated, rms_stated);
+    worst_vel = std::max(worst_vel, rms_vel);
+  }
+  std::printf("SixAxisKnee, 20 random mountings, t >= 15 s: online axes %.3f deg, stated true axes %.3f deg RMS "
+              "vs aligned boards; knee rate vs truth %.3f deg/s\n",
+              worst, worst_stated, worst_vel);
+  // parameters
+  SixAxisKneeParams bad;
+  bad.thigh_hinge_axis = std::array<double, 3>{0, 0, 0};
+  bad.shank_hinge_axis = std::array<double, 3>{0, 0, 1};
+  CHECK_THROWS_AS((SixAxisKnee<double>(bad, kRate)), std::invalid_argument);
+  bad.thigh_hinge_axis = std::array<double, 3>{0, 0, 1};
+  bad.shank_hinge_axis.reset();
+  CHECK_THROWS_AS((SixAxisKnee<double>(bad, kRate)), std::invalid_argument);
+}
+
+template class gyrogonio::SixAxisKnee<float>;
+template class gyrogonio::SixAxisKnee<double>;
