@@ -394,8 +394,9 @@ class InclinationEstimator {
 
 /// **Offline** (batch) inclination of a whole recording: the online estimator run forwards and, on
 /// the time-reversed recording (negated rates, reversed output lead), backwards; the output's up is
-/// the normalised sum of the two. Each pass's error comes mostly from its own past (the low-pass lag
-/// of the correction, drift since the last rest), so the two are nearly independent and the sum
+/// the normalised sum of the two — or the one pass that is not kUncertain where the other is (its
+/// start, after a gap or saturation). Each pass's error comes mostly from its own past (the low-pass
+/// lag of the correction, drift since the last rest), so the two are nearly independent and the sum
 /// roughly halves their variance. Not causal: for recordings, never for a live stream.
 ///
 /// `out[i]` gets the forward pass's rate, bias and time/input flags; kUncertain and kInitialising
@@ -415,7 +416,10 @@ void smooth_inclination(const InclinationParams& p, double sample_rate_hz, std::
   InclinationParams pb = p;
   pb.output_lead_s = -p.output_lead_s;
   InclinationEstimator<Scalar> bwd(pb, sample_rate_hz);
-  const double t_end = t_s[n - 1];
+  double t_end = -std::numeric_limits<double>::infinity();  // the latest finite time
+  for (std::size_t i = 0; i < n; ++i) {
+    if (std::isfinite(t_s[i])) t_end = std::max(t_end, t_s[i]);
+  }
   constexpr std::uint32_t kBoth = kUncertain | kInitialising;
   for (std::size_t j = 0; j < n; ++j) {
     const std::size_t i = n - 1 - j;
@@ -425,8 +429,12 @@ void smooth_inclination(const InclinationParams& p, double sample_rate_hz, std::
     r.gz_dps = -r.gz_dps;
     const auto b = bwd.update(std::isfinite(t_s[i]) ? t_end - t_s[i] : t_s[i], r);
     auto& o = out[i];
-    const detail::Vec3 up{double(o.up[0]) + double(b.up[0]), double(o.up[1]) + double(b.up[1]),
-                          double(o.up[2]) + double(b.up[2])};
+    // Where one pass is uncertain (starting, after a gap or saturation) and the other is not, the
+    // certain one alone; otherwise the sum.
+    const bool fu = (o.flags & kUncertain) != 0, bu = (b.flags & kUncertain) != 0;
+    const double wf = (fu && !bu) ? 0.0 : 1.0, wb = (bu && !fu) ? 0.0 : 1.0;
+    const detail::Vec3 up{wf * double(o.up[0]) + wb * double(b.up[0]), wf * double(o.up[1]) + wb * double(b.up[1]),
+                          wf * double(o.up[2]) + wb * double(b.up[2])};
     set_tilts(o, up);
     o.flags = (o.flags & ~kBoth) | (o.flags & b.flags & kBoth) | (b.flags & kAtRest);
   }

@@ -322,8 +322,13 @@ TEST_CASE("inclination: the offline smoother beats the online pass on the same m
   e_off = std::sqrt(e_off / double(tr.t.size()));
   CAPTURE(e_on, e_off);
   CHECK(e_off < 0.8 * e_on);
-  // the start, uncertain online, is settled offline (the backward pass has converged there)
+  // the start, uncertain online, is settled offline: the backward pass alone, converged there
   CHECK((off.front().flags & kUncertain) == 0);
+  CHECK((on[100].flags & kUncertain) != 0);
+  const double start_on = angle_deg(up_of(on[100]), tr.up[100]), start_off = angle_deg(up_of(off[100]), tr.up[100]);
+  CAPTURE(start_on, start_off);
+  CHECK(start_off < 0.5);
+  CHECK(start_on > 2 * start_off);
   std::vector<InclinationOutput<double>> short_out(3);
   CHECK_THROWS_AS(smooth_inclination<double>(InclinationParams{}, 200.0, tr.t, in, short_out), std::invalid_argument);
 }
