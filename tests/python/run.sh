@@ -7,7 +7,10 @@ set -euo pipefail
 bin=$1 src=$2 work=$3
 rm -rf "$work"
 mkdir -p "$work"
-python3 -m venv "$work/venv"
+# Debian's Python (scripts/install-deps installs python3-venv and python3-dev for the headers).
+python=/usr/bin/python3
+[ -x "$python" ] || python=python3
+"$python" -m venv "$work/venv"
 py="$work/venv/bin/python"
 "$py" -m pip install -q --disable-pip-version-check numpy pandas
 # pip builds the extension with scikit-build-core and nanobind (from PyPI, in an isolated build env).

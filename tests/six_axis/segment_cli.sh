@@ -11,7 +11,13 @@ set -euo pipefail
 g=$1 real=$2 work=$3
 mkdir -p "$work"
 fail() { echo "FAIL: $*" >&2; exit 1; }
-if [[ ! -d $real/broad-6axis ]]; then echo "skip: $real/broad-6axis not present"; exit 77; fi
+if [[ ! -d $real/broad-6axis ]]; then
+  # tests/shared_data.hpp's rule: skip where ../shared is absent, fail when .ci/run requires it.
+  if [[ -n ${GYROGONIO_REQUIRE_SHARED:-} && ${GYROGONIO_REQUIRE_SHARED} != 0 ]]; then
+    echo "FAIL: $real/broad-6axis is missing, and GYROGONIO_REQUIRE_SHARED is set"; exit 1
+  fi
+  echo "skip: $real/broad-6axis not present"; exit 77
+fi
 
 # RMS (deg) of the angle between segment's up (columns 5-7) and the trial's ref_up (12-14), movement (15) == 1.
 score() {  # segment-output trial

@@ -7,6 +7,7 @@
 // seven are held out. output_lead_s = 4 ms is this IMU's delay against the optical clock, measured on
 // the same tuning trials (docs/six-axis.md): a property of the sensor, not a library default.
 #include "broad6.hpp"
+#include "shared_data.hpp"
 
 #include <catch2/catch_test_macros.hpp>
 
@@ -25,7 +26,7 @@ gyrogonio::InclinationParams broad_params() {
 }  // namespace
 
 TEST_CASE("BROAD 6-axis: inclination RMS per trial at or below VQF online, mean <= 0.6 deg", "[six_axis][real]") {
-  if (!std::filesystem::exists(broad6_dir())) SKIP("../shared/real-data/broad-6axis not present");
+  (void)test::real_data_or_skip("broad-6axis");  // skips, or fails in CI (tests/shared_data.hpp)
   double sum_on = 0, sum_off = 0, sum_plain = 0;
   for (const auto& t : kTrials) {
     const auto path = broad6_dir() / (std::string(t.file) + ".csv.gz");
@@ -62,7 +63,7 @@ TEST_CASE("BROAD 6-axis: inclination RMS per trial at or below VQF online, mean 
 }
 
 TEST_CASE("BROAD 6-axis: float and double agree on a real trial", "[six_axis][real]") {
-  if (!std::filesystem::exists(broad6_dir())) SKIP("../shared/real-data/broad-6axis not present");
+  (void)test::real_data_or_skip("broad-6axis");  // skips, or fails in CI (tests/shared_data.hpp)
   const Broad6 b = load_broad6(broad6_dir() / "21_undisturbed_fast_combined.csv.gz");
   const Score d = score(b, run_online<double>(b, broad_params()));
   const Score f = score(b, run_online<float>(b, broad_params()));
