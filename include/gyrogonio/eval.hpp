@@ -210,17 +210,47 @@ inline TTest paired_ttest(std::span<const double> a, std::span<const double> b) 
 /// The first sample has no predecessor and is NaN, as is any sample whose
 /// dt is not positive or whose quotient is not finite (a NaN in the difference, or a
 /// step so short that it overflows); the statistics above skip NaN, so no value is invented.
+/// VelocityDiff::kCentral instead takes (a[k+1] − a[k−1]) / (t[k+1] − t[k−1]) at every inner sample
+/// and the backward difference at the last: no half-sample lag (eq. (10)'s backward difference is
+/// exact for a straight line but half a sample late: for a quadratic angle it is off by half the
+/// second derivative times dt, where the central one is exact), for offline evaluation only (it
+/// looks one sample ahead).
 /// @throws std::invalid_argument if sizes differ.
-inline std::vector<double> difference_velocity(std::span<const double> t_s, std::span<const double> angle) {
+enum class VelocityDiff { kBackward, kCentral };
+
+inline std::vector<double> difference_velocity(std::span<const double> t_s, std::span<const double> angle,
+                                               VelocityDiff kind = VelocityDiff::kBackward) {
   detail::require_same_size("difference_velocity", "t_s", t_s.size(), "angle", angle.size());
   std::vector<double> v(angle.size(), detail::kNaN);
-  for (std::size_t k = 1; k < angle.size(); ++k) {
-    const double dt = t_s[k] - t_s[k - 1];
+  const std::size_t n = angle.size();
+  for (std::size_t k = 1; k < n; ++k) {
+    const bool central = kind == VelocityDiff::kCentral && k + 1 < n;
+    const std::size_t a = k - 1, b = central ? k + 1 : k;
+    const double dt = t_s[b] - t_s[a];
     if (!(dt > 0.0)) continue;
-    const double q = (angle[k] - angle[k - 1]) / dt;
+    const double q = (angle[b] - angle[a]) / dt;
     if (std::isfinite(q)) v[k] = q;
   }
   return v;
+}
+
+/// Holm's step-down adjustment of a family of p-values (Holm, Scand. J. Statist. 6:65–70, 1979):
+/// sorted ascending, p_(i) becomes max over j <= i of min(1, (m − j + 1) p_(j)), m the number of
+/// finite p-values; NaN stays NaN and does not count. Returned in the input's order.
+inline std::vector<double> holm_adjust(std::span<const double> p) {
+  std::vector<std::size_t> idx;
+  for (std::size_t i = 0; i < p.size(); ++i) {
+    if (std::isfinite(p[i])) idx.push_back(i);
+  }
+  std::stable_sort(idx.begin(), idx.end(), [&](std::size_t a, std::size_t b) { return p[a] < p[b]; });
+  std::vector<double> out(p.begin(), p.end());
+  const double m = static_cast<double>(idx.size());
+  double running = 0.0;
+  for (std::size_t j = 0; j < idx.size(); ++j) {
+    running = std::max(running, std::min(1.0, (m - static_cast<double>(j)) * p[idx[j]]));
+    out[idx[j]] = running;
+  }
+  return out;
 }
 
 struct Reference {
@@ -230,7 +260,7 @@ struct Reference {
 
 /// The paper's goniometer processing (section 3.1): a Butterworth low-pass
 /// (2nd order, 2.5 Hz by default) run forwards and backwards to cancel its
-/// phase, then eq. (10). The sample rate for the design is 1 / median(dt), the
+/// phase, then eq. (10) (or the central difference, `velocity`). The sample rate for the design is 1 / median(dt), the
 /// median being indifferent to occasional jitter or gaps. Each contiguous
 /// finite run of the angle is filtered on its own (sosfiltfilt edge handling
 /// at both ends of the run) and NaN samples stay NaN.
@@ -238,7 +268,8 @@ struct Reference {
 ///         increasing time stamps give no sample rate, or (from the design) if
 ///         order or cutoff_hz are out of range.
 inline Reference process_reference(std::span<const double> t_s, std::span<const double> angle_deg,
-                                   double cutoff_hz = 2.5, int order = 2) {
+                                   double cutoff_hz = 2.5, int order = 2,
+                                   VelocityDiff velocity = VelocityDiff::kBackward) {
   detail::require_same_size("process_reference", "t_s", t_s.size(), "angle_deg", angle_deg.size());
   std::vector<double> dt;
   dt.reserve(t_s.size());
@@ -254,7 +285,7 @@ inline Reference process_reference(std::span<const double> t_s, std::span<const 
   const Sos sos = butterworth_lowpass(order, cutoff_hz, 1.0 / median);
   Reference r;
   r.angle_deg = detail::sosfiltfilt_runs(sos, angle_deg);
-  r.velocity_dps = difference_velocity(t_s, r.angle_deg);
+  r.velocity_dps = difference_velocity(t_s, r.angle_deg, velocity);
   return r;
 }
 

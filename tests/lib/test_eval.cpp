@@ -153,6 +153,43 @@ TEST_CASE("difference_velocity is eq. (10) with each sample's own dt", "[eval]")
   REQUIRE_THROWS_WITH(gyrogonio::difference_velocity(t, std::vector<double>{1.0}), ContainsSubstring("t_s"));
 }
 
+TEST_CASE("the central difference is exact on a quadratic where eq. (10) lags half a sample", "[eval]") {
+  // a(t) = 3 t^2 at irregular but symmetric-enough steps: the central quotient over [t-h1, t+h2] of a
+  // quadratic is exact at the midpoint of the interval; with equal steps that is the sample itself.
+  std::vector<double> t, a;
+  for (int k = 0; k <= 100; ++k) {
+    t.push_back(0.01 * k);
+    a.push_back(3.0 * t.back() * t.back());
+  }
+  const auto back = gyrogonio::difference_velocity(t, a);
+  const auto cent = gyrogonio::difference_velocity(t, a, gyrogonio::VelocityDiff::kCentral);
+  CHECK(std::isnan(cent[0]));
+  for (int k = 1; k < 100; ++k) {
+    const double truth = 6.0 * t[static_cast<std::size_t>(k)];
+    CHECK_THAT(cent[static_cast<std::size_t>(k)], WithinAbs(truth, 1e-9));
+    // backward: 6 t - 3 dt, i.e. the derivative half a sample earlier
+    CHECK_THAT(back[static_cast<std::size_t>(k)], WithinAbs(truth - 3.0 * 0.01, 1e-9));
+  }
+  CHECK_THAT(cent[100], WithinAbs(back[100], 0.0));  // the last sample falls back to eq. (10)
+  // The backward default is unchanged, bit for bit.
+  const auto dflt = gyrogonio::difference_velocity(t, a, gyrogonio::VelocityDiff::kBackward);
+  CHECK(std::equal(back.begin() + 1, back.end(), dflt.begin() + 1));
+}
+
+TEST_CASE("holm_adjust: Holm's step-down p-values", "[eval]") {
+  // Sorted 0.005, 0.01, 0.03, 0.04 (m = 4): 0.02, max(0.02, 0.03), max(0.03, 0.06), max(0.06, 0.04).
+  const std::vector<double> p{0.01, 0.04, 0.03, 0.005, kNaN};
+  const auto q = gyrogonio::holm_adjust(p);
+  REQUIRE(q.size() == 5);
+  CHECK_THAT(q[0], WithinAbs(0.03, 1e-15));
+  CHECK_THAT(q[1], WithinAbs(0.06, 1e-15));
+  CHECK_THAT(q[2], WithinAbs(0.06, 1e-15));
+  CHECK_THAT(q[3], WithinAbs(0.02, 1e-15));
+  CHECK(std::isnan(q[4]));
+  CHECK(gyrogonio::holm_adjust(std::vector<double>{0.6, 0.7})[0] == 1.0);  // capped at 1
+  CHECK(gyrogonio::holm_adjust(std::vector<double>{}).empty());
+}
+
 TEST_CASE("process_reference: zero-phase 2nd-order 2.5 Hz, then eq. (10)", "[eval][golden]") {
   SECTION("agrees with scipy on a jittered record with a NaN gap") {
     const auto r = gyrogonio::process_reference(golden::kRefTime, golden::kRefAngle);
