@@ -37,3 +37,11 @@ if(TARGET gyrogonio AND NOT CMAKE_CXX_FLAGS MATCHES "sanitize")
                    ${CMAKE_CURRENT_BINARY_DIR}/python)
   set_tests_properties(python_package PROPERTIES TIMEOUT 1200 LABELS python)
 endif()
+
+# Every command output the README shows (a block starting `$ $G ...` or after `<!-- output-of: ... -->`)
+# is what the command prints today (tests/readme/check_readme.py): its figures cannot drift.
+if(TARGET gyrogonio)
+  add_test(NAME readme_outputs
+           COMMAND python3 ${CMAKE_CURRENT_SOURCE_DIR}/readme/check_readme.py $<TARGET_FILE:gyrogonio>
+                   ${PROJECT_SOURCE_DIR} README.md)
+endif()
