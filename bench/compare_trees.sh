@@ -1,0 +1,26 @@
+#!/usr/bin/env bash
+# Instructions per knee sample of every method, two trees of the library side by side, counted by
+# callgrind (independent of the machine's load; a proxy for time, not time itself).
+#   bench/compare_trees.sh OLD_REV [NEW_INCLUDE_DIR]     e.g. bench/compare_trees.sh d892163
+# Builds bench/instr_count.cpp against `git archive OLD_REV include` and against include/ (or the
+# given folder), runs each method over 50 000 and 100 000 samples and prints the difference per sample
+# (so the set-up is not counted) and the ratio new / old.
+set -euo pipefail
+here=$(cd "$(dirname "$0")/.." && pwd)
+old_rev=$1
+new_inc=${2:-$here/include}
+work=$(mktemp -d)
+trap 'rm -rf "$work"' EXIT
+mkdir -p "$work/old"
+git -C "$here" archive "$old_rev" include | tar -x -C "$work/old"
+for tree in old new; do
+  inc=$([[ $tree = old ]] && echo "$work/old/include" || echo "$new_inc")
+  g++ -std=c++20 -O3 -DNDEBUG -I "$inc" -I /usr/include/eigen3 "$here/bench/instr_count.cpp" -o "$work/ic_$tree"
+done
+ir() { valgrind --tool=callgrind --callgrind-out-file=/dev/null "$@" 2>&1 | grep -o "Collected : [0-9]*" | grep -o "[0-9]*$"; }
+printf "%-8s %14s %14s %8s\n" method old_ir/sample new_ir/sample ratio
+for m in A B C D E F acc robust batchF; do
+  o1=$(ir "$work/ic_old" $m 50000); o2=$(ir "$work/ic_old" $m 100000)
+  n1=$(ir "$work/ic_new" $m 50000); n2=$(ir "$work/ic_new" $m 100000)
+  python3 -c "o=($o2-$o1)/50000; n=($n2-$n1)/50000; print(f'{\"$m\":<8} {o:14.1f} {n:14.1f} {n/o:8.4f}')"
+done

@@ -1,0 +1,44 @@
+// SPDX-License-Identifier: MIT
+// Instruction counts of one method over a fixed synthetic trial, for comparing two trees of the
+// library independently of the machine's load (run under `valgrind --tool=callgrind` or
+// `perf stat -e instructions`; bench/compare_trees.sh builds it against two checkouts).
+//   instr_count METHOD SAMPLES   (METHOD: A..F, acc, robust, batchF)
+#include <gyrogonio/batch.hpp>
+#include <gyrogonio/methods.hpp>
+
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <string>
+#include <vector>
+
+int main(int argc, char** argv) {
+  if (argc != 3) return 2;
+  const std::string m = argv[1];
+  const long n = std::atol(argv[2]);
+  using namespace gyrogonio;
+  std::vector<double> t(static_cast<std::size_t>(n));
+  std::vector<ClusterSample<double>> th(t.size()), sh(t.size());
+  for (long k = 0; k < n; ++k) {
+    const double s = static_cast<double>(k) / 100.0;
+    const double a = 0.5 * std::sin(1.1 * s) * (std::fmod(s, 10.0) > 4.0 ? 1.0 : 0.0);
+    const double b = a + 0.6 * std::sin(2.3 * s) * (std::fmod(s, 10.0) > 4.0 ? 1.0 : 0.0);
+    t[static_cast<std::size_t>(k)] = s;
+    th[static_cast<std::size_t>(k)] = {std::cos(a), -std::sin(a), 0.4 + 30.0 * std::cos(1.1 * s)};
+    sh[static_cast<std::size_t>(k)] = {std::cos(b), -std::sin(b), -0.2 + 80.0 * std::cos(2.3 * s)};
+  }
+  double acc = 0.0;
+  if (m == "batchF") {
+    std::vector<BatchTrial<double>> trials(kBatchLanes, BatchTrial<double>{t, th, sh});
+    std::vector<std::vector<double>> knee(kBatchLanes, std::vector<double>(t.size()));
+    std::vector<BatchOutput<double>> outs;
+    for (auto& k : knee) outs.push_back({k, {}, {}, {}, {}});
+    estimate_batch<double>(Method::F, KneeParams{}, 100.0, trials, outs);
+    for (auto& k : knee) acc += k.back();
+  } else {
+    AnyKneeEstimator<double> e(parse_method(m), KneeParams{}, 100.0);
+    for (std::size_t k = 0; k < t.size(); ++k) acc += e.update(t[k], th[k], sh[k]).knee_deg;
+  }
+  std::printf("%s %.9f\n", m.c_str(), acc);
+  return 0;
+}
