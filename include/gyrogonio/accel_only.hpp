@@ -59,14 +59,13 @@ class AccelOnlySegmentEstimator {
     if (!seen_.accepts(t_s)) return out(kTimeNonIncreasing | (have_ ? 0u : kInitialising), rate_);
     seen_.commit(t_s);
     const double ax = static_cast<double>(s.ax_g), ay = static_cast<double>(s.ay_g);
-    // No gyro here: the rate slot of the shared rules is a plausible 0 °/s that never clips.
-    const detail::SampleCheck chk =
-        detail::check_sample(ax, ay, 0.0, std::numeric_limits<double>::infinity(), params_.accel_range_g);
-    if (!chk.accel_ok) {
+    if (!plausible_accel(ax, ay)) {  // also rejects NaN/Inf
       // the tilt is held over the bad sample; the next rate's dt spans it
       return out(kInputNonFinite | (have_ ? 0u : kInitialising), 0.0);
     }
-    std::uint32_t flags = chk.flags;
+    // No gyro here: the rate slot of the shared rules is a plausible 0 °/s that never clips.
+    std::uint32_t flags =
+        detail::sample_flags(ax, ay, 0.0, true, true, std::numeric_limits<double>::infinity(), params_.accel_range_g);
     double a = (params_.fast_atan2 ? fast_atan2(-ay, ax) : std::atan2(-ay, ax)) * kDegPerRad;
     if (have_) a = unwrap_near_deg(a, raw_prev_deg_);
     raw_prev_deg_ = a;

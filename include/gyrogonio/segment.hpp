@@ -68,10 +68,10 @@ class SegmentEstimator {
 
     const double ax = static_cast<double>(s.ax_g), ay = static_cast<double>(s.ay_g);
     const double gz = static_cast<double>(s.gz_dps);
-    const detail::SampleCheck chk = detail::check_sample(ax, ay, gz, params_.gyro_range_dps, params_.accel_range_g);
-    flags |= chk.flags;
-    const bool gyro_ok = chk.gyro_ok;
-    const bool acc_ok = chk.accel_ok;
+    // NaN fails both comparisons, so these also reject non-finite values.
+    const bool gyro_ok = plausible_rate(gz);
+    const bool acc_ok = plausible_accel(ax, ay);
+    flags |= detail::sample_flags(ax, ay, gz, gyro_ok, acc_ok, params_.gyro_range_dps, params_.accel_range_g);
 
     double acc_tilt = 0.0;
     if (acc_ok) {

@@ -63,11 +63,12 @@ class RobustSegmentEstimator {
     const double gz = static_cast<double>(s.gz_dps);
     // Non-finite or implausible values (sample.hpp) are not used, as in the paper's methods; a
     // clipped accelerometer is left out of the correction.
-    const detail::SampleCheck chk = detail::check_sample(ax, ay, gz, gyro_clip_, accel_clip_);
-    flags |= chk.flags;
-    const bool gyro_ok = chk.gyro_ok, gyro_sat = chk.gyro_sat, acc_sat = chk.accel_sat;
+    const bool gyro_ok = plausible_rate(gz), acc_finite = plausible_accel(ax, ay);
+    const std::uint32_t f = detail::sample_flags(ax, ay, gz, gyro_ok, acc_finite, gyro_clip_, accel_clip_);
+    flags |= f;
+    const bool gyro_sat = (f & kGyroSaturated) != 0, acc_sat = (f & kAccelSaturated) != 0;
     if (gyro_sat) recover_until_s_ = t_s + p_.reconverge_s;
-    const bool acc_ok = chk.accel_ok && !acc_sat;
+    const bool acc_ok = acc_finite && !acc_sat;
     double acc_tilt = acc_prev_deg_;
     if (acc_ok) {
       acc_tilt = std::atan2(-ay, ax) * kDegPerRad;
