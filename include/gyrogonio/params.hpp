@@ -4,6 +4,7 @@
 /// as defaults at any rate), and the coefficients derived from them once per sample rate.
 
 #include "gyrogonio/butterworth.hpp"
+#include "gyrogonio/sample.hpp"
 
 #include <cmath>
 #include <cstdint>
@@ -86,7 +87,8 @@ inline void SegmentParams::validate(double sample_rate_hz, const char* segment) 
   window("reset_window_s", reset_window_s, 1);
   require(std::isfinite(still_sigma_deg) && still_sigma_deg > 0.0, segment, "still_sigma_deg", still_sigma_deg,
           "0 < still_sigma_deg (finite)");
-  require(std::isfinite(previous_null_dps), segment, "previous_null_dps", previous_null_dps, "finite");
+  require(std::isfinite(previous_null_dps) && std::abs(previous_null_dps) <= kMaxPlausibleRateDps, segment,
+          "previous_null_dps", previous_null_dps, "|previous_null_dps| <= 1e5 (a plausible gyro reading, sample.hpp)");
   require(std::isfinite(reset_threshold_deg) && reset_threshold_deg >= 0.0 && reset_threshold_deg < 180.0,
           segment, "reset_threshold_deg", reset_threshold_deg, "0 <= reset_threshold_deg < 180");
   require(accel_filter_order >= 1 && accel_filter_order <= 8, segment, "accel_filter_order",

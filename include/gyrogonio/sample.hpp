@@ -27,7 +27,7 @@ enum Flag : std::uint32_t {
   kInitialising = 1u << 0,        ///< inside the initialisation window: tilt is the running initial estimate
   kNullUpdated = 1u << 1,         ///< the gyro null was re-estimated at this sample (auto-nulling)
   kResetApplied = 1u << 2,        ///< the integral was snapped back at this sample (auto-resetting)
-  kInputNonFinite = 1u << 3,      ///< a sensor value was NaN/Inf or implausible (kMaxPlausible*): not used, tilt held
+  kInputNonFinite = 1u << 3,      ///< a sensor value was NaN/Inf or implausible (kMaxPlausible*, a dead accelerometer): not used, tilt held
   kTimeGap = 1u << 4,             ///< dt exceeded max_gap_s: integrated over one nominal period only
   kTimeNonIncreasing = 1u << 5,   ///< t did not increase (or was not finite): sample dropped
   kGyroSaturated = 1u << 6,       ///< |gz| at or beyond gyro_range_dps
@@ -52,9 +52,15 @@ inline double derivative_step(double dt_s) noexcept { return dt_s < kMinDerivati
 
 /// True when a sample's gyro value can be used.
 inline bool plausible_rate(double gz_dps) noexcept { return std::abs(gz_dps) <= kMaxPlausibleRateDps; }
+/// Below this norm the two accelerometer axes give no direction: a dead or disconnected sensor
+/// reading 0, 0 would otherwise be a tilt of atan2(0, 0) = 0°, unflagged. A body segment reads
+/// about 1 g at rest (and never below 0.68 g in the shipped trials, walking included).
+inline constexpr double kMinPlausibleAccelNormG = 0.05;
+
 /// True when a sample's accelerometer values can be used.
 inline bool plausible_accel(double ax_g, double ay_g) noexcept {
-  return std::abs(ax_g) <= kMaxPlausibleAccelG && std::abs(ay_g) <= kMaxPlausibleAccelG;
+  return std::abs(ax_g) <= kMaxPlausibleAccelG && std::abs(ay_g) <= kMaxPlausibleAccelG &&
+         ax_g * ax_g + ay_g * ay_g >= kMinPlausibleAccelNormG * kMinPlausibleAccelNormG;
 }
 
 /// Bit position of the shank's flags inside a knee output's flags.
