@@ -30,11 +30,12 @@ find_package(fmt 9 CONFIG REQUIRED)
 find_package(CLI11 CONFIG REQUIRED)
 
 # The tool's input layer (CSV, trials, calibration) and its option/config handling, instrumented.
+find_package(ZLIB REQUIRED)
 add_library(gg_fuzz_io STATIC
   ${_gg_root}/tools/io/csv.cpp ${_gg_root}/tools/io/trial.cpp ${_gg_root}/tools/io/calibration.cpp
-  ${_gg_root}/tools/io/output.cpp)
+  ${_gg_root}/tools/io/output.cpp ${_gg_root}/tools/io/lcmlog.cpp ${_gg_root}/tools/io/guard.cpp)
 target_include_directories(gg_fuzz_io PUBLIC ${_gg_root}/tools)
-target_link_libraries(gg_fuzz_io PUBLIC gyrogonio::gyrogonio fmt::fmt)
+target_link_libraries(gg_fuzz_io PUBLIC gyrogonio::gyrogonio fmt::fmt ZLIB::ZLIB)
 
 function(gg_fuzzer name)
   add_executable(${name} ${ARGN})
@@ -60,4 +61,9 @@ if(GYROGONIO_FUZZ_LCM AND TARGET gyrogonio_lcmtypes AND EXISTS ${_gg_root}/tools
   find_package(CLI11 CONFIG REQUIRED)
   gg_fuzzer(fuzz_lcm_bridge fuzz_lcm_bridge.cpp)
   target_link_libraries(fuzz_lcm_bridge PRIVATE gyrogonio_lcmtypes CLI11::CLI11)
+  # The .lcmlog trial loader and the checks before liblcm sees a log (issue 12, class 1).
+  gg_fuzzer(fuzz_lcmlog fuzz_lcmlog.cpp ${_gg_root}/tools/bridge/lcmlog_trial.cpp)
+  target_link_libraries(fuzz_lcmlog PRIVATE gg_fuzz_io gyrogonio_lcmtypes CLI11::CLI11)
+  set_source_files_properties(${_gg_root}/tools/bridge/lcmlog_trial.cpp PROPERTIES COMPILE_OPTIONS
+                              "${GYROGONIO_LCM_COMPILE_OPTIONS}")
 endif()

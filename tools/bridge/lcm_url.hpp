@@ -21,6 +21,12 @@ inline std::string resolve_lcm_url(const std::string& option) {
 
 inline bool is_file_url(std::string_view url) noexcept { return url.starts_with("file://"); }
 
+/// The path of a file:// URL ("file:///tmp/a.lcmlog?speed=0" -> "/tmp/a.lcmlog").
+inline std::string file_url_path(std::string_view url) {
+  std::string_view p = url.substr(7);
+  return std::string(p.substr(0, p.find('?')));
+}
+
 class LcmHandle {
  public:
   explicit LcmHandle(const std::string& url) : lcm_(lcm_create(url.empty() ? nullptr : url.c_str())) {

@@ -1,4 +1,4 @@
-// ".lcmlog" trials: an LCM event log (LCM's EventLog API, lcm::LogFile) of raw messages read as a
+// ".lcmlog" trials: an LCM event log (read by io::LcmLogReader, not liblcm) of raw messages read as a
 // trial, so `estimate` and `eval` take what a rig recorded with lcm-logger. Registered with
 // io::register_trial_loader; the pairing is the bridge's own (BridgeCore), so a log gives the
 // estimator exactly the samples the live bridge would have.
@@ -9,12 +9,14 @@
 // --axes and tilt offsets apply; unit, column-map and calibration options do not.
 #include "bridge/bridge_core.hpp"
 #include "io/errors.hpp"
+#include "io/lcmlog.hpp"
 #include "io/trial.hpp"
 
 #include <gyrogonio/knee.hpp>
 #include <gyrogonio/raw_cluster_t.hpp>
 #include <gyrogonio/raw_pair_t.hpp>
-#include <lcm/lcm-cpp.hpp>
+
+#include <fmt/format.h>
 
 #include <algorithm>
 #include <cmath>
@@ -33,7 +35,10 @@ constexpr double kRadPerDeg = 0.017453292519943295;
 /// Not an estimator: records each pair BridgeCore forms, in order.
 struct PairRecorder {
   io::Trial* trial;
+  std::vector<std::uint64_t>* offsets;
+  const std::uint64_t* current;
   KneeOutput<double> update(double t_s, const ClusterSample<double>& th, const ClusterSample<double>& sh) {
+    offsets->push_back(*current);
     trial->t_s.push_back(t_s);
     trial->thigh.push_back(th);
     trial->shank.push_back(sh);
@@ -65,33 +70,49 @@ ClusterSample<double> to_segment(const ClusterSample<double>& s, const AxisMap& 
   return o;
 }
 
+std::string where(const std::string& path, std::uint64_t offset) {
+  return fmt::format("{}:byte {}", path, offset);
+}
+
+std::string describe_damage(const io::LcmLogDamage& d) {
+  if (d.regions == 0) return {};
+  return fmt::format("; {} of its bytes are not LCM events, first at byte {} ({})", d.bytes, d.first_offset,
+                     d.first_reason);
+}
+
 io::Trial load_lcmlog_trial(const std::string& path, const io::TrialOptions& opts) {
   if (!opts.column_map.empty() || opts.calibration || opts.accel_unit != io::AccelUnit::kG ||
       opts.gyro_unit != io::GyroUnit::kDps)
     throw io::InputError(path, 1, 1,
                          "an .lcmlog holds raw_cluster_t/raw_pair_t messages in g and deg/s: column maps, "
                          "unit options and calibration files do not apply");
+  // The log is read by io::LcmLogReader, never by liblcm (which trusts the declared lengths).
   // Pass 1: which prefix, and the sample rate (from the first 1000 thigh or pair utimes), which
   // sets the pairing tolerances as in the bridge.
   std::set<std::string> prefixes;
   std::vector<double> first_t_s;
+  io::LcmLogEvent ev;
+  io::LcmLogDamage pass1_damage;
   {
-    lcm::LogFile log(path, "r");
-    if (!log.good()) io::throw_io_error("cannot open LCM log", path);
+    io::LcmLogReader log(path);
     gyrogonio::raw_cluster_t cm{};
     gyrogonio::raw_pair_t pm{};
-    while (const lcm::LogEvent* ev = log.readNextEvent()) {
+    while (log.next(ev)) {
       std::string_view p;
-      const bool thigh = ends_with(ev->channel, "_RAW_THIGH", p);
-      const bool pair = !thigh && ends_with(ev->channel, "_RAW", p);
-      if (thigh || pair || ends_with(ev->channel, "_RAW_SHANK", p)) prefixes.emplace(p);
+      const int n = static_cast<int>(ev.data.size());
+      const bool thigh = ends_with(ev.channel, "_RAW_THIGH", p);
+      const bool pair = !thigh && ends_with(ev.channel, "_RAW", p);
+      if (thigh || pair || ends_with(ev.channel, "_RAW_SHANK", p)) prefixes.emplace(p);
       if (first_t_s.size() >= 1000) continue;
-      if (thigh && cm.decode(ev->data, 0, ev->datalen) >= 0) first_t_s.push_back(static_cast<double>(cm.utime) * 1e-6);
-      if (pair && pm.decode(ev->data, 0, ev->datalen) >= 0) first_t_s.push_back(static_cast<double>(pm.utime) * 1e-6);
+      if (thigh && cm.decode(ev.data.data(), 0, n) >= 0) first_t_s.push_back(static_cast<double>(cm.utime) * 1e-6);
+      if (pair && pm.decode(ev.data.data(), 0, n) >= 0) first_t_s.push_back(static_cast<double>(pm.utime) * 1e-6);
     }
+    pass1_damage = log.damage();
   }
-  if (prefixes.empty())
-    throw io::InputError(path, 1, 1, "no raw channels (<PREFIX>_RAW_THIGH, <PREFIX>_RAW_SHANK or <PREFIX>_RAW) in the log");
+  if (prefixes.empty()) {
+    throw io::InputError(path, 1, 1, "no raw channels (<PREFIX>_RAW_THIGH, <PREFIX>_RAW_SHANK or <PREFIX>_RAW) in the log" +
+                                         describe_damage(pass1_damage));
+  }
   if (prefixes.size() > 1) {
     std::string list;
     for (const auto& p : prefixes) list += (list.empty() ? "" : ", ") + p;
@@ -108,41 +129,78 @@ io::Trial load_lcmlog_trial(const std::string& path, const io::TrialOptions& opt
   bp.rate_hz = std::isfinite(rate) && rate > 0 && rate <= 1e6 ? rate : 100.0;
   // A log has no deadline: wait as long as the queue allows for a late partner.
   bp.reorder_window_us = std::llround(100e6 / bp.rate_hz);
-  BridgeCore<PairRecorder> core(PairRecorder{&trial}, bp);
+  std::vector<std::uint64_t> offsets;  // byte offset of the event that completed each pair
+  std::uint64_t current = 0;
+  BridgeCore<PairRecorder> core(PairRecorder{&trial, &offsets, &current}, bp);
   NullSink sink;
   gyrogonio::raw_cluster_t cm{};
   gyrogonio::raw_pair_t pm{};
-  lcm::LogFile log(path, "r");
-  if (!log.good()) io::throw_io_error("cannot open LCM log", path);
-  std::size_t event_no = 0, malformed = 0;
-  while (const lcm::LogEvent* ev = log.readNextEvent()) {
-    ++event_no;
-    if (ev->channel == ch_thigh || ev->channel == ch_shank) {
-      if (cm.decode(ev->data, 0, ev->datalen) < 0) { ++malformed; continue; }
-      const Cluster c = ev->channel == ch_thigh ? Cluster::kThigh : Cluster::kShank;
-      core.on_sample(c, RawSample{cm.utime, cm.seq, {cm.ax_g, cm.ay_g, cm.gz_dps}}, ev->timestamp, sink);
-    } else if (ev->channel == ch_pair) {
-      if (pm.decode(ev->data, 0, ev->datalen) < 0) { ++malformed; continue; }
+  io::LcmLogReader log(path);
+  std::size_t malformed = 0;
+  std::uint64_t first_malformed = 0;
+  while (log.next(ev)) {
+    current = ev.offset;
+    const int n = static_cast<int>(ev.data.size());
+    if (ev.channel == ch_thigh || ev.channel == ch_shank) {
+      if (cm.decode(ev.data.data(), 0, n) < 0) {
+        if (malformed++ == 0) first_malformed = ev.offset;
+        continue;
+      }
+      const Cluster c = ev.channel == ch_thigh ? Cluster::kThigh : Cluster::kShank;
+      core.on_sample(c, RawSample{cm.utime, cm.seq, {cm.ax_g, cm.ay_g, cm.gz_dps}}, ev.timestamp, sink);
+    } else if (ev.channel == ch_pair) {
+      if (pm.decode(ev.data.data(), 0, n) < 0) {
+        if (malformed++ == 0) first_malformed = ev.offset;
+        continue;
+      }
       core.on_pair(pm.utime, pm.seq, {pm.thigh_ax_g, pm.thigh_ay_g, pm.thigh_gz_dps},
-                   {pm.shank_ax_g, pm.shank_ay_g, pm.shank_gz_dps}, ev->timestamp, sink);
+                   {pm.shank_ax_g, pm.shank_ay_g, pm.shank_gz_dps}, ev.timestamp, sink);
     }
   }
   if (malformed > 0)
-    throw io::InputError(path, event_no, 1, std::to_string(malformed) + " raw messages did not decode (wrong type on the channel?)");
+    throw io::InputError(path, 1, 1, fmt::format("byte {}: {} raw message(s) did not decode (wrong type on the channel?), "
+                                                 "first here", first_malformed, malformed));
   if (trial.t_s.empty()) throw io::InputError(path, 1, 1, "no thigh/shank pairs in the log");
 
   auto& st = trial.stats;
+  const io::LcmLogDamage& dmg = log.damage();
+  if (dmg.regions > 0) {
+    st.notes.push_back(fmt::format(
+        "{}: {} byte(s) in {} damaged region(s) are not LCM events and were skipped, first here ({}){}: the samples "
+        "they held are lost", where(path, dmg.first_offset), dmg.bytes, dmg.regions, dmg.first_reason,
+        dmg.truncated ? "; the log is cut short" : ""));
+  }
+  for (const Cluster c : {Cluster::kThigh, Cluster::kShank}) {
+    const ClusterHealth& h = core.health(c);
+    if (h.dropped > 0 || h.unpaired > 0)
+      st.notes.push_back(fmt::format("{}: {}: {} sample(s) missing by sequence number, {} without a partner: not in "
+                                     "the trial", path, c == Cluster::kThigh ? "thigh" : "shank", h.dropped, h.unpaired));
+  }
   st.rows = trial.t_s.size();
   for (std::size_t i = 0; i < trial.t_s.size(); ++i) {
     trial.thigh[i] = to_segment(trial.thigh[i], opts.thigh_axes, opts.thigh_tilt_offset_deg);
     trial.shank[i] = to_segment(trial.shank[i], opts.shank_axes, opts.shank_tilt_offset_deg);
-    for (const auto* s : {&trial.thigh[i], &trial.shank[i]})
-      if (!std::isfinite(s->ax_g) || !std::isfinite(s->ay_g) || !std::isfinite(s->gz_dps)) ++st.nonfinite;
+    for (const auto* s : {&trial.thigh[i], &trial.shank[i]}) {
+      const double v[3] = {s->ax_g, s->ay_g, s->gz_dps};
+      if (std::isfinite(s->ax_g) && std::isfinite(s->ay_g) && std::hypot(s->ax_g, s->ay_g) < kMinPlausibleAccelNormG &&
+          st.no_direction++ == 0)
+        st.first_no_direction = where(path, offsets[i]);
+      for (int k = 0; k < 3; ++k) {
+        if (!std::isfinite(v[k])) {
+          if (st.nonfinite++ == 0) st.first_nonfinite = where(path, offsets[i]);
+          continue;
+        }
+        if (std::abs(v[k]) >= (k < 2 ? opts.accel_range_g : opts.gyro_range_dps) && st.out_of_range++ == 0)
+          st.first_out_of_range = where(path, offsets[i]);
+        if (std::abs(v[k]) > (k < 2 ? 50.0 : 20000.0) && st.implausible++ == 0)
+          st.first_implausible = where(path, offsets[i]);
+      }
+    }
     if (i > 0) {
       const double dt = trial.t_s[i] - trial.t_s[i - 1];
       st.min_dt_s = std::min(st.min_dt_s, dt);
       if (dt > opts.max_gap_s) {
-        if (st.gaps++ == 0) st.first_gap = path + ": pair " + std::to_string(i + 1);
+        if (st.gaps++ == 0) st.first_gap = where(path, offsets[i]);
         st.max_gap_s = std::max(st.max_gap_s, dt);
       }
     }

@@ -1,5 +1,9 @@
 #include "io/csv.hpp"
 
+#include <sys/stat.h>
+#include <unistd.h>
+#include <zlib.h>
+
 #include <algorithm>
 #include <cerrno>
 #include <cstdint>
@@ -110,23 +114,79 @@ std::string csv_quote(std::string_view f) {
   return s;
 }
 
+namespace {
+/// True when the regular file `path` starts with gzip's magic bytes 1f 8b.
+bool is_gzip_file(const std::string& path) {
+  struct stat st {};
+  if (::stat(path.c_str(), &st) != 0 || !S_ISREG(st.st_mode)) return false;
+  std::FILE* f = std::fopen(path.c_str(), "rb");
+  if (f == nullptr) return false;
+  unsigned char m[2] = {0, 0};
+  const bool gz = std::fread(m, 1, 2, f) == 2 && m[0] == 0x1f && m[1] == 0x8b;
+  std::fclose(f);
+  return gz;
+}
+}  // namespace
+
 CsvReader::CsvReader(std::string path, std::size_t buffer_bytes) : path_(std::move(path)) {
   if (path_ == "-") {
-    file_ = stdin;
+    // zlib reads plain data through unchanged, so standard input may be compressed or not.
+    const int fd = ::dup(0);
+    gz_ = fd >= 0 ? ::gzdopen(fd, "rb") : nullptr;
+    if (gz_ == nullptr) {
+      if (fd >= 0) ::close(fd);
+      file_ = stdin;
+    } else {
+      owns_file_ = true;
+    }
+  } else if (is_gzip_file(path_)) {
+    errno = 0;
+    gz_ = ::gzopen(path_.c_str(), "rb");
+    if (gz_ == nullptr) throw_io_error("cannot open", path_);
+    owns_file_ = true;
   } else {
     errno = 0;
     file_ = std::fopen(path_.c_str(), "rb");
     if (file_ == nullptr) throw_io_error("cannot open", path_);
     owns_file_ = true;
   }
+  if (gz_ != nullptr) ::gzbuffer(static_cast<gzFile>(gz_), 1 << 17);
   // The destructor does not run when the constructor throws: close the file here then.
   try {
     read_header(buffer_bytes);
   } catch (...) {
-    if (owns_file_) std::fclose(file_);
+    if (gz_ != nullptr) ::gzclose(static_cast<gzFile>(gz_));
+    else if (owns_file_) std::fclose(file_);
     file_ = nullptr;
+    gz_ = nullptr;
     throw;
   }
+}
+
+std::size_t CsvReader::read_some(char* dst, std::size_t n) {
+  if (gz_ == nullptr) {
+    // read(2), not fread: from a pipe, what has arrived is returned at once (fread would wait
+    // for a full buffer), so `sensor | gyrogonio estimate -` streams.
+    for (;;) {
+      errno = 0;
+      const ssize_t r = ::read(::fileno(file_), dst, n);
+      if (r >= 0) return static_cast<std::size_t>(r);
+      if (errno != EINTR) throw_io_error("cannot read", path_);
+    }
+  }
+  auto* gz = static_cast<gzFile>(gz_);
+  const unsigned want = static_cast<unsigned>(std::min<std::size_t>(n, 1u << 30));
+  errno = 0;
+  const int r = ::gzread(gz, dst, want);
+  int err = Z_OK;
+  const char* msg = ::gzerror(gz, &err);
+  if (r < 0 || (r == 0 && err != Z_OK)) {
+    if (err == Z_ERRNO) throw_io_error("cannot read", path_);
+    ++line_;
+    fail(1, err == Z_BUF_ERROR ? "the gzip stream ends early: the .gz file is truncated"
+                               : std::string("corrupt gzip data: ") + (msg != nullptr ? msg : "unknown error"));
+  }
+  return static_cast<std::size_t>(r);
 }
 
 void CsvReader::read_header(std::size_t buffer_bytes) {
@@ -152,7 +212,8 @@ void CsvReader::read_header(std::size_t buffer_bytes) {
 }
 
 CsvReader::~CsvReader() {
-  if (owns_file_ && file_ != nullptr) std::fclose(file_);
+  if (gz_ != nullptr) ::gzclose(static_cast<gzFile>(gz_));
+  else if (owns_file_ && file_ != nullptr) std::fclose(file_);
 }
 
 int CsvReader::find_column(std::string_view name) const noexcept {
@@ -176,6 +237,7 @@ bool CsvReader::read_line(std::string_view& out) {
       begin_ += len + 1;
       ++line_;
       if (!out.empty() && out.back() == '\r') out.remove_suffix(1);
+      check_no_cr(out);
       return true;
     }
     if (eof_) {
@@ -184,6 +246,7 @@ bool CsvReader::read_line(std::string_view& out) {
       begin_ = end_;
       ++line_;
       if (!out.empty() && out.back() == '\r') out.remove_suffix(1);
+      check_no_cr(out);
       return true;
     }
     // Move the partial line to the front, grow if one line fills the buffer, and read more.
@@ -193,20 +256,29 @@ bool CsvReader::read_line(std::string_view& out) {
       begin_ = 0;
     }
     if (end_ == buf_.size()) {
+      // A buffer full of text without a line feed but with carriage returns: CR-only line ends.
+      if (const void* cr = std::memchr(buf_.data(), '\r', end_ > 0 ? end_ - 1 : 0)) {
+        ++line_;
+        check_no_cr(std::string_view(buf_.data(), static_cast<std::size_t>(static_cast<const char*>(cr) - buf_.data()) + 2));
+      }
       if (buf_.size() >= kMaxLineBytes) {
         ++line_;
         fail(1, "line longer than 64 MiB: is this a CSV file?");
       }
       buf_.resize(buf_.size() * 2);
     }
-    errno = 0;
-    const std::size_t n = std::fread(buf_.data() + end_, 1, buf_.size() - end_, file_);
+    const std::size_t n = read_some(buf_.data() + end_, buf_.size() - end_);
     end_ += n;
-    if (n == 0) {
-      if (std::ferror(file_)) throw_io_error("cannot read", path_);
-      eof_ = true;
-    }
+    if (n == 0) eof_ = true;
   }
+}
+
+void CsvReader::check_no_cr(std::string_view line) const {
+  const auto cr = line.find('\r');
+  if (cr == std::string_view::npos) return;
+  throw InputError(path_, line_, cr + 1,
+                   "a carriage return inside a line: the file has CR-only (classic Mac) line ends; convert them to "
+                   "line feeds (tr '\\r' '\\n')");
 }
 
 void CsvReader::split(std::string_view line, std::vector<std::string_view>& fields, bool is_header) {
@@ -257,6 +329,9 @@ void CsvReader::split(std::string_view line, std::vector<std::string_view>& fiel
     }
     if (pos >= n) break;
     ++pos;  // the comma
+    if (is_header && fields.size() >= kMaxColumns) {
+      fail(pos, "more than " + std::to_string(kMaxColumns) + " columns in the header: is this a trial?");
+    }
     if (expected != 0 && fields.size() >= expected) {
       fail(pos, "ragged row: more than the header's " + std::to_string(expected) + " fields");
     }

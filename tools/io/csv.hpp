@@ -5,8 +5,10 @@
 ///
 /// Accepted and handled silently: a UTF-8 byte-order mark, CRLF or LF line ends, a missing final
 /// newline, blank lines (skipped), spaces or tabs around fields, double-quoted fields without
-/// embedded newlines ("" is a literal quote). Everything else malformed is an InputError with
-/// file:line:column.
+/// embedded newlines ("" is a literal quote), and gzip compression (recognised by its magic bytes,
+/// whatever the name: `trial.csv.gz`, or `-` from a pipe). Everything else malformed is an
+/// InputError with file:line:column: CR-only line ends, more than kMaxColumns columns, a line over
+/// 64 MiB, a truncated or corrupt gzip stream.
 #include "io/errors.hpp"
 
 #include <cstddef>
@@ -17,6 +19,9 @@
 #include <vector>
 
 namespace gyrogonio::io {
+
+/// More columns than any trial has; a header with more is not a trial (and would cost memory).
+inline constexpr std::size_t kMaxColumns = 100000;
 
 class CsvReader {
  public:
@@ -50,10 +55,13 @@ class CsvReader {
  private:
   bool read_line(std::string_view& out);
   void split(std::string_view line, std::vector<std::string_view>& fields, bool is_header);
+  void check_no_cr(std::string_view line) const;
 
   std::string path_;
   void read_header(std::size_t buffer_bytes);  ///< the constructor's work after opening the file
+  std::size_t read_some(char* dst, std::size_t n);  ///< from the file or the gzip stream
   std::FILE* file_{nullptr};
+  void* gz_{nullptr};  ///< gzFile when the input is gzip-compressed
   bool owns_file_{false};
   std::vector<char> buf_;
   std::size_t begin_{0}, end_{0};

@@ -3,6 +3,7 @@
 #include "io/errors.hpp"
 
 #include <fcntl.h>
+#include <signal.h>
 #include <sys/stat.h>
 #include <unistd.h>
 
@@ -44,6 +45,30 @@ void remove_temporaries_on_signal() noexcept {
   }
 }
 
+namespace {
+extern "C" void cleanup_and_die(int sig) {
+  remove_temporaries_on_signal();
+  if (sig == SIGINT || sig == SIGTERM) ::_exit(130);  // README: interrupted
+  // Every other signal keeps its default action (and the exit status a shell shows for it):
+  // SA_RESETHAND restored it, SA_NODEFER lets it through at once.
+  ::raise(sig);
+}
+}  // namespace
+
+void install_cleanup_handlers() noexcept {
+  struct sigaction sa {};
+  sa.sa_handler = &cleanup_and_die;
+  sigemptyset(&sa.sa_mask);
+  sa.sa_flags = SA_RESETHAND | SA_NODEFER;
+  for (int sig : {SIGINT, SIGTERM, SIGHUP, SIGPIPE, SIGQUIT, SIGUSR1, SIGUSR2, SIGALRM, SIGXCPU, SIGXFSZ, SIGVTALRM,
+                  SIGPROF}) {
+    struct sigaction old {};
+    // A signal the parent set to be ignored (nohup's SIGHUP, a shell's SIGPIPE) stays ignored.
+    if (::sigaction(sig, nullptr, &old) == 0 && old.sa_handler == SIG_IGN) continue;
+    ::sigaction(sig, &sa, nullptr);
+  }
+}
+
 bool same_file(const std::string& a, const std::string& b) {
   struct stat sa {}, sb {};
   if (::stat(a.c_str(), &sa) != 0 || ::stat(b.c_str(), &sb) != 0) return false;
@@ -75,16 +100,31 @@ AtomicOutput::AtomicOutput(std::string path) : path_(std::move(path)) {
   }
   const auto slash = target_.find_last_of('/');
   const std::string dir = slash == std::string::npos ? "." : (slash == 0 ? "/" : target_.substr(0, slash));
-  const std::string base = slash == std::string::npos ? target_ : target_.substr(slash + 1);
+  std::string base = slash == std::string::npos ? target_ : target_.substr(slash + 1);
   if (base.empty()) throw IoError("cannot write '" + path_ + "': it names a directory");
+  // The temporary's name is 12 bytes longer than the destination's: shorten it so that any name
+  // the directory accepts for the destination works (NAME_MAX is 255 on Linux file systems).
+  const long name_max_l = ::pathconf(dir.c_str(), _PC_NAME_MAX);
+  const std::size_t name_max = name_max_l > 0 ? static_cast<std::size_t>(name_max_l) : 255;
+  constexpr std::size_t kDecoration = 12;  // "." + ".tmp-XXXXXX"
+  if (base.size() + kDecoration > name_max) base.resize(name_max > kDecoration + 1 ? name_max - kDecoration : 1);
   std::string templ = dir + "/." + base + ".tmp-XXXXXX";
   errno = 0;
   const int fd = ::mkstemp(templ.data());
   if (fd < 0) throw_io_error("cannot create a temporary file in the directory of", path_);
-  // Keep the permissions a new file would get (mkstemp makes 0600).
-  const mode_t mask = ::umask(0);
-  ::umask(mask);
-  ::fchmod(fd, 0666 & ~mask);
+  // Permissions: those of the file being replaced (and its owner and group where we may set
+  // them), else those a new file would get (mkstemp makes 0600).
+  struct stat dst {};
+  if (::stat(target_.c_str(), &dst) == 0 && S_ISREG(dst.st_mode)) {
+    if (::fchown(fd, dst.st_uid, dst.st_gid) != 0) {
+      // Not ours to give away (not root): the replacement belongs to us, as any new file would.
+    }
+    ::fchmod(fd, dst.st_mode & 07777);
+  } else {
+    const mode_t mask = ::umask(0);
+    ::umask(mask);
+    ::fchmod(fd, 0666 & ~mask);
+  }
   tmp_ = templ;
   slot_ = register_temp(tmp_);
   f_ = ::fdopen(fd, "wb");
@@ -114,7 +154,7 @@ AtomicOutput::~AtomicOutput() {
 void AtomicOutput::write(std::string_view data) {
   if (data.empty()) return;
   errno = 0;
-  if (std::fwrite(data.data(), 1, data.size(), f_) != data.size()) {
+  if (std::fwrite(data.data(), 1, data.size(), f_) != data.size() || std::ferror(f_)) {
     throw_io_error("cannot write", is_stdout() ? std::string("standard output") : path_);
   }
 }
@@ -123,7 +163,8 @@ void AtomicOutput::commit() {
   if (committed_) return;
   if (is_stdout()) {
     committed_ = true;
-    if (std::fflush(stdout) != 0) throw_io_error("cannot write", "standard output");
+    errno = 0;
+    if (std::fflush(stdout) != 0 || std::ferror(stdout)) throw_io_error("cannot write", "standard output");
     return;
   }
   if (direct_) {

@@ -4,7 +4,9 @@
 /// directory, which replaces the destination (rename(2), atomic on POSIX) only on commit(). An
 /// error, an exception or a signal before commit() leaves any existing file untouched.
 /// "-" writes to standard output instead; an existing non-regular file (/dev/null, a FIFO) is
-/// written directly, and a symbolic link's target is replaced rather than the link.
+/// written directly, and a symbolic link's target is replaced rather than the link. The
+/// replacement keeps the permissions (and, where allowed, owner and group) of the file it replaces.
+/// Every write, flush, fsync and close is checked (IoError: a full disk never passes for success).
 #include <cstddef>
 #include <cstdio>
 #include <string>
@@ -44,5 +46,11 @@ bool same_file(const std::string& a, const std::string& b);
 
 /// Removes every registered temporary (for a SIGINT handler: async-signal-safe unlink only).
 void remove_temporaries_on_signal() noexcept;
+
+/// Installs handlers that remove the temporaries on every signal whose default action ends the
+/// process (SIGINT, SIGTERM, SIGHUP, SIGPIPE, SIGQUIT, SIGUSR1/2, SIGALRM, SIGXCPU, SIGXFSZ,
+/// SIGVTALRM, SIGPROF). SIGINT and SIGTERM then exit 130; the others take their default action,
+/// so the exit status still names the signal. Signals the parent ignores stay ignored.
+void install_cleanup_handlers() noexcept;
 
 }  // namespace gyrogonio::io

@@ -65,6 +65,12 @@ std::vector<std::string> describe(const InputStats& s, const TrialOptions& o) {
     w.push_back(fmt::format("{}: {} implausible sensor value(s) (|a| > 50 g or |gz| > 20000 deg/s), first here: "
                             "check --accel-unit, --gyro-unit and --calibration", s.first_implausible, s.implausible));
   }
+  if (s.no_direction > 0) {
+    w.push_back(fmt::format("{}: {} sample(s) where a cluster's accelerometer reads under {} g on both axes, first "
+                            "here: a dead or disconnected sensor? Not used (flag bit 3)", s.first_no_direction,
+                            s.no_direction, kMinPlausibleAccelNormG));
+  }
+  w.insert(w.end(), s.notes.begin(), s.notes.end());
   return w;
 }
 
@@ -127,6 +133,13 @@ ClusterSample<double> TrialStream::convert(int cluster, double ax, double ay, do
 
 void TrialStream::check_ranges(const ClusterSample<double>& s, int first_col) {
   const double v[3] = {s.ax_g, s.ay_g, s.gz_dps};
+  if (std::isfinite(s.ax_g) && std::isfinite(s.ay_g) && !plausible_accel(s.ax_g, s.ay_g) &&
+      std::abs(s.ax_g) <= kMaxPlausibleAccelG && std::abs(s.ay_g) <= kMaxPlausibleAccelG) {
+    if (stats_.no_direction++ == 0) {
+      stats_.first_no_direction = fmt::format("{}:{}:{}", csv_.path(), csv_.line(),
+                                              csv_.column(static_cast<std::size_t>(index_[first_col])));
+    }
+  }
   for (int k = 0; k < 3; ++k) {
     if (!std::isfinite(v[k])) continue;
     const double range = k < 2 ? opts_.accel_range_g : opts_.gyro_range_dps;
@@ -211,11 +224,24 @@ double median_rate_hz(const std::vector<double>& t) {
 
 double Trial::sample_rate_hz() const { return median_rate_hz(t_s); }
 
+void check_data_rate(const std::string& path, double rate_hz) {
+  if (rate_hz >= kMinDataRateHz && rate_hz <= kMaxDataRateHz) return;
+  const double dt = 1.0 / rate_hz;
+  throw InputError(path, 2, 1,
+                   fmt::format("t_s: the median time step is {:.6g} s ({:.6g} Hz), outside {:g} to {:g} s: t_s must be "
+                               "in seconds{} (or give the rate with --sample-rate-hz)",
+                               dt, rate_hz, 1.0 / kMaxDataRateHz, 1.0 / kMinDataRateHz,
+                               dt >= 1.0 && dt <= 1000.0 ? ", and this looks like milliseconds: divide by 1000" : ""));
+}
+
 std::string sidecar_nulls_path(const std::string& trial_path) {
-  const auto slash = trial_path.find_last_of('/');
-  const auto dot = trial_path.find_last_of('.');
+  // x.csv.gz has the sidecar of x.csv: x.nulls.csv.
+  const std::string p = trial_path.ends_with(".gz") && trial_path.size() > 3 ? trial_path.substr(0, trial_path.size() - 3)
+                                                                              : trial_path;
+  const auto slash = p.find_last_of('/');
+  const auto dot = p.find_last_of('.');
   const bool has_ext = dot != std::string::npos && (slash == std::string::npos || dot > slash);
-  return (has_ext ? trial_path.substr(0, dot) : trial_path) + ".nulls.csv";
+  return (has_ext ? p.substr(0, dot) : p) + ".nulls.csv";
 }
 
 std::pair<std::optional<double>, std::optional<double>> read_previous_day_nulls(const std::string& trial_path) {
@@ -237,6 +263,11 @@ std::pair<std::optional<double>, std::optional<double>> read_previous_day_nulls(
     const auto vi = static_cast<std::size_t>(val);
     if (!parse_double(f[vi], v) || !std::isfinite(v)) {
       csv.fail(csv.column(vi), "previous_day_null_dps: expected a finite number, found '" + std::string(f[vi]) + "'");
+    }
+    // The bound of a plausible gyro reading (sample.hpp): 1e308 gave -nan/-inf rows with exit 0.
+    if (std::abs(v) > kMaxPlausibleRateDps) {
+      csv.fail(csv.column(vi), fmt::format("previous_day_null_dps = {} is out of range: |null| <= {} deg/s", f[vi],
+                                           kMaxPlausibleRateDps));
     }
     if (s == "thigh") out.first = v;
     else if (s == "shank") out.second = v;
@@ -304,6 +335,11 @@ bool is_trial_file(const std::string& path) {
   const std::string e = extension_of(path);
   if (e == ".csv") {
     return !path.ends_with(".nulls.csv");
+  }
+  if (e == ".gz" && path.size() > 7) {
+    std::string lower = path.substr(path.size() - 7);
+    for (auto& c : lower) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+    return lower == ".csv.gz" && !path.ends_with(".nulls.csv.gz");
   }
   return has_custom_loader(path);
 }

@@ -68,7 +68,10 @@ struct InputStats {
   std::string first_out_of_range;
   std::size_t implausible{0};          ///< |a| > 50 g or |gz| > 20000 °/s: wrong unit?
   std::string first_implausible;
+  std::size_t no_direction{0};         ///< a cluster's accelerometer norm below kMinPlausibleAccelNormG (a dead sensor)
+  std::string first_no_direction;
   double min_dt_s{std::numeric_limits<double>::infinity()};
+  std::vector<std::string> notes;      ///< other losses a loader reports (an .lcmlog's damaged bytes), one warning each
 };
 
 /// One warning line per kind of tolerated problem (empty when the input was clean).
@@ -133,6 +136,14 @@ struct Trial {
 
 /// 1 / median of the first (up to) `t.size()` intervals.
 double median_rate_hz(const std::vector<double>& t);
+
+/// The nominal rate measured from a trial's time stamps must be one a knee sensor has:
+/// kMinDataRateHz to kMaxDataRateHz. Anything else is t_s in another unit (milliseconds give
+/// 0.1 Hz at 100 Hz), an InputError at the file's first data row that says so, instead of a
+/// window parameter out of range that the user never gave.
+inline constexpr double kMinDataRateHz = 1.0;
+inline constexpr double kMaxDataRateHz = 1e5;
+void check_data_rate(const std::string& path, double rate_hz);
 
 /// Loads a trial, dispatching on the file's extension: ".csv" and any extension without a
 /// registered loader are read as CSV; others (e.g. ".lcmlog") by the loader registered for them.
