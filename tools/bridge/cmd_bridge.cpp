@@ -4,6 +4,9 @@
 #include "bridge/lcm_url.hpp"
 #include "bridge/signals.hpp"
 #include "gyrogonio/registry.hpp"
+#include "io/errors.hpp"
+#include "io/guard.hpp"
+#include "io/lcmlog.hpp"
 
 #include <fmt/core.h>
 
@@ -29,9 +32,56 @@ struct BridgeOptions {
   std::string config;
 };
 
+/// liblcm reads a file:// log itself and trusts its lengths: check the log first (io/lcmlog.hpp).
+void check_log(const std::string& path) {
+  io::LiblcmLogCheck c;
+  try {
+    c = io::check_log_for_liblcm(path);
+  } catch (const io::IoError& e) {
+    throw cli::Error{cli::kIo, e.what()};
+  }
+  if (c.unsafe)
+    throw cli::Error{cli::kInputData, fmt::format("{}:{}: a corrupt event header that LCM's log reader cannot survive; "
+                                                  "`gyrogonio estimate` reads the intact events", path, c.unsafe_reason)};
+  // liblcm would stop there with a message of its own and drop the rest without a count: refuse
+  // the log instead (a log that is only cut short it reads quietly up to the cut: a warning).
+  if (c.corrupt)
+    throw cli::Error{cli::kInputData, fmt::format("{}:byte {}: {}: LCM's log reader would stop here after {} event(s) "
+                                                  "and drop the last {} byte(s); `gyrogonio estimate` skips the damage "
+                                                  "and reads on", path, c.stop_offset, c.stop_reason, c.events,
+                                                  c.unread_bytes)};
+  if (c.events == 0)
+    throw cli::Error{cli::kInputData, fmt::format("{}: no complete LCM event in the log{}", path,
+                                                  c.stop_reason.empty() ? "" : " (" + c.stop_reason + ")")};
+  if (!c.stop_reason.empty())
+    cli::warn(fmt::format("{}:byte {}: {}: LCM's log reader stops here after {} event(s), and the last {} byte(s) are "
+                          "not replayed (`gyrogonio estimate` skips the damage and reads on)",
+                          path, c.stop_offset, c.stop_reason, c.events, c.unread_bytes));
+  else if (c.unread_bytes > 0)
+    cli::warn(fmt::format("{}: {} byte(s) before the first event are not LCM events: skipped", path, c.unread_bytes));
+}
+
 void run_bridge(const BridgeOptions& o) {
   if (!Channels::valid_prefix(o.prefix))
     throw cli::Error{cli::kUsage, fmt::format("--prefix '{}' is not UPPER_SNAKE ([A-Z][A-Z0-9_]*)", o.prefix)};
+  // Every number below becomes microseconds or a deadline: out of range is a usage error naming
+  // the option, never a trap (issue 12, class 2).
+  auto range = [](const char* option, double v, double lo, double hi, bool auto_ok, const char* note) {
+    if (!(std::isfinite(v) && ((v >= lo && v <= hi) || (auto_ok && v == -1.0))))
+      throw cli::Error{cli::kUsage, fmt::format("{} {} is out of range: {} <= {} <= {}{}", option, v, lo,
+                                                option + 2, hi, note)};
+  };
+  range("--pair-tolerance-ms", o.pair_tolerance_ms, 0.0, 3.6e6, true, " (or -1: auto)");
+  range("--reorder-window-ms", o.reorder_window_ms, 0.0, 3.6e6, true, " (or -1: auto)");
+  range("--timeout-s", o.timeout_s, 1e-3, 3600.0, false, "");
+  range("--status-period-s", o.status_period_s, 1e-3, 3600.0, false, "");
+  range("--duration-s", o.duration_s, 0.0, 1e9, false, " (0: until a signal)");
+  cli::apply_guard([&](io::FileGuard& g) {
+    g.input(o.config, "--config");
+    const std::string in_url = resolve_lcm_url(o.lcm_url);
+    if (is_file_url(in_url)) g.input(file_url_path(in_url), "the --lcm-url log");
+    if (is_file_url(o.publish_url)) g.output(file_url_path(o.publish_url), "the --publish-url log");
+  });
   BridgeParams bp;
   auto est = make_estimator(o.est);
   bp.rate_hz = o.est.rate_hz();
@@ -47,6 +97,7 @@ void run_bridge(const BridgeOptions& o) {
   const std::string method(method_name(est.method()));
 
   const std::string in_url = resolve_lcm_url(o.lcm_url);
+  if (is_file_url(in_url)) check_log(file_url_path(in_url));
   LcmHandle in(in_url);
   std::unique_ptr<LcmHandle> out;
   if (!o.publish_url.empty()) out = std::make_unique<LcmHandle>(o.publish_url);
@@ -65,7 +116,7 @@ void run_bridge(const BridgeOptions& o) {
                in_url.empty() ? "LCM default" : in_url);
 
   StopOnSignals stop;
-  const std::int64_t t_end = o.duration_s > 0 ? wall_utime_us() + std::llround(o.duration_s * 1e6) : INT64_MAX;
+  const std::int64_t t_end = o.duration_s > 0 ? wall_utime_us() + std::llround(o.duration_s * 1e6) : INT64_MAX;  // <= 1e15
   bool end_of_log = false;
   while (!stop.requested() && wall_utime_us() < t_end) {
     const int r = bridge.step(100);
@@ -113,9 +164,9 @@ void setup_bridge(CLI::App& app) {
   sub->add_option("--reorder-window-ms", o->reorder_window_ms,
                   "How long a sample waits for a late partner before it is unpaired, ms (-1: 2 sample periods)")
       ->capture_default_str();
-  sub->add_option("--timeout-s", o->timeout_s, "A cluster silent this long is timed out, s")->capture_default_str();
-  sub->add_option("--status-period-s", o->status_period_s, "Period of <PREFIX>_STATUS, s")->capture_default_str();
-  sub->add_option("--duration-s", o->duration_s, "Stop after this long, s (0: run until a signal)")
+  sub->add_option("--timeout-s", o->timeout_s, "A cluster silent this long is timed out, s (0.001 to 3600)")->capture_default_str();
+  sub->add_option("--status-period-s", o->status_period_s, "Period of <PREFIX>_STATUS, s (0.001 to 3600)")->capture_default_str();
+  sub->add_option("--duration-s", o->duration_s, "Stop after this long, s (0: run until a signal; at most 1e9)")
       ->capture_default_str();
   sub->add_flag("-q,--quiet", o->quiet, "No summary on stderr");
   cli::add_config_option(sub, o->config);

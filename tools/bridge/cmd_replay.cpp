@@ -48,21 +48,40 @@ void publish(lcm_t* lcm, const std::string& channel, const Msg& m, std::array<st
 void run_replay(const ReplayOptions& o) {
   if (!Channels::valid_prefix(o.prefix))
     throw cli::Error{cli::kUsage, fmt::format("--prefix '{}' is not UPPER_SNAKE ([A-Z][A-Z0-9_]*)", o.prefix)};
-  if (!(std::isfinite(o.speed) && o.speed >= 0))
-    throw cli::Error{cli::kUsage, fmt::format("--speed {} is out of range: 0 (as fast as possible) or > 0", o.speed)};
-  if (!(std::isfinite(o.max_rate_hz) && o.max_rate_hz >= 0))
-    throw cli::Error{cli::kUsage, fmt::format("--max-rate-hz {} is out of range: >= 0 (0: no cap)", o.max_rate_hz)};
+  // Each becomes a std::chrono duration: a speed of 1e-300 overflowed it and replayed instantly.
+  if (!(std::isfinite(o.speed) && (o.speed == 0 || (o.speed >= 1e-3 && o.speed <= 1e6))))
+    throw cli::Error{cli::kUsage,
+                     fmt::format("--speed {} is out of range: 0 (as fast as possible) or 0.001 <= speed <= 1e6", o.speed)};
+  if (!(std::isfinite(o.max_rate_hz) && o.max_rate_hz >= 0 && o.max_rate_hz <= 1e7))
+    throw cli::Error{cli::kUsage, fmt::format("--max-rate-hz {} is out of range: 0 (no cap) <= max-rate-hz <= 1e7",
+                                              o.max_rate_hz)};
+  if (!(std::isfinite(o.delay_s) && o.delay_s >= 0 && o.delay_s <= 86400))
+    throw cli::Error{cli::kUsage, fmt::format("--delay-s {} is out of range: 0 <= delay-s <= 86400", o.delay_s)};
   const bool pair_layout = o.layout == "pair";
+  // A file:// URL is a log replay writes: never over the trial or the calibration it reads.
+  cli::apply_guard([&](io::FileGuard& g) {
+    cli::guard_trials(g, {o.trial});
+    g.input(o.in.calibration, "--calibration");
+    const std::string url = resolve_lcm_url(o.lcm_url);
+    if (is_file_url(url)) g.output(file_url_path(url), "the --lcm-url log");
+  });
 
   io::Trial t;
+  io::TrialOptions topts;
   try {
-    t = io::load_trial(o.trial, o.in.to_trial_options(false));
+    topts = o.in.to_trial_options(false);
+    t = io::load_trial(o.trial, topts);
   } catch (const io::InputError& e) {
     throw cli::Error{cli::kInputData, e.what()};
   } catch (const io::IoError& e) {
     throw cli::Error{cli::kIo, e.what()};
   }
   if (t.size() == 0) throw cli::Error{cli::kInputData, o.trial + ": no samples"};
+  for (const auto& w : io::describe(t.stats, topts)) cli::warn(w);
+  // Trial time becomes µs on the wire: beyond ±9.2e12 s it does not fit an int64.
+  if (!(std::abs(t.t_s.front()) < 9e12 && std::abs(t.t_s.back()) < 9e12))
+    throw cli::Error{cli::kInputData, fmt::format("{}: t_s {} does not fit a utime in microseconds", o.trial,
+                                                  std::abs(t.t_s.front()) > std::abs(t.t_s.back()) ? t.t_s.front() : t.t_s.back())};
 
   const std::string url = resolve_lcm_url(o.lcm_url);
   LcmHandle lcm(url);
@@ -146,7 +165,7 @@ void setup_replay(CLI::App& app) {
   sub->add_option("--time-base", o->time_base,
                   "utime = base + t_s: now (current time, whole seconds) or trial (t_s itself)")
       ->check(CLI::IsMember({"now", "trial"}))->capture_default_str();
-  sub->add_option("--speed", o->speed, "Playback speed: 1 real time, 2 twice as fast, 0 as fast as possible")
+  sub->add_option("--speed", o->speed, "Playback speed: 1 real time, 2 twice as fast (0.001 to 1e6), 0 as fast as possible")
       ->capture_default_str();
   sub->add_option("--max-rate-hz", o->max_rate_hz,
                   "Pacing: at most this many samples per second, whatever the speed (0: no cap). Unpaced "

@@ -72,6 +72,18 @@ void run_calibrate(const CalibrateOptions& o) {
     return name;
   };
   if (!(o.gz_scale != 0.0 && std::isfinite(o.gz_scale))) throw Error{kUsage, "--gz-scale must be finite and non-zero"};
+  apply_guard([&](io::FileGuard& g) {
+    for (int c = 0; c < 2; ++c) {
+      for (int a = 0; a < 2; ++a) {
+        for (int s = 0; s < 2; ++s) {
+          g.input(o.files[c][a][s], fmt::format("--{}-{}-{}", kCl[c], kAx[a], s == 0 ? "plus" : "minus"));
+        }
+      }
+      g.input(o.gz_still[c], fmt::format("--{}-gz-still", kCl[c]));
+    }
+    g.input(o.config, "--config");
+    g.output(o.output, "-o");
+  });
   io::Calibration cal;
   int calibrated = 0;
   for (int c = 0; c < 2; ++c) {

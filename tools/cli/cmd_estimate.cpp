@@ -51,9 +51,11 @@ void run_estimate(const EstimateOptions& o) {
   io::TrialOptions topts = o.in.to_trial_options(false);
   topts.accel_range_g = o.params.seg.accel_range_g;
   topts.gyro_range_dps = o.params.seg.gyro_range_dps;
-  if (o.output != "-" && io::same_file(o.output, o.input)) {
-    throw Error{kUsage, fmt::format("-o {} is the input file: refusing to overwrite an input", o.output)};
-  }
+  apply_guard([&](io::FileGuard& g) {
+    guard_trials(g, {o.input});
+    guard_common(g, o.in, o.config);
+    g.output(o.output, "-o");
+  });
   const AccelOnlyParams acc{o.accel_cutoff_hz, o.accel_order};
 
   // Rows come either from the streaming CSV reader or, for formats with a registered loader
@@ -88,6 +90,7 @@ void run_estimate(const EstimateOptions& o) {
     if (!std::isfinite(rate)) {
       throw io::InputError(o.input, 2, 1, "a single data row gives no sample rate: give --sample-rate-hz");
     }
+    io::check_data_rate(o.input, rate);
   }
   std::optional<double> thigh_null, shank_null;
   if (loaded) {

@@ -25,6 +25,7 @@ struct EvalOptions {
   int ref_order{2};
   bool no_progress{false};
   bool no_batch{false};
+  bool keep_going{false};
   InputOptions in;
   MethodOptions params;
   std::string config;
@@ -45,6 +46,13 @@ void run_eval(const EvalOptions& o) {
   const Format format = parse_format(o.format);
   if (!(o.alpha > 0.0 && o.alpha < 1.0)) throw Error{kUsage, fmt::format("--alpha = {} must be in (0, 1)", o.alpha)};
   if (o.jobs < 0) throw Error{kUsage, "--jobs must be >= 0"};
+  if (!(std::isfinite(o.ref_cutoff_hz) && o.ref_cutoff_hz >= kMinCutoffHz)) {
+    throw Error{kUsage, fmt::format("--ref-cutoff-hz {} is out of range: at least {} Hz, below half the sample rate",
+                                    o.ref_cutoff_hz, kMinCutoffHz)};
+  }
+  if (o.ref_order < 1 || o.ref_order > 8) {
+    throw Error{kUsage, fmt::format("--ref-order {} is out of range: 1 to 8", o.ref_order)};
+  }
   EvalSettings s;
   s.methods = parse_methods(o.methods);
   s.cutoffs = parse_cutoffs(o.cutoffs);
@@ -55,19 +63,23 @@ void run_eval(const EvalOptions& o) {
   topts.accel_range_g = o.params.seg.accel_range_g;
   topts.gyro_range_dps = o.params.seg.gyro_range_dps;
   const auto paths = expand_inputs(o.trials);
-  for (const auto& p : paths) {
-    for (const auto& out : {o.output, o.results}) {
-      if (!out.empty() && out != "-" && io::same_file(out, p)) {
-        throw Error{kUsage, fmt::format("output {} is an input trial: refusing to overwrite it", out)};
-      }
-    }
-  }
+  apply_guard([&](io::FileGuard& g) {
+    guard_trials(g, paths);
+    guard_common(g, o.in, o.config);
+    g.output(o.results, "--results");
+    g.output(o.output, "-o");
+  });
   std::vector<TrialResult> results(paths.size());
+  std::vector<std::exception_ptr> trial_errors(paths.size());
   if (o.no_batch) {
     parallel_for(paths.size(), o.jobs, !o.no_progress, [&](std::size_t i) {
-      const io::Trial t = io::load_trial(paths[i], topts);
-      results[i] = evaluate_trial(t, s);
-      results[i].warnings = io::describe(t.stats, topts);
+      try {
+        const io::Trial t = io::load_trial(paths[i], topts);
+        results[i] = evaluate_trial(t, s);
+        results[i].warnings = io::describe(t.stats, topts);
+      } catch (...) {
+        trial_errors[i] = std::current_exception();
+      }
     });
   } else {
     // Each worker loads a group of trials (never more) and runs methods A-F over it in lock-step.
@@ -97,13 +109,37 @@ void run_eval(const EvalOptions& o) {
           results[at[k]].warnings = io::describe(trials[k].stats, topts);
         }
       }
-      for (const auto& x : errors) {
-        if (x) std::rethrow_exception(x);
-      }
+      for (std::size_t i = b; i < e; ++i) trial_errors[i] = errors[i - b];
     });
   }
-  for (const auto& r : results) {
-    for (const auto& w : r.warnings) warn(w);
+  // Without --keep-going the first failing trial (by index: the same for any --jobs) ends the
+  // run before anything is written. With it, a trial whose data cannot be read or used (exit 3 or
+  // 4 alone) is reported and left out; the others' tables and results are written, and the exit
+  // code is still 3 so that a script sees the loss.
+  std::vector<std::string> skipped;
+  for (std::size_t i = 0; i < paths.size(); ++i) {
+    if (!trial_errors[i]) continue;
+    if (!o.keep_going) std::rethrow_exception(trial_errors[i]);
+    try {
+      std::rethrow_exception(trial_errors[i]);
+    } catch (const io::InputError& e) {
+      skipped.push_back(e.what());
+    } catch (const io::IoError& e) {
+      skipped.push_back(e.what());
+    }
+  }
+  for (std::size_t i = 0; i < paths.size(); ++i) {
+    if (trial_errors[i]) continue;
+    for (const auto& w : results[i].warnings) warn(w);
+  }
+  if (!skipped.empty()) {
+    std::vector<TrialResult> kept;
+    for (std::size_t i = 0; i < paths.size(); ++i) {
+      if (!trial_errors[i]) kept.push_back(std::move(results[i]));
+    }
+    results = std::move(kept);
+    for (const auto& m : skipped) warn("skipped: " + m);
+    if (results.empty()) throw Error{kInputData, fmt::format("--keep-going: all {} trials failed (above)", paths.size())};
   }
   sort_results(results);
   // Write the results file before the tables, so a failure to print still leaves it complete.
@@ -113,6 +149,11 @@ void run_eval(const EvalOptions& o) {
     io::write_file_atomically(o.results, lines);
   }
   io::write_file_atomically(o.output, render(results, o.alpha, format));
+  if (!skipped.empty()) {
+    throw Error{kInputData, fmt::format("--keep-going: {} of {} trials skipped (warnings above); the tables{} hold the "
+                                        "other {}", skipped.size(), paths.size(), o.results.empty() ? "" : " and --results",
+                                        results.size())};
+  }
 }
 
 void add_eval_output_options(CLI::App* sub, std::string& format, std::string& output, double& alpha) {
@@ -138,6 +179,9 @@ void setup_eval(CLI::App& app) {
                   "Also write one JSON line of per-trial results here, for `gyrogonio summarize`");
   sub->add_option("-j,--jobs", o->jobs, "Trials processed in parallel (0 = all cores); output is identical for any N")
       ->capture_default_str();
+  sub->add_flag("--keep-going", o->keep_going,
+                "A trial that cannot be read or used is reported and skipped: the tables and --results of the others "
+                "are written, and the exit code is 3");
   sub->add_flag("--no-progress", o->no_progress, "No progress bar (drawn only on a terminal, for 8+ trials)");
   sub->add_flag("--no-batch", o->no_batch,
                 "Run methods A-F trial by trial on the scalar path instead of in lock-step over groups of trials "

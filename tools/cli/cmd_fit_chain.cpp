@@ -5,6 +5,7 @@
 // options that give them to `estimate`, `eval` and `bridge`.
 #include "cli/common.hpp"
 #include "cli/results.hpp"
+#include "io/output.hpp"
 
 #include <gyrogonio/robust.hpp>
 
@@ -83,10 +84,16 @@ void run_fit_chain(const FitChainOptions& o) {
   io::TrialOptions topts = o.in.to_trial_options(false);
   topts.accel_range_g = o.params.seg.accel_range_g;
   topts.gyro_range_dps = o.params.seg.gyro_range_dps;
+  apply_guard([&](io::FileGuard& g) {
+    guard_trials(g, {o.input});
+    guard_common(g, o.in, o.config);
+    g.output("-", "the output");
+  });
   const io::Trial tr = io::load_trial(o.input, topts);
   if (tr.size() < 3) throw io::InputError(o.input, 2, 1, "fit-chain needs at least 3 data rows");
   const double rate = o.params.sample_rate_hz > 0.0 ? o.params.sample_rate_hz : tr.sample_rate_hz();
   if (!std::isfinite(rate)) throw io::InputError(o.input, 2, 1, "no sample rate from the time stamps: give --sample-rate-hz");
+  if (!(o.params.sample_rate_hz > 0.0)) io::check_data_rate(o.input, rate);
   const KneeParams kp = o.params.knee_params(tr.thigh_previous_null_dps, tr.shank_previous_null_dps, rate);
   const RobustParams rp = o.params.robust_params(rate);
   if (rp.chain == ChainModel::kNone) {
@@ -134,8 +141,10 @@ void run_fit_chain(const FitChainOptions& o) {
   std::string opts = fmt::format("--robust-chain {}", chain);
   for (const auto& x : d) opts += fmt::format(" --{} {:.4f}", x.option, x.value);
 
+  std::string text;
+  auto out = std::back_inserter(text);
   if (o.format == "options") {
-    fmt::print("{}\n", opts);
+    fmt::format_to(out, "{}\n", opts);
   } else if (o.format == "json") {
     std::string body;
     for (const auto& x : d) {
@@ -143,17 +152,18 @@ void run_fit_chain(const FitChainOptions& o) {
       body += fmt::format("\"{}\": {{\"value_m\": {:.6f}, \"fitted\": {}}}", x.option, x.value,
                           x.fitted ? "true" : "false");
     }
-    fmt::print("{{\"trial\": {}, \"chain\": \"{}\", \"passes\": {}, \"sample_rate_hz\": {}, \"samples_used\": {}, "
+    fmt::format_to(out, "{{\"trial\": {}, \"chain\": \"{}\", \"passes\": {}, \"sample_rate_hz\": {}, \"samples_used\": {}, "
                "\"thigh_moving\": {}, \"shank_moving\": {}, \"geometry\": {{{}}}, \"options\": {}}}\n",
                json_string(o.input), chain, o.passes, json_number(rate), used, fit.thigh_moving, fit.shank_moving, body,
                json_string(opts));
   } else {
-    fmt::print("fit-chain: {}, chain {} ({} fixed), {} pass{}, {:g} Hz, {} samples used ({} with the thigh, {} with "
+    fmt::format_to(out, "fit-chain: {}, chain {} ({} fixed), {} pass{}, {:g} Hz, {} samples used ({} with the thigh, {} with "
                "the shank above 20 deg/s)\n",
                o.input, chain, chain, o.passes, o.passes == 1 ? "" : "es", rate, used, fit.thigh_moving, fit.shank_moving);
-    for (const auto& x : d) fmt::print("  --{:<16} {:8.4f} m  {}\n", x.option, x.value, x.how);
-    fmt::print("options: {}\n", opts);
+    for (const auto& x : d) fmt::format_to(out, "  --{:<16} {:8.4f} m  {}\n", x.option, x.value, x.how);
+    fmt::format_to(out, "options: {}\n", opts);
   }
+  io::write_file_atomically("-", text);
   for (const auto& w : io::describe(tr.stats, topts)) warn(w);
 }
 

@@ -99,6 +99,11 @@ void run_noise(const NoiseOptions& o) {
   topts.accel_range_g = o.params.seg.accel_range_g;
   topts.gyro_range_dps = o.params.seg.gyro_range_dps;
   const auto paths = expand_inputs(o.trials);
+  apply_guard([&](io::FileGuard& g) {
+    guard_trials(g, paths);
+    guard_common(g, o.in, o.config);
+    g.output(o.output, "-o");
+  });
   std::vector<NoiseResult> res(paths.size());
   parallel_for(paths.size(), o.jobs, true, [&](std::size_t i) {
     const io::Trial t = io::load_trial(paths[i], topts);

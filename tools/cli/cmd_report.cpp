@@ -10,6 +10,7 @@
 #include <fmt/format.h>
 
 #include <algorithm>
+#include <map>
 #include <memory>
 
 namespace gyrogonio::cli {
@@ -147,9 +148,40 @@ std::string svg_plot(const std::vector<double>& t, const std::vector<Line>& line
     }
     flush_path();
   }
-  // Events: a small downward triangle on the top edge and a faint vertical line.
-  for (const auto& e : events) {
+  // Events: a small downward triangle on the top edge and a faint vertical line. Events of one
+  // colour that fall on the same pixel column are one marker (a 1 M-row trial had 72 467 markers,
+  // 14 MB of HTML, on 930 pixels), titled with their count and time span.
+  struct Marker {
+    const Event* first;
+    double t_last;
+    std::size_t n;
+  };
+  std::vector<Marker> markers;
+  {
+    std::map<std::pair<std::string, long long>, std::size_t> at;
+    for (const auto& e : events) {
+      const auto key = std::make_pair(e.color, std::llround(X(e.t)));
+      const auto it = at.find(key);
+      if (it == at.end()) {
+        at.emplace(key, markers.size());
+        markers.push_back({&e, e.t, 1});
+      } else {
+        Marker& m = markers[it->second];
+        m.t_last = std::max(m.t_last, e.t);
+        ++m.n;
+      }
+    }
+  }
+  for (const auto& m : markers) {
+    const Event& e = *m.first;
     const double x = X(e.t);
+    if (m.n > 1) {
+      s += fmt::format("<line x1=\"{0:.1f}\" y1=\"{1}\" x2=\"{0:.1f}\" y2=\"{2}\" stroke=\"{3}\" stroke-opacity=\"0.25\"/>"
+                       "<path d=\"M{4:.1f},{5} L{6:.1f},{5} L{0:.1f},{1} Z\" fill=\"{3}\"><title>{7} x{9} from {8:.2f} to {10:.2f} s"
+                       "</title></path>\n",
+                       x, T, H - B, e.color, x - 5, T - 9, x + 5, html_escape(e.label), e.t, m.n, m.t_last);
+      continue;
+    }
     s += fmt::format("<line x1=\"{0:.1f}\" y1=\"{1}\" x2=\"{0:.1f}\" y2=\"{2}\" stroke=\"{3}\" stroke-opacity=\"0.25\"/>"
                      "<path d=\"M{4:.1f},{5} L{6:.1f},{5} L{0:.1f},{1} Z\" fill=\"{3}\"><title>{7} at {8:.2f} s</title></path>\n",
                      x, T, H - B, e.color, x - 5, T - 9, x + 5, html_escape(e.label), e.t);
@@ -204,9 +236,11 @@ void run_report(const ReportOptions& o) {
   topts.accel_range_g = o.params.seg.accel_range_g;
   topts.gyro_range_dps = o.params.seg.gyro_range_dps;
   const auto paths = expand_inputs(o.trials);
-  for (const auto& p : paths) {
-    if (io::same_file(o.output, p)) throw Error{kUsage, "report: -o names an input trial"};
-  }
+  apply_guard([&](io::FileGuard& g) {
+    guard_trials(g, paths);
+    guard_common(g, o.in, o.config);
+    g.output(o.output, "-o");
+  });
   std::vector<TrialResult> results(paths.size());
   std::vector<std::string> figures(paths.size());
   parallel_for(paths.size(), o.jobs, true, [&](std::size_t i) {

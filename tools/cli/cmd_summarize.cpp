@@ -22,12 +22,24 @@ struct SummarizeOptions {
 void run_summarize(const SummarizeOptions& o) {
   const Format format = parse_format(o.format);
   if (!(o.alpha > 0.0 && o.alpha < 1.0)) throw Error{kUsage, "--alpha must be in (0, 1)"};
+  apply_guard([&](io::FileGuard& g) {
+    for (const auto& f : o.files) g.input(f, "the results file");
+    g.input(o.config, "--config");
+    g.output(o.output, "-o");
+  });
   std::vector<TrialResult> all;
   for (const auto& f : o.files) {
     auto part = read_json_lines(f);
     all.insert(all.end(), std::make_move_iterator(part.begin()), std::make_move_iterator(part.end()));
   }
   if (all.empty()) throw Error{kInputData, "no results in the given files"};
+  for (const auto& r : all) {
+    if (r.ref_cutoff_hz != all.front().ref_cutoff_hz || r.ref_order != all.front().ref_order) {
+      throw Error{kInputData, fmt::format("{} and {} were scored against different reference filters (order {} at {} Hz, "
+                                          "order {} at {} Hz): summarise them separately", all.front().trial, r.trial,
+                                          all.front().ref_order, all.front().ref_cutoff_hz, r.ref_order, r.ref_cutoff_hz)};
+    }
+  }
   sort_results(all);
   io::write_file_atomically(o.output, render(all, o.alpha, format));
 }

@@ -278,6 +278,9 @@ std::vector<double> parse_cutoffs(const std::vector<std::string>& items) {
       if (!io::parse_double(t, v) || !std::isfinite(v) || v <= 0.0 || t.empty()) {
         throw Error{kUsage, "--cutoffs: '" + s + "' is neither 'none' nor a positive frequency in Hz"};
       }
+      if (v < kMinCutoffHz) {
+        throw Error{kUsage, fmt::format("--cutoffs: {} Hz is out of range: none, or at least {} Hz", s, kMinCutoffHz)};
+      }
     }
     if (std::find(out.begin(), out.end(), v) == out.end()) out.push_back(v);
   }
@@ -295,6 +298,14 @@ void add_config_option(CLI::App* app, std::string& path) {
 
 void apply_config(CLI::App* app, const std::string& path) {
   if (path.empty()) return;
+  // Read whole by CLI11, and quoted in its messages: a 256 MB file took 1 GB and printed 268 MB.
+  constexpr std::uintmax_t kMaxConfigBytes = std::uintmax_t{1} << 20;
+  std::error_code ec;
+  const std::uintmax_t bytes = fs::file_size(path, ec);
+  if (!ec && bytes > kMaxConfigBytes) {
+    throw Error{kUsage, fmt::format("--config {}: {} bytes; a configuration file may have at most {} (1 MiB)", path,
+                                    bytes, kMaxConfigBytes)};
+  }
   std::vector<CLI::ConfigItem> items;
   try {
     items = CLI::ConfigTOML().from_file(path);
@@ -423,16 +434,30 @@ void parallel_for_ranges(std::size_t n, std::size_t chunk, int jobs, bool progre
   }
 }
 
-namespace {
-extern "C" void on_signal(int sig) {
-  io::remove_temporaries_on_signal();
-  ::_exit(sig == SIGINT ? kInterrupted : 128 + sig);
+void apply_guard(const std::function<void(io::FileGuard&)>& fill) {
+  io::FileGuard g;
+  fill(g);
+  try {
+    g.check();
+  } catch (const std::invalid_argument& e) {
+    throw Error{kUsage, e.what()};
+  }
 }
-}  // namespace
+
+void guard_trials(io::FileGuard& g, const std::vector<std::string>& paths) {
+  for (const auto& p : paths) {
+    g.input(p, "the input trial");
+    if (p != "-") g.input(io::sidecar_nulls_path(p), "the sidecar of " + p);
+  }
+}
+
+void guard_common(io::FileGuard& g, const InputOptions& in, const std::string& config) {
+  g.input(in.calibration, "--calibration");
+  g.input(config, "--config");
+}
 
 void run_guarded(const std::function<void()>& fn) {
-  std::signal(SIGINT, on_signal);
-  std::signal(SIGTERM, on_signal);
+  io::install_cleanup_handlers();
   try {
     fn();
   } catch (const io::InputError& e) {

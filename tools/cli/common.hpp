@@ -4,6 +4,7 @@
 /// calibration), method parameters with the paper's defaults, --config files, error mapping onto
 /// the exit codes, input expansion (directories, globs) and the printing convention.
 #include "gyrogonio/registry.hpp"
+#include "io/guard.hpp"
 #include "io/trial.hpp"
 
 #include <gyrogonio/knee.hpp>
@@ -68,6 +69,10 @@ inline double convert_rate(Convention c, double flexion_dps) noexcept {
 
 /// Parses a --methods list such as "A,B,E,F,acc" (library parse_method); Error{kUsage} on failure.
 std::vector<Method> parse_methods(const std::vector<std::string>& names);
+/// The lowest filter cut-off accepted anywhere (--cutoffs, --ref-cutoff-hz): a time constant of
+/// 16 s. Below it a Butterworth's coefficients lose their precision in double (1e-10 Hz gave
+/// columns of nothing and RMS values of 0).
+inline constexpr double kMinCutoffHz = 0.01;
 /// Parses --cutoffs "none,10,5": 0 stands for none (unfiltered). Error{kUsage} on failure.
 std::vector<double> parse_cutoffs(const std::vector<std::string>& items);
 std::string cutoff_label(double hz);  ///< "unfiltered" or "10 Hz"
@@ -81,9 +86,17 @@ void apply_config(CLI::App* app, const std::string& path);
 /// with a registered loader) and globs, sorted, duplicates removed. Error{kUsage} when empty.
 std::vector<std::string> expand_inputs(const std::vector<std::string>& args);
 
+/// Fills an io::FileGuard with every file the command reads and writes, then refuses (Error{kUsage})
+/// an output that is one of the inputs, or two outputs that are one file (io/guard.hpp).
+void apply_guard(const std::function<void(io::FileGuard&)>& fill);
+/// Registers trials (after expand_inputs) and their `.nulls.csv` sidecars as inputs.
+void guard_trials(io::FileGuard& g, const std::vector<std::string>& paths);
+/// Registers --calibration and --config as inputs.
+void guard_common(io::FileGuard& g, const InputOptions& in, const std::string& config);
+
 /// Runs `fn`, mapping the I/O layer's and the library's exceptions onto Error with exit codes:
-/// io::InputError → 3, io::IoError → 4, std::invalid_argument → 2. Also installs a SIGINT/SIGTERM
-/// handler that removes temporaries and exits 130.
+/// io::InputError → 3, io::IoError → 4, std::invalid_argument → 2. Also installs the signal
+/// handlers that remove temporaries (io::install_cleanup_handlers: SIGINT/SIGTERM exit 130).
 void run_guarded(const std::function<void()>& fn);
 
 /// Calls fn(i) for every i in [0, n) on up to `jobs` threads (0 = hardware threads). Draws a

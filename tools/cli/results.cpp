@@ -59,6 +59,7 @@ double trial_rate(const io::Trial& t, const MethodOptions& p) {
   if (!std::isfinite(r) || r <= 0.0) {
     throw io::InputError(t.path, 1, 1, "fewer than two samples: no sample rate (give --sample-rate-hz)");
   }
+  io::check_data_rate(t.path, r);
   return r;
 }
 
@@ -122,6 +123,8 @@ Evaluation begin_evaluation(const io::Trial& t, const EvalSettings& s) {
   e.res.samples = t.size();
   e.res.rate_hz = trial_rate(t, s.params);
   e.res.duration_s = t.size() > 1 ? t.t_s.back() - t.t_s.front() : 0.0;
+  e.res.ref_cutoff_hz = s.ref_cutoff_hz;
+  e.res.ref_order = s.ref_order;
   if (t.size() < 3) throw io::InputError(t.path, 1, 1, "too few samples to evaluate (need at least 3)");
   e.rate = e.res.rate_hz;
   try {
@@ -285,7 +288,12 @@ std::string to_json_line(const TrialResult& r) {
     for (int k = 0; k < kMetricCount; ++k) s += fmt::format(",\"{}\":{}", kMetricNames[k], json_number(metric(row, k)));
     s += "}";
   }
-  return s + "]}";
+  s += "]";
+  // Only a non-default reference filter is written, so that default results stay as they were.
+  if (r.ref_cutoff_hz != 2.5 || r.ref_order != 2) {
+    s += fmt::format(",\"ref_cutoff_hz\":{},\"ref_order\":{}", json_number(r.ref_cutoff_hz), r.ref_order);
+  }
+  return s + "}";
 }
 
 namespace {
@@ -473,13 +481,36 @@ std::vector<TrialResult> read_json_lines(const std::string& path) {
       }
       return *v;
     };
+    // A value is a JSON number or null (absent); a number written as a string, or one out of its
+    // range, is not silently taken or dropped (issue 12, class 9).
+    auto number = [&](const Json* v, const std::string& what, double lo, bool lo_open) -> double {
+      if (v == nullptr || v->kind == Json::kNull) return NAN;
+      if (v->kind != Json::kNumber) {
+        throw io::InputError(path, line, 1, fmt::format("{}: expected a number or null, found a {}", what,
+                                                        v->kind == Json::kString ? "string" : "non-number"));
+      }
+      if (lo_open ? !(v->number > lo) : !(v->number >= lo)) {
+        throw io::InputError(path, line, 1, fmt::format("{} = {} is out of range: {} {}", what, v->number,
+                                                        lo_open ? ">" : ">=", lo));
+      }
+      return v->number;
+    };
     TrialResult r;
     r.trial = need("trial", Json::kString).str;
-    r.samples = static_cast<std::size_t>(need("samples", Json::kNumber).number);
-    const Json* rate = j.get("rate_hz");
-    r.rate_hz = rate && rate->kind == Json::kNumber ? rate->number : NAN;
-    const Json* dur = j.get("duration_s");
-    r.duration_s = dur && dur->kind == Json::kNumber ? dur->number : NAN;
+    const double samples = number(&need("samples", Json::kNumber), "samples", 0.0, false);
+    if (samples != std::floor(samples) || samples > 1e15) {
+      throw io::InputError(path, line, 1, fmt::format("samples = {} is not a count", samples));
+    }
+    r.samples = static_cast<std::size_t>(samples);
+    r.rate_hz = number(j.get("rate_hz"), "rate_hz", 0.0, true);
+    r.duration_s = number(j.get("duration_s"), "duration_s", 0.0, false);
+    r.ref_cutoff_hz = number(j.get("ref_cutoff_hz"), "ref_cutoff_hz", 0.0, true);
+    if (std::isnan(r.ref_cutoff_hz)) r.ref_cutoff_hz = 2.5;
+    const double order = number(j.get("ref_order"), "ref_order", 1.0, false);
+    r.ref_order = std::isnan(order) ? 2 : static_cast<int>(order);
+    if (!std::isnan(order) && (order != std::floor(order) || order > 8)) {
+      throw io::InputError(path, line, 1, fmt::format("ref_order = {} is out of range: 1 to 8", order));
+    }
     for (const Json& row : need("rows", Json::kArray).items) {
       const Json* name = row.kind == Json::kObject ? row.get("row") : nullptr;
       if (name == nullptr || name->kind != Json::kString) {
@@ -488,8 +519,9 @@ std::vector<TrialResult> read_json_lines(const std::string& path) {
       RowResult rr;
       rr.row = name->str;
       for (int k = 0; k < kMetricCount; ++k) {
-        const Json* v = row.get(kMetricNames[k]);
-        set_metric(rr, k, v && v->kind == Json::kNumber ? v->number : NAN);
+        // RMS differences: never negative.
+        set_metric(rr, k, number(row.get(kMetricNames[k]), fmt::format("{} of row \"{}\"", kMetricNames[k], rr.row), 0.0,
+                                 false));
       }
       r.rows.push_back(std::move(rr));
     }

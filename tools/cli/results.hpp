@@ -41,6 +41,8 @@ struct TrialResult {
   double rate_hz{NAN};
   double duration_s{NAN};
   std::vector<RowResult> rows;
+  double ref_cutoff_hz{2.5};  ///< the reference filter it was scored against (in the JSON line when not 2.5 Hz, order 2)
+  int ref_order{2};
   std::vector<std::string> warnings;  ///< not part of the JSON line
 };
 

@@ -31,6 +31,17 @@ Format parse_format(const std::string& s) {
 
 namespace {
 
+/// The reference filter the results were scored against (issue 12: the footnote named the default
+/// even when --ref-cutoff-hz or --ref-order changed it).
+std::string reference_note(const std::vector<TrialResult>& res) {
+  const double hz = res.empty() ? 2.5 : res.front().ref_cutoff_hz;
+  const int order = res.empty() ? 2 : res.front().ref_order;
+  const char* suffix = order == 1 ? "st" : order == 2 ? "nd" : order == 3 ? "rd" : "th";
+  return fmt::format("reference: goniometer, {}{}-order {} Hz Butterworth run forwards and backwards, velocity by eq. (10)",
+                     order, suffix, hz);
+}
+
+
 /// Row keys in the paper's order: methods A–F, the accelerometer (unfiltered, then by falling
 /// cut-off), the goniometer likewise, anything else last; independent of which trial came first.
 std::vector<std::string> row_order(const std::vector<TrialResult>& results) {
@@ -180,7 +191,7 @@ std::vector<Table> summary_tables(const std::vector<TrialResult>& res, double al
       }
       t.rows.push_back(std::move(cells));
     }
-    t.notes.push_back("reference: goniometer, 2nd-order 2.5 Hz Butterworth run forwards and backwards, velocity by eq. (10)");
+    t.notes.push_back(reference_note(res));
     t.notes.push_back(alpha_note(alpha, res.size()));
     if (!t.rows.empty()) tables.push_back(std::move(t));
   }

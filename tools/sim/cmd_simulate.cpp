@@ -3,12 +3,16 @@
 #include "cmd_simulate.hpp"
 
 #include "gyrogonio/registry.hpp"
+#include "io/errors.hpp"
+#include "io/guard.hpp"
+#include "io/output.hpp"
 #include "sim.hpp"
 
 #include <fmt/format.h>
 
 #include <filesystem>
 #include <fstream>
+#include <iterator>
 #include <memory>
 #include <sstream>
 #include <stdexcept>
@@ -51,11 +55,26 @@ void add_trial_options(CLI::App& app, SimulateOptions& o) {
       ->group("Output");
 }
 
+/// Through the one atomic writer (io/output.hpp): a full disk leaves the previous file, never half a row.
 void write_file(const fs::path& path, const std::string& text) {
-  std::ofstream f(path, std::ios::binary);
-  if (!f) throw Error{kIo, fmt::format("cannot write {}", path.string())};
-  f.write(text.data(), static_cast<std::streamsize>(text.size()));
-  if (!f) throw Error{kIo, fmt::format("error writing {}", path.string())};
+  try {
+    io::write_file_atomically(path.string(), text);
+  } catch (const io::IoError& e) {
+    throw Error{kIo, e.what()};
+  }
+}
+
+/// Refuses to write a trial (or its sidecar) over the manifest being read, or over each other.
+void guard_outputs(const fs::path& csv, const fs::path& nulls, const std::string& manifest) {
+  io::FileGuard g;
+  g.input(manifest, "--from-manifest");
+  g.output(csv.string(), "-o");
+  g.output(nulls.string(), "its sidecar");
+  try {
+    g.check();
+  } catch (const std::invalid_argument& e) {
+    throw Error{kUsage, e.what()};
+  }
 }
 
 fs::path nulls_path(const fs::path& csv) {
@@ -72,7 +91,8 @@ gs::Trial run_one(const gs::SimConfig& c) {
   }
 }
 
-void write_trial(const gs::SimConfig& c, const fs::path& path) {
+void write_trial(const gs::SimConfig& c, const fs::path& path, const std::string& manifest = {}) {
+  guard_outputs(path, nulls_path(path), manifest);
   const gs::Trial t = run_one(c);
   if (path.has_parent_path()) {
     std::error_code ec;
@@ -113,10 +133,10 @@ void run_from_manifest(const std::string& manifest, const fs::path& dir) {
     }
     if (o.output.empty() || fs::path(o.output).is_absolute() || o.output.find("..") != std::string::npos)
       throw Error{kInputData, fmt::format("{}:{}: -o must name a file inside the output directory", manifest, lineno)};
-    write_trial(o.config, dir / o.output);
+    write_trial(o.config, dir / o.output, manifest);
     ++n;
   }
-  fmt::print("wrote {} trials from {} to {}\n", n, manifest, dir.string());
+  write_file("-", fmt::format("wrote {} trials from {} to {}\n", n, manifest, dir.string()));
 }
 
 void run_set(const std::string& name, const fs::path& dir) {
@@ -135,7 +155,7 @@ void run_set(const std::string& name, const fs::path& dir) {
     manifest += gs::command_line(e.config, e.file) + "\n";
   }
   write_file(dir / "manifest.txt", manifest);
-  fmt::print("wrote {} trials and manifest.txt to {}\n", set.size(), dir.string());
+  write_file("-", fmt::format("wrote {} trials and manifest.txt to {}\n", set.size(), dir.string()));
 }
 
 void run_simulate(const SimulateOptions& o) {

@@ -38,7 +38,9 @@ void SimConfig::validate() const {
   if (!one_of(fes, {"off", "stand", "on"}))
     throw std::invalid_argument(fmt::format("--fes: '{}' must be off, stand or on", fes));
   require(rate_hz >= 10.0 && rate_hz <= 10000.0, "--rate-hz", rate_hz, "in [10, 10000] Hz");
-  require(duration_s >= 0.0 && duration_s <= 86400.0, "--duration-s", duration_s, "in [0, 86400] s");
+  // A positive duration below 1 s gives no trial (1e-300 s wrote a row of NaN: issue 12, class 2).
+  require(duration_s == 0.0 || (duration_s >= 1.0 && duration_s <= 86400.0), "--duration-s", duration_s,
+          "0 (the scenario's own) or in [1, 86400] s");
   require(reps >= 0 && reps <= 1000, "--reps", reps, "in [0, 1000]");
   require(sweep_deg > 0.0 && sweep_deg <= 170.0, "--sweep-deg", sweep_deg, "in (0, 170] deg");
   require(sweep_s >= 0.2 && sweep_s <= 60.0, "--sweep-s", sweep_s, "in [0.2, 60] s");
