@@ -10,6 +10,18 @@ if(TARGET gyrogonio)
     gyrogonio_add_test(test_reliability_corpus test_corpus.cpp)
     target_compile_definitions(test_reliability_corpus PRIVATE GYROGONIO_EXE="$<TARGET_FILE:gyrogonio>")
     add_dependencies(test_reliability_corpus gyrogonio)
+    # Round two (issue 12): each failure class through the binary, and output = input refusal
+    # for every file-valued option of every subcommand.
+    find_package(ZLIB REQUIRED)
+    gyrogonio_add_test(test_reliability_round2 test_round2.cpp test_output_is_input.cpp)
+    target_compile_definitions(test_reliability_round2 PRIVATE GYROGONIO_EXE="$<TARGET_FILE:gyrogonio>")
+    target_link_libraries(test_reliability_round2 PRIVATE ZLIB::ZLIB)
+    add_dependencies(test_reliability_round2 gyrogonio)
+    if(GYROGONIO_LCM_FOUND AND TARGET gyrogonio_lcmtypes)
+      target_link_libraries(test_reliability_round2 PRIVATE gyrogonio_lcmtypes)
+      target_compile_definitions(test_reliability_round2 PRIVATE GYROGONIO_R2_HAVE_LCM=1)
+      target_compile_options(test_reliability_round2 PRIVATE ${GYROGONIO_LCM_COMPILE_OPTIONS})
+    endif()
   endif()
 endif()
 
