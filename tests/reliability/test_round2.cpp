@@ -405,7 +405,7 @@ TEST_CASE("class 7: bounded memory for configs, columns and report markers", "[r
   for (std::size_t p = html.find("</title></path>"); p != std::string::npos; p = html.find("</title></path>", p + 1)) ++markers;
   CHECK(markers <= 4 * 1000);  // at most one per colour and pixel column in each plot
   CHECK(html.find(" x") != std::string::npos);
-  CHECK(html.size() < 3'000'000);
+  CHECK(html.size() < 1'000'000);  // 2.4 MB before (11 995 markers); 293 kB measured after
 }
 
 TEST_CASE("class 8: eval --keep-going skips a bad trial and writes the rest; without it nothing is written", "[round2]") {
@@ -463,6 +463,16 @@ TEST_CASE("class 9: messages say what is wrong, where, with the tool's prefix", 
     CHECK(r.rc == 2);
     CHECK_THAT(r.err, StartsWith("gyrogonio: "));
     CHECK(lines(r.err).size() == 1);
+  }
+  SECTION("liblcm never speaks for the tool: an unknown provider, a missing log") {
+    const Run p = sh("bridge --lcm-url nosuchprovider://x", d.path);
+    CHECK(p.rc == 2);
+    CHECK_THAT(p.err, StartsWith("gyrogonio: cannot open LCM URL 'nosuchprovider://x'"));
+    CHECK(lines(p.err).size() == 1);
+    const Run m = sh("bridge --lcm-url file:///nonexistent-dir/none.lcmlog --publish-url memq://", d.path);
+    CHECK(m.rc == 4);
+    CHECK_THAT(m.err, StartsWith("gyrogonio: cannot open LCM log '/nonexistent-dir/none.lcmlog'"));
+    CHECK(lines(m.err).size() == 1);
   }
   SECTION("summarize: negative RMS values and numbers written as strings are input errors") {
     const std::string good = R"({"trial":"a.csv","samples":300,"rate_hz":100,"duration_s":2.99,"rows":[{"row":"F","angle_ref":0.5,"vel_ref":1,"angle_raw":0.5,"vel_raw":1,"angle_true":null,"vel_true":null}]})";

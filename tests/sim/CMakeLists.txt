@@ -3,8 +3,12 @@
 if(NOT TARGET gyrogonio_sim)
   add_subdirectory(${PROJECT_SOURCE_DIR}/tools/sim ${CMAKE_CURRENT_BINARY_DIR}/gyrogonio_sim)
 endif()
+# cmd_simulate writes through the tool's atomic writer and input/output guard (tools/io).
+if(NOT TARGET gyrogonio_io)
+  add_subdirectory(${PROJECT_SOURCE_DIR}/tools/io ${CMAKE_CURRENT_BINARY_DIR}/gyrogonio_io)
+endif()
 find_package(CLI11 CONFIG REQUIRED)
 gyrogonio_add_test(test_sim test_physics.cpp test_sensors.cpp test_repro.cpp test_findings.cpp test_cli.cpp
   ${PROJECT_SOURCE_DIR}/tools/sim/cmd_simulate.cpp)
 target_include_directories(test_sim PRIVATE ${PROJECT_SOURCE_DIR}/tools)
-target_link_libraries(test_sim PRIVATE gyrogonio_sim CLI11::CLI11)
+target_link_libraries(test_sim PRIVATE gyrogonio_sim gyrogonio_io CLI11::CLI11)

@@ -27,9 +27,19 @@ inline std::string file_url_path(std::string_view url) {
   return std::string(p.substr(0, p.find('?')));
 }
 
+/// LCM 1.5.3's providers. An unknown one is refused here, in the tool's words, before liblcm
+/// prints its own unprefixed message.
+inline bool known_lcm_provider(std::string_view url) noexcept {
+  if (url.empty()) return true;  // LCM's default
+  const auto colon = url.find("://");
+  if (colon == std::string_view::npos) return false;
+  const std::string_view p = url.substr(0, colon);
+  return p == "udpm" || p == "file" || p == "memq" || p == "tcpq" || p == "mpudpm";
+}
+
 class LcmHandle {
  public:
-  explicit LcmHandle(const std::string& url) : lcm_(lcm_create(url.empty() ? nullptr : url.c_str())) {
+  explicit LcmHandle(const std::string& url) : lcm_(checked_create(url)) {
     if (lcm_ == nullptr)
       throw cli::Error{cli::kUsage, "cannot open LCM URL '" + (url.empty() ? std::string("(LCM default)") : url) +
                                         "' (bad URL, unreadable log file or no multicast route)"};
@@ -40,6 +50,12 @@ class LcmHandle {
   lcm_t* get() const noexcept { return lcm_; }
 
  private:
+  static lcm_t* checked_create(const std::string& url) {
+    if (!known_lcm_provider(url))
+      throw cli::Error{cli::kUsage, "cannot open LCM URL '" + url +
+                                        "': expected PROVIDER://..., with PROVIDER one of udpm, mpudpm, file, memq, tcpq"};
+    return lcm_create(url.empty() ? nullptr : url.c_str());
+  }
   lcm_t* lcm_;
 };
 

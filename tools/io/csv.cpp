@@ -276,6 +276,7 @@ bool CsvReader::read_line(std::string_view& out) {
 void CsvReader::check_no_cr(std::string_view line) const {
   const auto cr = line.find('\r');
   if (cr == std::string_view::npos) return;
+  if (cr + 1 < line.size() && line[cr + 1] == '\0') return;  // UTF-16 text: the header check says what it is
   throw InputError(path_, line_, cr + 1,
                    "a carriage return inside a line: the file has CR-only (classic Mac) line ends; convert them to "
                    "line feeds (tr '\\r' '\\n')");
