@@ -317,12 +317,12 @@ TEST_CASE("BridgeCore turns estimator flags into events on their edges", "[bridg
 TEST_CASE("BridgeParams rejects bad values naming them", "[bridge]") {
   BridgeParams p;
   p.timeout_s = 0;
-  REQUIRE_THROWS_WITH(p.validate(), "timeout_s = 0 is out of range: 0.001 <= timeout_s <= 3600");
-  // Below 1 ms the period rounds to 0 µs, which was divided by (SIGFPE: issue 12, class 2).
+  REQUIRE_THROWS_WITH(p.validate(), "timeout_s = 0 is out of range: 1e-06 <= timeout_s <= 3600");
+  // Below 1 µs the period rounds to 0 µs, which was divided by (SIGFPE: issue 12, class 2).
   p = BridgeParams{};
   p.status_period_s = 1e-7;
-  REQUIRE_THROWS_WITH(p.validate(), "status_period_s = 1e-07 is out of range: 0.001 <= status_period_s <= 3600");
-  p.status_period_s = 1e-3;
+  REQUIRE_THROWS_WITH(p.validate(), "status_period_s = 1e-07 is out of range: 1e-06 <= status_period_s <= 3600");
+  p.status_period_s = 1e-6;  // what fuzz_lcm_bridge uses
   REQUIRE_NOTHROW(p.validate());
   p = BridgeParams{};
   p.rate_hz = -1;

@@ -182,7 +182,7 @@ TEST_CASE("class 2: options that trapped or ran forever are usage errors naming 
   };
   const std::vector<Case> cases = {
       {"bridge --lcm-url memq:// --status-period-s 1e-7", "--status-period-s"},
-      {"bridge --lcm-url memq:// --status-period-s 0.0009", "--status-period-s"},
+      {"bridge --lcm-url memq:// --status-period-s 4e-7", "--status-period-s"},  // rounds to 0 µs
       {"bridge --lcm-url memq:// --duration-s inf", "--duration-s"},
       {"bridge --lcm-url memq:// --duration-s nan", "--duration-s"},
       {"bridge --lcm-url memq:// --duration-s 9.3e12", "--duration-s"},
@@ -202,8 +202,8 @@ TEST_CASE("class 2: options that trapped or ran forever are usage errors naming 
     CHECK(std::chrono::steady_clock::now() - t0 < std::chrono::seconds(10));
   }
   CHECK(!fs::exists(d / "s.csv"));
-  // The boundary itself is accepted: 1 ms status period for 0.2 s.
-  const Run ok = sh("bridge -q --lcm-url memq:// --status-period-s 0.001 --duration-s 0.2", d.path);
+  // The boundary itself is accepted: a 1 µs status period for 0.2 s.
+  const Run ok = sh("bridge -q --lcm-url memq:// --status-period-s 1e-6 --duration-s 0.2", d.path);
   CHECK(ok.rc == 0);
 }
 

@@ -105,11 +105,12 @@ struct BridgeParams {
     if (!(std::isfinite(rate_hz) && rate_hz > 0.0 && rate_hz <= 1e6)) fail("rate_hz", rate_hz, "0 < rate_hz <= 1e6");
     if (pair_tolerance_us < -1) fail("pair_tolerance_us", static_cast<double>(pair_tolerance_us), ">= 0 (or -1: auto)");
     if (reorder_window_us < -1) fail("reorder_window_us", static_cast<double>(reorder_window_us), ">= 0 (or -1: auto)");
-    // Both become whole microseconds that are divided by: below 1 ms they round towards 0.
-    if (!(std::isfinite(timeout_s) && timeout_s >= 1e-3 && timeout_s <= 3600.0))
-      fail("timeout_s", timeout_s, "0.001 <= timeout_s <= 3600");
-    if (!(std::isfinite(status_period_s) && status_period_s >= 1e-3 && status_period_s <= 3600.0))
-      fail("status_period_s", status_period_s, "0.001 <= status_period_s <= 3600");
+    // Both become whole microseconds (the status period is divided by): below 1 µs they round
+    // to 0 (1e-7 s was a SIGFPE: issue 12, class 2).
+    if (!(std::isfinite(timeout_s) && timeout_s >= 1e-6 && timeout_s <= 3600.0))
+      fail("timeout_s", timeout_s, "1e-06 <= timeout_s <= 3600");
+    if (!(std::isfinite(status_period_s) && status_period_s >= 1e-6 && status_period_s <= 3600.0))
+      fail("status_period_s", status_period_s, "1e-06 <= status_period_s <= 3600");
     if (pair_tolerance_us > kMaxWindowUs) fail("pair_tolerance_us", static_cast<double>(pair_tolerance_us), "<= 3.6e9 (1 h)");
     if (reorder_window_us > kMaxWindowUs) fail("reorder_window_us", static_cast<double>(reorder_window_us), "<= 3.6e9 (1 h)");
   }

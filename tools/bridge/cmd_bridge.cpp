@@ -73,8 +73,8 @@ void run_bridge(const BridgeOptions& o) {
   };
   range("--pair-tolerance-ms", o.pair_tolerance_ms, 0.0, 3.6e6, true, " (or -1: auto)");
   range("--reorder-window-ms", o.reorder_window_ms, 0.0, 3.6e6, true, " (or -1: auto)");
-  range("--timeout-s", o.timeout_s, 1e-3, 3600.0, false, "");
-  range("--status-period-s", o.status_period_s, 1e-3, 3600.0, false, "");
+  range("--timeout-s", o.timeout_s, 1e-6, 3600.0, false, "");
+  range("--status-period-s", o.status_period_s, 1e-6, 3600.0, false, "");
   range("--duration-s", o.duration_s, 0.0, 1e9, false, " (0: until a signal)");
   cli::apply_guard([&](io::FileGuard& g) {
     g.input(o.config, "--config");
@@ -164,8 +164,8 @@ void setup_bridge(CLI::App& app) {
   sub->add_option("--reorder-window-ms", o->reorder_window_ms,
                   "How long a sample waits for a late partner before it is unpaired, ms (-1: 2 sample periods)")
       ->capture_default_str();
-  sub->add_option("--timeout-s", o->timeout_s, "A cluster silent this long is timed out, s (0.001 to 3600)")->capture_default_str();
-  sub->add_option("--status-period-s", o->status_period_s, "Period of <PREFIX>_STATUS, s (0.001 to 3600)")->capture_default_str();
+  sub->add_option("--timeout-s", o->timeout_s, "A cluster silent this long is timed out, s (1e-6 to 3600)")->capture_default_str();
+  sub->add_option("--status-period-s", o->status_period_s, "Period of <PREFIX>_STATUS, s (1e-6 to 3600)")->capture_default_str();
   sub->add_option("--duration-s", o->duration_s, "Stop after this long, s (0: run until a signal; at most 1e9)")
       ->capture_default_str();
   sub->add_flag("-q,--quiet", o->quiet, "No summary on stderr");
