@@ -173,15 +173,17 @@ def _frame(records: list[dict[str, Any]]):
 
 def evaluate(trials: Iterable[Any], methods: Iterable[str] = ("A", "B", "C", "D", "E", "F", "acc"),
              cutoffs: Iterable[Any] = ("none", 10, 5, 2.5, 1.5, 1), alpha: float = 0.01, ref_cutoff_hz: float = 2.5,
-             ref_order: int = 2, **options: Any) -> dict[str, Any]:
+             ref_order: int = 2, velocity_diff: str = "backward", p_adjust: str = "none",
+             **options: Any) -> dict[str, Any]:
     """The tables of ``gyrogonio eval``: each method's RMS error against the reference, per trial and as
     mean (SD) over the trials with paired t-tests, computed by the command line's own code.
 
     trials: paths of trial files (read as ``gyrogonio eval`` reads them, sidecar nulls included), or
         mappings of columns (a DataFrame: INPUT_COLUMNS, ref_knee_deg, and optionally fes and the true_*
         columns), or (name, mapping) pairs.
-    methods, cutoffs, alpha, ref_cutoff_hz, ref_order: as ``--methods``, ``--cutoffs``, ``--alpha``,
-        ``--ref-cutoff-hz``, ``--ref-order``; options: as for estimate().
+    methods, cutoffs, alpha, ref_cutoff_hz, ref_order, velocity_diff, p_adjust: as ``--methods``,
+        ``--cutoffs``, ``--alpha``, ``--ref-cutoff-hz``, ``--ref-order``, ``--velocity-diff`` and
+        ``--p-adjust``; options: as for estimate().
 
     Returns {"per_trial": one row per trial and method/row with the six metrics (angle_ref, vel_ref,
     angle_raw, vel_raw, angle_true, vel_true), "summary": mean, sd, n, p_vs_best and significant per
@@ -200,7 +202,8 @@ def evaluate(trials: Iterable[Any], methods: Iterable[str] = ("A", "B", "C", "D"
                 cols[c] = _column(data, c)
         items.append((str(name), cols))
     js, text = _gyrogonio.evaluate(items, [str(m) for m in methods], [str(c) for c in cutoffs],
-                                   _option_values(options), float(alpha), float(ref_cutoff_hz), int(ref_order))
+                                   _option_values(options), float(alpha), float(ref_cutoff_hz), int(ref_order),
+                                   str(velocity_diff), str(p_adjust))
     doc = _json.loads(js)
     per_trial = []
     for t in doc["trials"]:

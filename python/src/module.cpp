@@ -382,7 +382,8 @@ io::Trial make_trial(const nb::handle& item) {
 /// `gyrogonio eval` on the trials: (the JSON of --format json, the text tables).
 std::pair<std::string, std::string> evaluate(const nb::list& trials, const std::vector<std::string>& methods,
                                              const std::vector<std::string>& cutoffs, const Options& options,
-                                             double alpha, double ref_cutoff_hz, int ref_order) {
+                                             double alpha, double ref_cutoff_hz, int ref_order,
+                                             const std::string& velocity_diff, const std::string& p_adjust) {
   if (!(alpha > 0.0 && alpha < 1.0)) throw std::invalid_argument("alpha = " + std::to_string(alpha) + " must be in (0, 1)");
   const Config c = make_config("F", options);
   cli::EvalSettings s;
@@ -400,6 +401,11 @@ std::pair<std::string, std::string> evaluate(const nb::list& trials, const std::
   s.params = method_options(c);
   s.ref_cutoff_hz = ref_cutoff_hz;
   s.ref_order = ref_order;
+  if (velocity_diff != "backward" && velocity_diff != "central") {
+    throw std::invalid_argument("velocity_diff '" + velocity_diff + "': expected backward or central");
+  }
+  s.velocity_diff = velocity_diff == "central" ? VelocityDiff::kCentral : VelocityDiff::kBackward;
+  const cli::PAdjust padj = cli::parse_p_adjust(p_adjust);
   std::vector<io::Trial> loaded;
   for (const auto& item : trials) loaded.push_back(make_trial(item));
   std::vector<cli::TrialResult> results(loaded.size());
@@ -412,7 +418,7 @@ std::pair<std::string, std::string> evaluate(const nb::list& trials, const std::
     if (e) std::rethrow_exception(e);
   }
   cli::sort_results(results);
-  return {cli::render(results, alpha, cli::Format::kJson), cli::render(results, alpha, cli::Format::kText)};
+  return {cli::render(results, alpha, cli::Format::kJson, padj), cli::render(results, alpha, cli::Format::kText, padj)};
 }
 
 /// cli::Error (the tools' exception) as a ValueError with its message.
@@ -480,11 +486,14 @@ NB_MODULE(_gyrogonio, m) {
   m.def(
       "evaluate",
       [](const nb::list& trials, const std::vector<std::string>& methods, const std::vector<std::string>& cutoffs,
-         const Options& options, double alpha, double ref_cutoff_hz, int ref_order) {
-        return translate_cli_errors([&] { return evaluate(trials, methods, cutoffs, options, alpha, ref_cutoff_hz, ref_order); });
+         const Options& options, double alpha, double ref_cutoff_hz, int ref_order, const std::string& velocity_diff,
+         const std::string& p_adjust) {
+        return translate_cli_errors([&] {
+          return evaluate(trials, methods, cutoffs, options, alpha, ref_cutoff_hz, ref_order, velocity_diff, p_adjust);
+        });
       },
       nb::arg("trials"), nb::arg("methods"), nb::arg("cutoffs"), nb::arg("options"), nb::arg("alpha"),
-      nb::arg("ref_cutoff_hz"), nb::arg("ref_order"));
+      nb::arg("ref_cutoff_hz"), nb::arg("ref_order"), nb::arg("velocity_diff"), nb::arg("p_adjust"));
   nb::class_<PyKneeEstimator>(m, "KneeEstimator")
       .def(nb::init<const std::string&, double, const Options&>(), nb::arg("method"), nb::arg("sample_rate_hz"),
            nb::arg("options"))

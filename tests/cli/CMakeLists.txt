@@ -12,3 +12,11 @@ add_dependencies(test_cli gyrogonio)
 # Not a test: reader throughput, `bench_cli_read FILE` (docs/cli.md, "Performance").
 add_executable(bench_cli_read EXCLUDE_FROM_ALL bench_read.cpp)
 target_link_libraries(bench_cli_read PRIVATE gyrogonio_io gyrogonio_warnings)
+
+# eval --velocity-diff and --p-adjust against simulated truth and Holm's definition (tests/cli/eval_options.py).
+if(TARGET gyrogonio)
+  add_test(NAME eval_velocity_diff_p_adjust
+           COMMAND python3 ${CMAKE_CURRENT_SOURCE_DIR}/eval_options.py $<TARGET_FILE:gyrogonio> ${PROJECT_SOURCE_DIR}
+                   ${CMAKE_CURRENT_BINARY_DIR}/eval_options)
+  set_tests_properties(eval_velocity_diff_p_adjust PROPERTIES TIMEOUT 300)
+endif()

@@ -242,6 +242,11 @@ def test_evaluate_equals_cli():
     frames = [(p, pd.read_csv(p)) for p in paths]
     again = gyrogonio.evaluate(frames, methods=["B", "E", "F", "acc", "robust"], cutoffs=["none", 2.5])
     assert again["json"] == want_json
+    r2 = subprocess.run([BIN, "eval", *paths, *args, "--format", "json", "--velocity-diff", "central", "--p-adjust",
+                         "holm"], capture_output=True, text=True, check=True)
+    holm = gyrogonio.evaluate(paths, methods=["B", "E", "F", "acc", "robust"], cutoffs=["none", 2.5],
+                              velocity_diff="central", p_adjust="holm")
+    assert holm["json"] == __import__("json").loads(r2.stdout)
     summary = got["summary"]
     row = summary[(summary["row"] == "F") & (summary["metric"] == "angle_ref")]
     assert len(row) == 1 and abs(float(row["mean"].iloc[0]) - want_json["summary"][2]["angle_ref"]["mean"]) == 0.0

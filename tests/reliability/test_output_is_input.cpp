@@ -117,6 +117,11 @@ std::map<std::string, Sub> table() {
                           q("file://" + (f.count("--lcm-url") ? f["--lcm-url"] : f["trial"] + ".log") + "?mode=w") +
                           " </dev/null";
                  }};
+  t["segment"] = {{"trial", "STDIN", "--config"}, {"--output", "STDOUT"}, {},
+                  [=](auto& f) {
+                    return "segment" + trial_arg(f, "trial") + opt(f, "--config", "--config") + opt(f, "--output", "-o") +
+                           stdin_redirect(f) + stdout_redirect(f);
+                  }};
   // simulate reads only its manifest; its outputs are checked against it (and each other) below.
   t["simulate"] = {{"--from-manifest"}, {"--output", "--out"}, {}, nullptr};
   return t;
@@ -222,7 +227,7 @@ TEST_CASE("class 3: every subcommand refuses every output that is one of its inp
       }
     }
   }
-  CHECK(refused == 174);  // docs/reliability.md quotes this count
+  CHECK(refused == 189);  // docs/reliability.md quotes this count
 
   // Two outputs that are one file.
   const Run two = sh("eval good.csv --methods F -o same.txt --results same.txt", d.path);

@@ -22,8 +22,10 @@ struct EvalOptions {
   std::string results;
   int jobs{1};
   double alpha{0.01};
+  std::string p_adjust{"none"};
   double ref_cutoff_hz{2.5};
   int ref_order{2};
+  std::string velocity_diff{"backward"};
   bool no_progress{false};
   bool no_batch{false};
   bool keep_going{false};
@@ -62,6 +64,8 @@ void run_eval(const EvalOptions& o) {
   s.params = o.params;
   s.ref_cutoff_hz = o.ref_cutoff_hz;
   s.ref_order = o.ref_order;
+  s.velocity_diff = o.velocity_diff == "central" ? VelocityDiff::kCentral : VelocityDiff::kBackward;
+  const PAdjust p_adjust = parse_p_adjust(o.p_adjust);
   io::TrialOptions topts = o.in.to_trial_options(true);
   topts.accel_range_g = o.params.seg.accel_range_g;
   topts.gyro_range_dps = o.params.seg.gyro_range_dps;
@@ -151,7 +155,7 @@ void run_eval(const EvalOptions& o) {
     for (const auto& r : results) lines += to_json_line(r) + "\n";
     io::write_file_atomically(o.results, lines);
   }
-  io::write_file_atomically(o.output, render(results, o.alpha, format));
+  io::write_file_atomically(o.output, render(results, o.alpha, format, p_adjust));
   if (!skipped.empty()) {
     throw Error{kInputData, fmt::format("--keep-going: {} of {} trials skipped (warnings above); the tables{} hold the "
                                         "other {}", skipped.size(), paths.size(), o.results.empty() ? "" : " and --results",
@@ -159,7 +163,12 @@ void run_eval(const EvalOptions& o) {
   }
 }
 
-void add_eval_output_options(CLI::App* sub, std::string& format, std::string& output, double& alpha) {
+void add_eval_output_options(CLI::App* sub, std::string& format, std::string& output, double& alpha,
+                             std::string& p_adjust) {
+  sub->add_option("--p-adjust", p_adjust,
+                  "Paired t-tests: none (the paper's) or holm (Holm's step-down over each column's comparisons "
+                  "with its best, and over each metric's pairs); the footnotes say which")
+      ->check(CLI::IsMember({"none", "holm"}))->capture_default_str();
   sub->add_option("--format", format, "Output format")
       ->check(CLI::IsMember({"text", "markdown", "csv", "json"}))->capture_default_str();
   sub->add_option("-o,--output", output, "Write the tables here (- = stdout; written atomically)")->capture_default_str();
@@ -177,7 +186,7 @@ void setup_eval(CLI::App& app) {
   sub->add_option("--cutoffs", o->cutoffs,
                   "Cut-offs (Hz) of the accelerometer-only and goniometer rows (2nd-order Butterworth; none = unfiltered)")
       ->delimiter(',')->capture_default_str();
-  add_eval_output_options(sub, o->format, o->output, o->alpha);
+  add_eval_output_options(sub, o->format, o->output, o->alpha, o->p_adjust);
   sub->add_option("--results", o->results,
                   "Also write one JSON line of per-trial results here, for `gyrogonio summarize`");
   sub->add_option("-j,--jobs", o->jobs, "Trials processed in parallel (0 = all cores); output is identical for any N")
@@ -192,6 +201,10 @@ void setup_eval(CLI::App& app) {
   sub->add_option("--ref-cutoff-hz", o->ref_cutoff_hz, "Reference processing: zero-phase Butterworth cut-off")
       ->capture_default_str();
   sub->add_option("--ref-order", o->ref_order, "Reference processing: its order")->capture_default_str();
+  sub->add_option("--velocity-diff", o->velocity_diff,
+                  "Reference velocity: backward (eq. 10, the paper's; half a sample late) or central "
+                  "((a[k+1] - a[k-1]) / (t[k+1] - t[k-1]), offline); the estimators' own velocities are unchanged")
+      ->check(CLI::IsMember({"backward", "central"}))->capture_default_str();
   add_input_options(sub, o->in);
   add_method_options(sub, o->params);
   add_config_option(sub, o->config);

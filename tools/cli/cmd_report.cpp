@@ -25,6 +25,7 @@ struct ReportOptions {
   int max_plots{24};
   int jobs{1};
   double alpha{0.01};
+  std::string p_adjust{"none"};
   InputOptions in;
   MethodOptions params;
   std::string config;
@@ -308,7 +309,7 @@ void run_report(const ReportOptions& o) {
   html += fmt::format("<p>{} trial(s). Knee angle as {}; methods of Williamson &amp; Andrews (2001): null A/D previous "
                       "day, B/E start of trial, C/F auto (eqs. 6-7); integrator reset D/E/F auto (eqs. 8-9).</p>\n",
                       results.size(), conv == Convention::kIncluded ? "the included angle (180 - flexion)" : "flexion");
-  for (const auto& t : summary_tables(sorted, o.alpha)) html += render_table_html(t);
+  for (const auto& t : summary_tables(sorted, o.alpha, parse_p_adjust(o.p_adjust))) html += render_table_html(t);
   for (const auto& f : figures) html += f;
   if (static_cast<int>(paths.size()) > o.max_plots) {
     html += fmt::format("<p class=\"note\">Plots of the first {} of {} trials (--max-plots).</p>\n", o.max_plots,
@@ -331,6 +332,8 @@ void setup_report(CLI::App& app) {
   sub->add_option("--title", o->title, "Page title")->capture_default_str();
   sub->add_option("--max-plots", o->max_plots, "Plot at most this many trials")->capture_default_str();
   sub->add_option("--alpha", o->alpha, "Significance level of the paired t-tests")->capture_default_str();
+  sub->add_option("--p-adjust", o->p_adjust, "Paired t-tests: none (the paper's) or holm (as in eval)")
+      ->check(CLI::IsMember({"none", "holm"}))->capture_default_str();
   sub->add_option("-j,--jobs", o->jobs, "Trials processed in parallel (0 = all cores)")->capture_default_str();
   add_input_options(sub, o->in);
   add_method_options(sub, o->params);

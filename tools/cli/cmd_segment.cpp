@@ -206,9 +206,11 @@ double rate_of(const std::vector<Row>& rows, double given, const std::string& pa
 }  // namespace
 
 void run_segment(const SegmentOptions& o) {
-  if (o.output != "-" && io::same_file(o.output, o.input)) {
-    throw Error{kUsage, fmt::format("-o {} is the input file: refusing to overwrite an input", o.output)};
-  }
+  apply_guard([&](io::FileGuard& g) {
+    g.input(o.input, "the input trial");
+    g.input(o.config, "--config");
+    g.output(o.output, "-o");
+  });
   SegmentReader reader(o.input);
   const std::string method = o.method.empty() ? default_method(reader.six_axis()) : o.method;
   check_method(method);
@@ -259,11 +261,10 @@ void run_eval_segment(const SegmentEvalOptions& o) {
   if (format == Format::kJson) throw Error{kUsage, "--segment: --format text, markdown or csv"};
   for (const auto& m : o.methods) check_method(m);
   const auto paths = expand_inputs(o.trials);
-  for (const auto& p : paths) {
-    if (o.output != "-" && io::same_file(o.output, p)) {
-      throw Error{kUsage, fmt::format("output {} is an input trial: refusing to overwrite it", o.output)};
-    }
-  }
+  apply_guard([&](io::FileGuard& g) {
+    for (const auto& p : paths) g.input(p, "the input trial");
+    g.output(o.output, "-o");
+  });
   struct Line {
     std::string trial, method, reference;
     double moving{NAN}, all{NAN};

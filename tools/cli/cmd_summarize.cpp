@@ -9,13 +9,15 @@
 
 namespace gyrogonio::cli {
 
-void add_eval_output_options(CLI::App* sub, std::string& format, std::string& output, double& alpha);
+void add_eval_output_options(CLI::App* sub, std::string& format, std::string& output, double& alpha,
+                             std::string& p_adjust);
 
 struct SummarizeOptions {
   std::vector<std::string> files;
   std::string format{"text"};
   std::string output{"-"};
   double alpha{0.01};
+  std::string p_adjust{"none"};
   std::string config;
 };
 
@@ -39,16 +41,22 @@ void run_summarize(const SummarizeOptions& o) {
                                           "order {} at {} Hz): summarise them separately", all.front().trial, r.trial,
                                           all.front().ref_order, all.front().ref_cutoff_hz, r.ref_order, r.ref_cutoff_hz)};
     }
+    if (r.central_velocity != all.front().central_velocity) {
+      throw Error{kInputData, fmt::format("{} and {} were scored with different reference velocities (--velocity-diff "
+                                          "{} and {}): summarise them separately", all.front().trial, r.trial,
+                                          all.front().central_velocity ? "central" : "backward",
+                                          r.central_velocity ? "central" : "backward")};
+    }
   }
   sort_results(all);
-  io::write_file_atomically(o.output, render(all, o.alpha, format));
+  io::write_file_atomically(o.output, render(all, o.alpha, format, parse_p_adjust(o.p_adjust)));
 }
 
 void setup_summarize(CLI::App& app) {
   auto o = std::make_shared<SummarizeOptions>();
   auto* sub = app.add_subcommand("summarize", "The eval tables from one or more `eval --results` JSON-lines files");
   sub->add_option("results", o->files, "RESULTS.jsonl files (- = stdin)")->required();
-  add_eval_output_options(sub, o->format, o->output, o->alpha);
+  add_eval_output_options(sub, o->format, o->output, o->alpha, o->p_adjust);
   add_config_option(sub, o->config);
   sub->callback([sub, o] {
     apply_config(sub, o->config);

@@ -125,14 +125,15 @@ Evaluation begin_evaluation(const io::Trial& t, const EvalSettings& s) {
   e.res.duration_s = t.size() > 1 ? t.t_s.back() - t.t_s.front() : 0.0;
   e.res.ref_cutoff_hz = s.ref_cutoff_hz;
   e.res.ref_order = s.ref_order;
+  e.res.central_velocity = s.velocity_diff == VelocityDiff::kCentral;
   if (t.size() < 3) throw io::InputError(t.path, 1, 1, "too few samples to evaluate (need at least 3)");
   e.rate = e.res.rate_hz;
   try {
-    e.ref = process_reference(t.t_s, t.ref_knee_deg, s.ref_cutoff_hz, s.ref_order);
+    e.ref = process_reference(t.t_s, t.ref_knee_deg, s.ref_cutoff_hz, s.ref_order, s.velocity_diff);
   } catch (const std::invalid_argument& ex) {
     throw Error{kUsage, fmt::format("{}: reference processing: {}", t.path, ex.what())};
   }
-  e.raw_vel = difference_velocity(t.t_s, t.ref_knee_deg);
+  e.raw_vel = difference_velocity(t.t_s, t.ref_knee_deg, s.velocity_diff);
   e.kp = s.params.knee_params(t.thigh_previous_null_dps, t.shank_previous_null_dps, e.rate);
   return e;
 }
@@ -172,7 +173,7 @@ TrialResult finish_evaluation(Evaluation& e, const EvalSettings& s) {
   // the processed reference always, against truth when the trial has it.
   for (double c : s.cutoffs) {
     const auto angle = causal_lowpass(t.ref_knee_deg, 2, c, rate);
-    const auto vel = difference_velocity(t.t_s, angle);
+    const auto vel = difference_velocity(t.t_s, angle, s.velocity_diff);  // as the reference's (--velocity-diff)
     RowResult r;
     r.row = row_key("gonio", c);
     fill(r, angle, vel, e.ref, t.ref_knee_deg, e.raw_vel, t);
@@ -293,6 +294,7 @@ std::string to_json_line(const TrialResult& r) {
   if (r.ref_cutoff_hz != 2.5 || r.ref_order != 2) {
     s += fmt::format(",\"ref_cutoff_hz\":{},\"ref_order\":{}", json_number(r.ref_cutoff_hz), r.ref_order);
   }
+  if (r.central_velocity) s += ",\"velocity_diff\":\"central\"";
   return s + "}";
 }
 
@@ -510,6 +512,12 @@ std::vector<TrialResult> read_json_lines(const std::string& path) {
     r.ref_order = std::isnan(order) ? 2 : static_cast<int>(order);
     if (!std::isnan(order) && (order != std::floor(order) || order > 8)) {
       throw io::InputError(path, line, 1, fmt::format("ref_order = {} is out of range: 1 to 8", order));
+    }
+    if (const Json* vd = j.get("velocity_diff")) {
+      if (vd->kind != Json::kString || (vd->str != "central" && vd->str != "backward")) {
+        throw io::InputError(path, line, 1, "velocity_diff: expected \"backward\" or \"central\"");
+      }
+      r.central_velocity = vd->str == "central";
     }
     for (const Json& row : need("rows", Json::kArray).items) {
       const Json* name = row.kind == Json::kObject ? row.get("row") : nullptr;

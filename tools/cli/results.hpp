@@ -43,6 +43,7 @@ struct TrialResult {
   std::vector<RowResult> rows;
   double ref_cutoff_hz{2.5};  ///< the reference filter it was scored against (in the JSON line when not 2.5 Hz, order 2)
   int ref_order{2};
+  bool central_velocity{false};  ///< reference velocities by the central difference (eval --velocity-diff central)
   std::vector<std::string> warnings;  ///< not part of the JSON line
 };
 
@@ -53,6 +54,8 @@ struct EvalSettings {
   MethodOptions params;
   double ref_cutoff_hz{2.5};
   int ref_order{2};
+  /// The references' velocity: eq. (10)'s backward difference (the paper's) or the central one.
+  VelocityDiff velocity_diff{VelocityDiff::kBackward};
 };
 
 /// One method's output over a whole trial.

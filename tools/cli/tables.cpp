@@ -22,6 +22,12 @@ void sort_results(std::vector<TrialResult>& results) {
   }
 }
 
+PAdjust parse_p_adjust(const std::string& s) {
+  if (s == "none") return PAdjust::kNone;
+  if (s == "holm") return PAdjust::kHolm;
+  throw Error{kUsage, "--p-adjust '" + s + "': expected none or holm"};
+}
+
 Format parse_format(const std::string& s) {
   if (s == "text") return Format::kText;
   if (s == "markdown") return Format::kMarkdown;
@@ -38,8 +44,9 @@ std::string reference_note(const std::vector<TrialResult>& res) {
   const double hz = res.empty() ? 2.5 : res.front().ref_cutoff_hz;
   const int order = res.empty() ? 2 : res.front().ref_order;
   const char* suffix = order == 1 ? "st" : order == 2 ? "nd" : order == 3 ? "rd" : "th";
-  return fmt::format("reference: goniometer, {}{}-order {} Hz Butterworth run forwards and backwards, velocity by eq. (10)",
-                     order, suffix, hz);
+  const bool central = !res.empty() && res.front().central_velocity;
+  return fmt::format("reference: goniometer, {}{}-order {} Hz Butterworth run forwards and backwards, velocity by {}",
+                     order, suffix, hz, central ? "the central difference (--velocity-diff central)" : "eq. (10)");
 }
 
 
@@ -128,7 +135,8 @@ struct Marked {
 
 /// For one metric over a set of rows: the best (lowest mean) row and each other's paired t-test
 /// against it.
-Marked mark_column(const std::vector<TrialResult>& res, const std::vector<std::string>& keys, int k) {
+Marked mark_column(const std::vector<TrialResult>& res, const std::vector<std::string>& keys, int k,
+                   PAdjust p_adjust = PAdjust::kNone) {
   Marked m;
   double best = INFINITY;
   for (const auto& key : keys) {
@@ -144,7 +152,30 @@ Marked mark_column(const std::vector<TrialResult>& res, const std::vector<std::s
     if (key == m.best) continue;
     m.vs[key] = paired_ttest(column(res, key, k), b);
   }
+  if (p_adjust == PAdjust::kHolm) {  // the column's comparisons with its best are one family
+    std::vector<double> p;
+    for (const auto& [key, tt] : m.vs) p.push_back(tt.p);
+    const auto q = holm_adjust(p);
+    std::size_t i = 0;
+    for (auto& [key, tt] : m.vs) tt.p = q[i++];
+  }
   return m;
+}
+
+/// The pairwise t-tests of `keys` on metric k, in the order (a, b) a < b, p adjusted as asked.
+std::vector<TTest> pairwise(const std::vector<TrialResult>& res, const std::vector<std::string>& keys, int k,
+                            PAdjust p_adjust) {
+  std::vector<TTest> out;
+  for (std::size_t a = 0; a < keys.size(); ++a) {
+    for (std::size_t b = a + 1; b < keys.size(); ++b) out.push_back(paired_ttest(column(res, keys[a], k), column(res, keys[b], k)));
+  }
+  if (p_adjust == PAdjust::kHolm) {
+    std::vector<double> p;
+    for (const auto& t : out) p.push_back(t.p);
+    const auto q = holm_adjust(p);
+    for (std::size_t i = 0; i < out.size(); ++i) out[i].p = q[i];
+  }
+  return out;
 }
 
 bool significant(const Marked& m, const std::string& key, double alpha) {
@@ -152,14 +183,15 @@ bool significant(const Marked& m, const std::string& key, double alpha) {
   return it != m.vs.end() && std::isfinite(it->second.p) && it->second.p < alpha;
 }
 
-std::string alpha_note(double alpha, std::size_t n) {
-  return fmt::format("* differs from the lowest mean of its column in a paired t-test, p < {} (n = {} trial{})",
-                     alpha, n, n == 1 ? "" : "s");
+std::string alpha_note(double alpha, std::size_t n, PAdjust p_adjust) {
+  return fmt::format("* differs from the lowest mean of its column in a paired t-test, p < {} (n = {} trial{}){}",
+                     alpha, n, n == 1 ? "" : "s",
+                     p_adjust == PAdjust::kHolm ? "; p Holm-adjusted over each column's comparisons" : "");
 }
 
 }  // namespace
 
-std::vector<Table> summary_tables(const std::vector<TrialResult>& res, double alpha) {
+std::vector<Table> summary_tables(const std::vector<TrialResult>& res, double alpha, PAdjust p_adjust) {
   std::vector<Table> tables;
   const auto keys = row_order(res);
   std::vector<std::string> method_keys;  // gyro methods + unfiltered accelerometer
@@ -185,7 +217,7 @@ std::vector<Table> summary_tables(const std::vector<TrialResult>& res, double al
       if (std::find(keys.begin(), keys.end(), "gonio") != keys.end()) rows.push_back("gonio");
     }
     std::vector<Marked> marks;
-    for (int k : metrics) marks.push_back(mark_column(res, k >= 4 ? rows : method_keys, k));
+    for (int k : metrics) marks.push_back(mark_column(res, k >= 4 ? rows : method_keys, k, p_adjust));
     for (const auto& key : rows) {
       std::vector<std::string> cells = {row_label(key), key == "acc" ? "accelerometer only" :
                                                         key == "gonio" ? "goniometer (unfiltered)" : describe_method(key)};
@@ -200,7 +232,7 @@ std::vector<Table> summary_tables(const std::vector<TrialResult>& res, double al
       t.rows.push_back(std::move(cells));
     }
     t.notes.push_back(reference_note(res));
-    t.notes.push_back(alpha_note(alpha, res.size()));
+    t.notes.push_back(alpha_note(alpha, res.size(), p_adjust));
     if (!t.rows.empty()) tables.push_back(std::move(t));
   }
 
@@ -273,11 +305,13 @@ std::vector<Table> summary_tables(const std::vector<TrialResult>& res, double al
     Table t;
     t.title = fmt::format("Paired t-tests between methods (alpha = {}): mean difference, t, p", alpha);
     t.header = {"Pair", "Angle diff", "t", "p", "", "Velocity diff", "t", "p", ""};
+    const std::vector<TTest> tests[2] = {pairwise(res, method_keys, 0, p_adjust), pairwise(res, method_keys, 1, p_adjust)};
+    std::size_t pair = 0;
     for (std::size_t a = 0; a < method_keys.size(); ++a) {
-      for (std::size_t b = a + 1; b < method_keys.size(); ++b) {
+      for (std::size_t b = a + 1; b < method_keys.size(); ++b, ++pair) {
         std::vector<std::string> cells = {row_label(method_keys[a]) + " - " + row_label(method_keys[b])};
         for (int k : {0, 1}) {
-          const TTest tt = paired_ttest(column(res, method_keys[a], k), column(res, method_keys[b], k));
+          const TTest& tt = tests[k][pair];
           cells.push_back(num(tt.mean_diff));
           cells.push_back(num(tt.t));
           cells.push_back(std::isfinite(tt.p) ? fmt::format("{:.3g}", tt.p) : "-");
@@ -286,7 +320,10 @@ std::vector<Table> summary_tables(const std::vector<TrialResult>& res, double al
         t.rows.push_back(std::move(cells));
       }
     }
-    t.notes.push_back(fmt::format("* p < {}: the two methods' errors differ", alpha));
+    t.notes.push_back(fmt::format("* p < {}: the two methods' errors differ{}", alpha,
+                                  p_adjust == PAdjust::kHolm
+                                      ? fmt::format(" (p Holm-adjusted over the {} pairs of each metric)", pair)
+                                      : ""));
     tables.push_back(std::move(t));
   }
   return tables;
@@ -399,7 +436,7 @@ std::string render_table_html(const Table& t) {
 
 namespace {
 
-std::string render_csv(const std::vector<TrialResult>& res, double alpha) {
+std::string render_csv(const std::vector<TrialResult>& res, double alpha, PAdjust p_adjust) {
   std::string o = "scope,row,metric,value,sd,n,p_vs_best,significant\n";
   const auto keys = row_order(res);
   for (const auto& r : res) {
@@ -416,7 +453,7 @@ std::string render_csv(const std::vector<TrialResult>& res, double alpha) {
     for (const auto& key : keys) {
       if (is_method_key(key) || key == "acc") group.push_back(key);
     }
-    const Marked m = mark_column(res, group, k);
+    const Marked m = mark_column(res, group, k, p_adjust);
     for (const auto& key : keys) {
       const auto ms = mean_sd(column(res, key, k));
       if (ms.n == 0) continue;
@@ -429,8 +466,9 @@ std::string render_csv(const std::vector<TrialResult>& res, double alpha) {
   return o;
 }
 
-std::string render_json(const std::vector<TrialResult>& res, double alpha) {
-  std::string o = fmt::format("{{\n  \"alpha\": {},\n  \"trials\": [\n", json_number(alpha));
+std::string render_json(const std::vector<TrialResult>& res, double alpha, PAdjust p_adjust) {
+  std::string o = fmt::format("{{\n  \"alpha\": {},\n{}  \"trials\": [\n", json_number(alpha),
+                              p_adjust == PAdjust::kHolm ? "  \"p_adjust\": \"holm\",\n" : "");
   for (std::size_t i = 0; i < res.size(); ++i) o += "    " + to_json_line(res[i]) + (i + 1 < res.size() ? ",\n" : "\n");
   o += "  ],\n  \"summary\": [\n";
   const auto keys = row_order(res);
@@ -446,7 +484,7 @@ std::string render_json(const std::vector<TrialResult>& res, double alpha) {
       const auto ms = mean_sd(column(res, key, k));
       if (ms.n == 0) continue;
       any = true;
-      const Marked m = mark_column(res, group, k);
+      const Marked m = mark_column(res, group, k, p_adjust);
       const auto it = m.vs.find(key);
       line += fmt::format(",\"{}\":{{\"mean\":{},\"sd\":{},\"n\":{},\"p_vs_best\":{},\"significant\":{}}}",
                           kMetricNames[k], json_number(ms.mean), json_number(ms.sd), ms.n,
@@ -459,10 +497,12 @@ std::string render_json(const std::vector<TrialResult>& res, double alpha) {
   }
   o += "\n  ],\n  \"ttests\": [\n";
   first = true;
+  const std::vector<TTest> tests[2] = {pairwise(res, group, 0, p_adjust), pairwise(res, group, 1, p_adjust)};
+  std::size_t pair = 0;
   for (std::size_t a = 0; a < group.size(); ++a) {
-    for (std::size_t b = a + 1; b < group.size(); ++b) {
+    for (std::size_t b = a + 1; b < group.size(); ++b, ++pair) {
       for (int k : {0, 1}) {
-        const TTest tt = paired_ttest(column(res, group[a], k), column(res, group[b], k));
+        const TTest& tt = tests[k][pair];
         o += std::string(first ? "" : ",\n") +
              fmt::format("    {{\"a\":{},\"b\":{},\"metric\":\"{}\",\"mean_diff\":{},\"t\":{},\"p\":{},\"df\":{},"
                          "\"significant\":{}}}",
@@ -479,12 +519,12 @@ std::string render_json(const std::vector<TrialResult>& res, double alpha) {
 
 }  // namespace
 
-std::string render(const std::vector<TrialResult>& results, double alpha, Format f) {
+std::string render(const std::vector<TrialResult>& results, double alpha, Format f, PAdjust p_adjust) {
   switch (f) {
-    case Format::kText: return render_tables_text(summary_tables(results, alpha));
-    case Format::kMarkdown: return render_tables_markdown(summary_tables(results, alpha));
-    case Format::kCsv: return render_csv(results, alpha);
-    case Format::kJson: return render_json(results, alpha);
+    case Format::kText: return render_tables_text(summary_tables(results, alpha, p_adjust));
+    case Format::kMarkdown: return render_tables_markdown(summary_tables(results, alpha, p_adjust));
+    case Format::kCsv: return render_csv(results, alpha, p_adjust);
+    case Format::kJson: return render_json(results, alpha, p_adjust);
   }
   return {};
 }

@@ -21,13 +21,20 @@ struct Table {
 /// Sorts by trial path and rejects duplicates (Error{kInputData}).
 void sort_results(std::vector<TrialResult>& results);
 
-std::vector<Table> summary_tables(const std::vector<TrialResult>& results, double alpha);
+/// How the p-values of a family of paired t-tests are adjusted before they are compared with alpha:
+/// not at all (the paper's), or by Holm's step-down method (eval.hpp holm_adjust): the family is a
+/// column's comparisons with its lowest mean, and a metric's pairwise comparisons.
+enum class PAdjust { kNone, kHolm };
+PAdjust parse_p_adjust(const std::string& s);  ///< "none" | "holm"; Error{kUsage} otherwise
+
+std::vector<Table> summary_tables(const std::vector<TrialResult>& results, double alpha,
+                                  PAdjust p_adjust = PAdjust::kNone);
 
 enum class Format { kText, kMarkdown, kCsv, kJson };
 Format parse_format(const std::string& s);
 
 /// The whole summary in one format.
-std::string render(const std::vector<TrialResult>& results, double alpha, Format f);
+std::string render(const std::vector<TrialResult>& results, double alpha, Format f, PAdjust p_adjust = PAdjust::kNone);
 std::string render_tables_text(const std::vector<Table>& tables);
 std::string render_tables_markdown(const std::vector<Table>& tables);
 std::string render_table_html(const Table& t);
