@@ -10,6 +10,7 @@
 #include "gyrogonio/sample.hpp"
 #include "gyrogonio/tilt.hpp"
 
+#include <array>
 #include <cmath>
 #include <cstdint>
 #include <limits>
@@ -40,6 +41,18 @@ struct AccelOnlyParams {
       throw std::invalid_argument("accel.order = " + std::to_string(order) + " is out of range: 1 <= order <= 8");
     }
   }
+};
+
+/// Everything of an AccelOnlySegmentEstimator that changes, as plain data.
+struct AccelOnlySegmentState {
+  std::array<std::array<double, 2>, 4> filter{};
+  bool have{false};
+  double t_seen_s{0.0};  ///< the last time seen ...
+  bool seen{false};      ///< ... and whether there is one
+  double t_prev_s{0.0};
+  double raw_prev_deg{0.0};
+  double tilt_deg{0.0};
+  double rate_dps{0.0};
 };
 
 /// One segment's tilt from its accelerometer alone. rate_dps is the backward difference of the
@@ -89,6 +102,21 @@ class AccelOnlySegmentEstimator {
     tilt_ = rate_ = 0.0;
   }
   double tilt_deg() const noexcept { return tilt_; }
+
+  using State = AccelOnlySegmentState;
+  State get_state() const {
+    return {filter_.state(), have_, seen_.last_t_s(), seen_.started(), t_prev_s_, raw_prev_deg_, tilt_, rate_};
+  }
+  void set_state(const State& s) noexcept {
+    filter_.set_state(s.filter);
+    have_ = s.have;
+    seen_.reset();
+    if (s.seen) seen_.commit(s.t_seen_s);
+    t_prev_s_ = s.t_prev_s;
+    raw_prev_deg_ = s.raw_prev_deg;
+    tilt_ = s.tilt_deg;
+    rate_ = s.rate_dps;
+  }
 
  private:
   SegmentOutput<Scalar> out(std::uint32_t flags, double rate) const noexcept {

@@ -106,6 +106,8 @@ class LaneSegment {
     stored_null_ = previous_null_dps;
     k_ = init_count_ = since_init_ = 0;
     acc_sum_ = gyro_sum_ = tilt_ = LaneD{};
+    ref_ax_ = ref_ay_ = ref_gz_ = sdx_ = sdy_ = sdg_ = sdx2_ = sdy2_ = sdg2_ = LaneD{};
+    in_motion_ = LaneI{};
     null_ = N::Lanes::initial_null(LaneD{}, stored_null_);
     nuller_.reset();
     resetter_.reset();
@@ -148,11 +150,31 @@ class LaneSegment {
       flags |= static_cast<LaneIElem>(kInitialising);
       acc_sum_ += a;
       gyro_sum_ += gz;
+      // The stillness sums of detail::StillnessSums (segment.hpp), lane-wise, same order.
+      if (first) {
+        ref_ax_ = ax;
+        ref_ay_ = ay;
+        ref_gz_ = gz;
+      }
+      const LaneD x = ax - ref_ax_, y = ay - ref_ay_, g = gz - ref_gz_;
+      sdx_ += x;
+      sdy_ += y;
+      sdg_ += g;
+      sdx2_ += x * x;
+      sdy2_ += y * y;
+      sdg2_ += g * g;
       ++init_count_;
       const double n = static_cast<double>(init_count_);
       tilt_ = acc_sum_ / n;
       null_ = N::Lanes::initial_null(gyro_sum_ / n, stored_null_);
       rate = gz - null_;
+      if (init_count_ == c_.init_samples) {
+        for (std::size_t l = 0; l < kBatchLanes; ++l) {
+          const bool still = detail::StillnessSums::still(init_count_, sdx_[l], sdy_[l], sdg_[l], sdx2_[l], sdy2_[l],
+                                                          sdg2_[l], p_);
+          in_motion_[l] = still ? 0 : static_cast<LaneIElem>(kInitInMotion);
+        }
+      }
     } else {
       rate = gz - null_;
       tilt_ += rate * dt;  // eq. (4)
@@ -173,7 +195,7 @@ class LaneSegment {
     o.rate = rate;
     o.null_dps = null_;
     o.reset_deg = correction;
-    o.flags = flags;
+    o.flags = flags | in_motion_;
   }
 
  private:
@@ -185,6 +207,8 @@ class LaneSegment {
   std::size_t k_{0};
   long init_count_{0}, since_init_{0};
   LaneD t_prev_{}, acc_prev_{}, acc_sum_{}, gyro_sum_{}, tilt_{}, null_{}, stored_null_{};
+  LaneD ref_ax_{}, ref_ay_{}, ref_gz_{}, sdx_{}, sdy_{}, sdg_{}, sdx2_{}, sdy2_{}, sdg2_{};
+  LaneI in_motion_{};  // kInitInMotion per lane once the window has ended
 };
 
 /// Input columns and output columns of one chunk of samples, lane-major per sample.

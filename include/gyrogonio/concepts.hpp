@@ -22,14 +22,20 @@ namespace gyrogonio {
 ///   invalidate()                          a time gap: windows restart
 ///   check(null_dps&) -> bool              at check samples; true (and null_dps set) when re-estimated
 ///   reset()                               back to the state after construction
+///   State, get_state(), set_state(s)      every value that changes, as plain copyable data, so an
+///                                         estimator can be saved and continue bit-identically
+///                                         (an empty `struct State {};` for a policy without any)
 template <class N>
 concept Nuller = std::copy_constructible<N> && std::constructible_from<N, const SegmentParams&, const SegmentCoefficients&> &&
-                 requires(N n, const N& cn, double x, bool b, double& out) {
+                 std::copyable<typename N::State> &&
+                 requires(N n, const N& cn, double x, bool b, double& out, const typename N::State& st) {
                    { cn.initial_null(x) } noexcept -> std::same_as<double>;
                    { n.push(x, x, b, b) } noexcept;
                    { n.invalidate() } noexcept;
                    { n.check(out) } noexcept -> std::same_as<bool>;
                    { n.reset() } noexcept;
+                   { cn.get_state() } -> std::same_as<typename N::State>;
+                   n.set_state(st);
                  };
 
 /// An integrator-reset policy (resetter.hpp), owned and called by SegmentEstimator:
@@ -38,15 +44,19 @@ concept Nuller = std::copy_constructible<N> && std::constructible_from<N, const 
 ///   check(correction_deg&) -> bool             at check samples; true when the tilt must change
 ///   apply(correction_deg)                      the estimator subtracted it from the tilt
 ///   reset()
+///   State, get_state(), set_state(s)           as for Nuller
 template <class R>
 concept Resetter = std::copy_constructible<R> &&
                    std::constructible_from<R, const SegmentParams&, const SegmentCoefficients&> &&
-                   requires(R r, double x, bool b, double& out) {
+                   std::copyable<typename R::State> &&
+                   requires(R r, const R& cr, double x, bool b, double& out, const typename R::State& st) {
                      { r.push(x, b, x) } noexcept;
                      { r.invalidate() } noexcept;
                      { r.check(out) } noexcept -> std::same_as<bool>;
                      { r.apply(x) } noexcept;
                      { r.reset() } noexcept;
+                     { cr.get_state() } -> std::same_as<typename R::State>;
+                     r.set_state(st);
                    };
 
 #if GYROGONIO_HAS_LANES
@@ -78,13 +88,17 @@ concept LaneResetter = Resetter<R> && requires { typename R::Lanes; } &&
 #endif
 
 /// One segment's tilt estimator (SegmentEstimator, AccelOnlySegmentEstimator, RobustSegmentEstimator):
-/// a sample in, SegmentOutput out, never throwing, never allocating.
+/// a sample in, SegmentOutput out, never throwing, never allocating; its State saved and restored.
 template <class E>
-concept SegmentTiltEstimator = requires(E e, const E& ce, double t_s, const ClusterSample<typename E::scalar_type>& s) {
+concept SegmentTiltEstimator = std::copyable<typename E::State> &&
+                               requires(E e, const E& ce, double t_s, const ClusterSample<typename E::scalar_type>& s,
+                                        const typename E::State& st) {
   typename E::scalar_type;
   { e.update(t_s, s) } noexcept -> std::same_as<SegmentOutput<typename E::scalar_type>>;
   { e.reset() } noexcept;
   { ce.tilt_deg() } noexcept -> std::convertible_to<double>;
+  { ce.get_state() } -> std::same_as<typename E::State>;
+  e.set_state(st);
 };
 
 }  // namespace gyrogonio

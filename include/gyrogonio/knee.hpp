@@ -11,6 +11,7 @@
 #include "gyrogonio/segment.hpp"
 #include "gyrogonio/tilt.hpp"
 
+#include <array>
 #include <cmath>
 #include <cstdint>
 #include <sstream>
@@ -82,12 +83,31 @@ class KneeCombiner {
 
   void reset() noexcept { started_ = false; }
 
+  /// The velocity filter's state and whether it has started.
+  struct State {
+    std::array<std::array<double, 2>, 4> filter{};
+    bool started{false};
+  };
+  State get_state() const noexcept { return {filter_.state(), started_}; }
+  void set_state(const State& s) noexcept {
+    filter_.set_state(s.filter);
+    started_ = s.started;
+  }
+
  private:
   double velocity_lowpass_hz_{0.0};
   SosFilter<double> filter_{};
   bool started_{false};
 };
 }  // namespace detail
+
+/// Everything of a knee estimator made of two segments that changes.
+template <class SegmentStateT>
+struct KneeState {
+  SegmentStateT thigh{};
+  SegmentStateT shank{};
+  detail::KneeCombiner::State combiner{};
+};
 
 /// Two segment estimators of any kind with the same update() (SegmentEstimator,
 /// AccelOnlySegmentEstimator, ...) combined into a knee.
@@ -115,6 +135,16 @@ class BasicKneeEstimator {
     thigh_.reset();
     shank_.reset();
     combiner_.reset();
+  }
+
+  /// Everything that changes: both segments' states and the velocity filter's (KneeState). An
+  /// estimator of the same parameters and rate given it by set_state() continues bit for bit.
+  using State = KneeState<typename Segment::State>;
+  State get_state() const { return {thigh_.get_state(), shank_.get_state(), combiner_.get_state()}; }
+  void set_state(const State& s) {
+    thigh_.set_state(s.thigh);
+    shank_.set_state(s.shank);
+    combiner_.set_state(s.combiner);
   }
 
   const Segment& thigh() const noexcept { return thigh_; }

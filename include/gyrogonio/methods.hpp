@@ -20,6 +20,8 @@ namespace gyrogonio {
 namespace detail {
 template <class Scalar, std::size_t... I>
 std::variant<MethodEstimator<kEveryMethod[I], Scalar>...> any_knee_variant(std::index_sequence<I...>);
+template <class Scalar, std::size_t... I>
+std::variant<typename MethodEstimator<kEveryMethod[I], Scalar>::State...> any_state_variant(std::index_sequence<I...>);
 }  // namespace detail
 
 /// Any method, chosen at run time. update() dispatches through std::visit on a variant that never
@@ -41,6 +43,15 @@ class AnyKneeEstimator {
   void reset() noexcept {
     std::visit([](auto& e) noexcept { e.reset(); }, v_);
   }
+  /// The state of the method in use: one alternative per row of the method table, in its order
+  /// (the alternative's index is the method's position in kEveryMethod).
+  using State = decltype(detail::any_state_variant<Scalar>(std::make_index_sequence<kEveryMethod.size()>{}));
+  State get_state() const { return get_state(std::make_index_sequence<kEveryMethod.size()>{}); }
+  /// Throws std::invalid_argument when `s` is another method's state (or its windows differ).
+  void set_state(const State& s) {
+    if (s.index() != v_.index()) throw std::invalid_argument("the state is another method's");
+    set_state(s, std::make_index_sequence<kEveryMethod.size()>{});
+  }
   Method method() const noexcept { return method_; }
   const Variant& variant() const noexcept { return v_; }
   Variant& variant() noexcept { return v_; }
@@ -56,6 +67,16 @@ class AnyKneeEstimator {
     });
     if (!v) throw std::invalid_argument("unknown method");
     return std::move(*v);
+  }
+  template <std::size_t... I>
+  State get_state(std::index_sequence<I...>) const {
+    std::optional<State> r;
+    ((v_.index() == I ? (r.emplace(std::in_place_index<I>, std::get<I>(v_).get_state()), true) : false) || ...);
+    return std::move(*r);
+  }
+  template <std::size_t... I>
+  void set_state(const State& s, std::index_sequence<I...>) {
+    ((v_.index() == I ? (std::get<I>(v_).set_state(std::get<I>(s)), true) : false) || ...);
   }
   Method method_;
   Variant v_;

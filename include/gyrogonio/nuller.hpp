@@ -14,6 +14,7 @@
 
 #include <cmath>
 #include <cstddef>
+#include <stdexcept>
 
 namespace gyrogonio {
 
@@ -30,6 +31,13 @@ class PreviousDayNuller {
   void reset() noexcept {}
   double stored_null_dps() const noexcept { return stored_; }
   void set_stored_null_dps(double v) noexcept { stored_ = v; }
+
+  /// Everything that changes: the stored null (set_stored_null_dps()).
+  struct State {
+    double stored_null_dps{0.0};
+  };
+  State get_state() const { return {stored_}; }
+  void set_state(const State& s) noexcept { stored_ = s.stored_null_dps; }
 
 #if GYROGONIO_HAS_LANES
   /// The lane form: each lane's stored null (one per trial) throughout.
@@ -57,6 +65,10 @@ class StartOfTrialNuller {
   void invalidate() noexcept {}
   bool check(double&) noexcept { return false; }
   void reset() noexcept {}
+  /// Nothing changes: the null lives in the estimator.
+  struct State {};
+  State get_state() const { return {}; }
+  void set_state(const State&) noexcept {}
 
 #if GYROGONIO_HAS_LANES
   /// The lane form: the start-of-trial mean, never re-estimated.
@@ -129,6 +141,24 @@ class AutoNuller {
 
   /// The accelerometer-tilt SD found at the last check with a full window, in degrees.
   double last_sd_deg() const noexcept { return last_sd_deg_; }
+
+  /// Everything that changes: the two windows (null_window_s long) and the last SD.
+  struct State {
+    detail::Ring<double> acc_tilt_deg{1}, gyro_dps{1};
+    double last_sd_deg{0.0};
+  };
+  /// Copies the windows (allocates: not for the sample loop).
+  State get_state() const { return {acc_, gyro_, last_sd_deg_}; }
+  /// Throws std::invalid_argument when the state's windows are not this policy's length (a state
+  /// made with another null_window_s or rate); otherwise copies without allocating.
+  void set_state(const State& s) {
+    if (s.acc_tilt_deg.capacity() != acc_.capacity() || s.gyro_dps.capacity() != gyro_.capacity()) {
+      throw std::invalid_argument("AutoNuller state: window length differs (null_window_s or the rate)");
+    }
+    acc_ = s.acc_tilt_deg;
+    gyro_ = s.gyro_dps;
+    last_sd_deg_ = s.last_sd_deg;
+  }
 
 #if GYROGONIO_HAS_LANES
   /// The lane form of check(): the same two-pass SD and mean, summed newest to oldest as above, so

@@ -32,6 +32,11 @@ struct SegmentParams {
   double check_period_s{0.1};         ///< auto-null and auto-reset are checked this often. Default 0.1 s
   double null_window_s{0.45};         ///< stillness window of eq. (6) and null average of eq. (7). Default 0.45 s
   double still_sigma_deg{0.1};        ///< σ of eq. (6): accelerometer-tilt SD below this is "still". Default 0.1°
+  /// The initialisation window was still when its gyro SD is at most this (else kInitInMotion; the
+  /// robust method's own start test, rest_gyro_max_dps / rest_noise_factor). Default 2.5 °/s
+  double init_still_gyro_sd_dps{2.5};
+  /// ... and its specific-force SD, sqrt(var ax + var ay), at most this. Default 0.025 g
+  double init_still_accel_sd_g{0.025};
   double previous_null_dps{0.0};      ///< methods A/D: the null measured on a previous day. Default 0 °/s
   double reset_window_s{0.3};         ///< averaging window of eqs. (8)–(9). Default 0.3 s
   double reset_threshold_deg{1.0};    ///< λ of eq. (8). Default 1°
@@ -86,6 +91,10 @@ inline void SegmentParams::validate(double sample_rate_hz, const char* segment) 
   window("reset_window_s", reset_window_s, 1);
   require(std::isfinite(still_sigma_deg) && still_sigma_deg > 0.0, segment, "still_sigma_deg", still_sigma_deg,
           "0 < still_sigma_deg (finite)");
+  require(std::isfinite(init_still_gyro_sd_dps) && init_still_gyro_sd_dps > 0.0, segment, "init_still_gyro_sd_dps",
+          init_still_gyro_sd_dps, "0 < init_still_gyro_sd_dps (finite)");
+  require(std::isfinite(init_still_accel_sd_g) && init_still_accel_sd_g > 0.0, segment, "init_still_accel_sd_g",
+          init_still_accel_sd_g, "0 < init_still_accel_sd_g (finite)");
   require(std::isfinite(previous_null_dps), segment, "previous_null_dps", previous_null_dps, "finite");
   require(std::isfinite(reset_threshold_deg) && reset_threshold_deg >= 0.0 && reset_threshold_deg < 180.0,
           segment, "reset_threshold_deg", reset_threshold_deg, "0 <= reset_threshold_deg < 180");

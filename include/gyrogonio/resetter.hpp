@@ -14,7 +14,9 @@
 #include "gyrogonio/tilt.hpp"
 
 #include <cmath>
+#include <array>
 #include <cstddef>
+#include <stdexcept>
 
 namespace gyrogonio {
 
@@ -28,6 +30,9 @@ class NoResetter {
   bool check(double&) noexcept { return false; }
   void apply(double) noexcept {}
   void reset() noexcept {}
+  struct State {};
+  State get_state() const { return {}; }
+  void set_state(const State&) noexcept {}
 
 #if GYROGONIO_HAS_LANES
   /// The lane form: nothing to do.
@@ -112,6 +117,30 @@ class AutoResetter {
 
   /// The low-passed accelerometer tilt of the last valid sample, in degrees.
   double filtered_accel_tilt_deg() const noexcept { return last_lp_deg_; }
+
+  /// Everything that changes: the filter's state, the two windows and the run counters.
+  struct State {
+    std::array<std::array<double, 2>, 4> filter{};
+    detail::Ring<double> gyro_tilt_deg{1}, acc_lp_deg{1};
+    std::size_t valid_run{0};
+    bool restart{true};
+    double last_lp_deg{0.0};
+  };
+  /// Copies the windows (allocates: not for the sample loop).
+  State get_state() const { return {filter_.state(), gyro_tilt_, acc_lp_, valid_run_, restart_, last_lp_deg_}; }
+  /// Throws std::invalid_argument when the windows are not this policy's length (another
+  /// reset_window_s, filter or rate); otherwise copies without allocating.
+  void set_state(const State& s) {
+    if (s.gyro_tilt_deg.capacity() != gyro_tilt_.capacity() || s.acc_lp_deg.capacity() != acc_lp_.capacity()) {
+      throw std::invalid_argument("AutoResetter state: window length differs (reset_window_s, the filter or the rate)");
+    }
+    filter_.set_state(s.filter);
+    gyro_tilt_ = s.gyro_tilt_deg;
+    acc_lp_ = s.acc_lp_deg;
+    valid_run_ = s.valid_run;
+    restart_ = s.restart;
+    last_lp_deg_ = s.last_lp_deg;
+  }
 
 #if GYROGONIO_HAS_LANES
   /// The lane form of push(), check() and apply() on clean samples: the same filter recursion and

@@ -44,6 +44,11 @@ enum Flag : std::uint32_t {
   kAccelSaturated = 1u << 7,      ///< |ax| or |ay| at or beyond accel_range_g
   kUncertain = 1u << 8,           ///< the tilt is not trusted (robust method: after saturation, until re-converged)
   kAtRest = 1u << 9,              ///< the segment is detected at rest (robust method)
+  /// Methods A–F: the initialisation window was not still (its gyro or accelerometer SD above
+  /// SegmentParams::init_still_gyro_sd_dps / init_still_accel_sd_g): the start-of-trial tilt, and
+  /// the start-of-trial null of B, C, E, F, are unreliable. Set from the window's last sample on.
+  /// Robust: its window was not still and the null has not converged yet (with kUncertain).
+  kInitInMotion = 1u << 10,
 };
 
 /// Values beyond these are no sensor's reading (a corrupted word, a bit flip in an exponent): they are

@@ -18,6 +18,66 @@
 
 namespace gyrogonio {
 
+namespace detail {
+/// Sums over the initialisation window for its stillness test (kInitInMotion), as deviations from
+/// the window's first sample so that the variances do not cancel. The batch path (batch.hpp) runs
+/// the same sums lane-wise and calls the same still(): the flags agree bit for bit.
+struct StillnessSums {
+  double ref_ax{0.0}, ref_ay{0.0}, ref_gz{0.0};
+  double dx{0.0}, dy{0.0}, dg{0.0}, dx2{0.0}, dy2{0.0}, dg2{0.0};
+  long n{0};
+
+  void add(double ax, double ay, double gz) noexcept {
+    if (n == 0) {
+      ref_ax = ax;
+      ref_ay = ay;
+      ref_gz = gz;
+    }
+    const double x = ax - ref_ax, y = ay - ref_ay, g = gz - ref_gz;
+    dx += x;
+    dy += y;
+    dg += g;
+    dx2 += x * x;
+    dy2 += y * y;
+    dg2 += g * g;
+    ++n;
+  }
+  /// Gyro SD and specific-force SD over the window within SegmentParams' init_still_* limits.
+  static bool still(long n, double dx, double dy, double dg, double dx2, double dy2, double dg2,
+                    const SegmentParams& p) noexcept {
+    if (n <= 0) return true;
+    const double k = static_cast<double>(n);
+    const double mx = dx / k, my = dy / k, mg = dg / k;
+    const double gyro_var = dg2 / k - mg * mg;
+    const double accel_var = dx2 / k - mx * mx + dy2 / k - my * my;
+    return gyro_var <= p.init_still_gyro_sd_dps * p.init_still_gyro_sd_dps &&
+           accel_var <= p.init_still_accel_sd_g * p.init_still_accel_sd_g;
+  }
+  bool still(const SegmentParams& p) const noexcept { return still(n, dx, dy, dg, dx2, dy2, dg2, p); }
+};
+}  // namespace detail
+
+/// Everything of a SegmentEstimator that changes, as plain data, with its policies' states.
+template <class NullerState, class ResetterState>
+struct SegmentState {
+  double t_prev_s{0.0};  ///< the clock: last accepted time ...
+  bool started{false};   ///< ... and whether there is one
+  bool have_acc{false};
+  double acc_prev_deg{0.0};
+  double acc_sum_deg{0.0};
+  double gyro_sum_dps{0.0};
+  long init_count{0};
+  long since_init{0};
+  double tilt_deg{0.0};
+  double null_dps{0.0};
+  double last_rate_dps{0.0};
+  bool null_preset{false};
+  bool init_in_motion{false};
+  detail::StillnessSums still{};
+  NullerState nuller{};
+  ResetterState resetter{};
+};
+
 /// Tilt of one segment: initial tilt and null from the initialisation window (eqs. 2–3), then the
 /// integral of the nulled gyro with each sample's own dt (eq. 4), nulled by `Nuller` and reset by
 /// `Resetter` (nuller.hpp, resetter.hpp; the contracts are the concepts of concepts.hpp).
@@ -37,6 +97,10 @@ namespace gyrogonio {
 ///   held for that sample); an accelerometer value that is non-finite or beyond kMaxPlausibleAccelG is
 ///   left out of every window; both are flagged kInputNonFinite.
 /// - Before the first valid sample the tilt is 0 and flagged kInitialising: outputs are always finite.
+/// - At the end of the initialisation window its gyro and specific-force SDs are compared with
+///   init_still_gyro_sd_dps and init_still_accel_sd_g; a window above either was not still and every
+///   output from then on carries kInitInMotion (the paper's semantics are otherwise unchanged).
+/// - A null set with set_null_dps() before the window ends is kept (not replaced by the window's mean).
 template <class Scalar, Nuller N, Resetter R>
 class SegmentEstimator {
   static_assert(std::is_floating_point_v<Scalar>, "SegmentEstimator needs a floating-point Scalar");
@@ -88,10 +152,12 @@ class SegmentEstimator {
       if (acc_ok && gyro_ok) {
         acc_sum_ += acc_tilt;
         gyro_sum_ += gz;
+        still_.add(ax, ay, gz);
         ++init_count_;
         tilt_ = acc_sum_ / static_cast<double>(init_count_);
-        null_ = nuller_.initial_null(gyro_sum_ / static_cast<double>(init_count_));
+        if (!null_preset_) null_ = nuller_.initial_null(gyro_sum_ / static_cast<double>(init_count_));
         rate = gz - null_;
+        if (!initialising()) init_in_motion_ = !still_.still(params_);
       }
     } else {
       rate = gyro_ok ? gz - null_ : 0.0;
@@ -130,14 +196,50 @@ class SegmentEstimator {
     have_acc_ = false;
     acc_sum_ = gyro_sum_ = tilt_ = last_rate_ = 0.0;
     init_count_ = since_init_ = 0;
+    still_ = {};
+    init_in_motion_ = null_preset_ = false;
     null_ = nuller_.initial_null(0.0);
   }
 
   bool initialising() const noexcept { return init_count_ < coeffs_.init_samples; }
+  /// True once the initialisation window has ended and was not still (kInitInMotion).
+  bool init_in_motion() const noexcept { return init_in_motion_; }
   double tilt_deg() const noexcept { return tilt_; }
   double null_dps() const noexcept { return null_; }
-  /// Overrides the current null (e.g. a value stored from an earlier session).
-  void set_null_dps(double v) noexcept { null_ = v; }
+  /// Overrides the current null (e.g. a value stored from an earlier session). Set before the end
+  /// of initialisation, it is kept: the window's mean does not overwrite it.
+  void set_null_dps(double v) noexcept {
+    null_ = v;
+    if (initialising()) null_preset_ = true;
+  }
+
+  /// Everything that changes (SegmentState): an estimator given it by set_state() continues
+  /// exactly as this one would (same parameters and rate; the serialiser in tools/io checks them).
+  using State = SegmentState<typename N::State, typename R::State>;
+  State get_state() const {
+    return {clock_.last_t_s(), clock_.started(), have_acc_, acc_prev_deg_, acc_sum_, gyro_sum_, init_count_,
+            since_init_, tilt_, null_, last_rate_, null_preset_, init_in_motion_, still_,
+            nuller_.get_state(), resetter_.get_state()};
+  }
+  /// Throws std::invalid_argument when the policies' windows differ from this estimator's.
+  void set_state(const State& s) {
+    nuller_.set_state(s.nuller);
+    resetter_.set_state(s.resetter);
+    clock_.reset();
+    if (s.started) clock_.commit(s.t_prev_s);
+    have_acc_ = s.have_acc;
+    acc_prev_deg_ = s.acc_prev_deg;
+    acc_sum_ = s.acc_sum_deg;
+    gyro_sum_ = s.gyro_sum_dps;
+    init_count_ = s.init_count;
+    since_init_ = s.since_init;
+    tilt_ = s.tilt_deg;
+    null_ = s.null_dps;
+    last_rate_ = s.last_rate_dps;
+    null_preset_ = s.null_preset;
+    init_in_motion_ = s.init_in_motion;
+    still_ = s.still;
+  }
   const SegmentParams& params() const noexcept { return params_; }
   const SegmentCoefficients& coefficients() const noexcept { return coeffs_; }
   const N& nuller() const noexcept { return nuller_; }
@@ -147,7 +249,7 @@ class SegmentEstimator {
  private:
   SegmentOutput<Scalar> output(std::uint32_t flags, double rate, double correction) const noexcept {
     return {static_cast<Scalar>(tilt_), static_cast<Scalar>(rate), static_cast<Scalar>(null_),
-            static_cast<Scalar>(correction), flags};
+            static_cast<Scalar>(correction), flags | (init_in_motion_ ? kInitInMotion : 0u)};
   }
 
   SegmentParams params_;
@@ -166,6 +268,9 @@ class SegmentEstimator {
   double tilt_{0.0};
   double null_{0.0};
   double last_rate_{0.0};
+  bool null_preset_{false};     // set_null_dps() before the end of initialisation
+  bool init_in_motion_{false};  // kInitInMotion
+  detail::StillnessSums still_{};
 };
 
 }  // namespace gyrogonio

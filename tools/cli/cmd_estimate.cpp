@@ -2,12 +2,17 @@
 // Streams: rows are converted, estimated and written one at a time, so memory stays flat.
 #include "cli/common.hpp"
 #include "io/output.hpp"
+#include "io/state_json.hpp"
 
 #include <gyrogonio/methods.hpp>
 
 #include <fmt/format.h>
 
+#include <cmath>
+#include <cstdint>
+#include <limits>
 #include <memory>
+#include <variant>
 
 namespace gyrogonio::cli {
 
@@ -21,6 +26,10 @@ struct EstimateOptions {
   InputOptions in;
   MethodOptions params;
   std::string config;
+  std::string state_in;   ///< --state-in: start from this state
+  std::string state_out;  ///< --state-out: write the final state here
+  double thigh_null_dps{std::numeric_limits<double>::quiet_NaN()};  ///< robust: prior null (NaN: none)
+  double shank_null_dps{std::numeric_limits<double>::quiet_NaN()};
 };
 
 namespace {
@@ -54,6 +63,25 @@ void run_estimate(const EstimateOptions& o) {
   if (o.output != "-" && io::same_file(o.output, o.input)) {
     throw Error{kUsage, fmt::format("-o {} is the input file: refusing to overwrite an input", o.output)};
   }
+  for (const std::string* in : {&o.input, &o.state_in}) {
+    if (!o.state_out.empty() && !in->empty() && *in != "-" && io::same_file(o.state_out, *in)) {
+      throw Error{kUsage, fmt::format("--state-out {} is an input file: refusing to overwrite an input", o.state_out)};
+    }
+  }
+  if (!o.state_out.empty() && o.output != "-" && o.state_out == o.output) {
+    throw Error{kUsage, "--state-out and -o name the same file"};
+  }
+  if (method != Method::Robust && (!std::isnan(o.thigh_null_dps) || !std::isnan(o.shank_null_dps))) {
+    throw Error{kUsage, "--thigh-null-dps/--shank-null-dps are for --method robust (methods A and D: "
+                        "--thigh-previous-null-dps/--shank-previous-null-dps)"};
+  }
+  for (double v : {o.thigh_null_dps, o.shank_null_dps}) {
+    if (!std::isnan(v) && !(std::abs(v) <= kMaxPlausibleRateDps)) {
+      throw Error{kUsage, fmt::format("--thigh-null-dps/--shank-null-dps = {} is out of range: |value| <= {}", v,
+                                      kMaxPlausibleRateDps)};
+    }
+  }
+  const std::string state_text = o.state_in.empty() ? std::string() : io::read_state_file(o.state_in);
   const AccelOnlyParams acc{o.accel_cutoff_hz, o.accel_order};
 
   // Rows come either from the streaming CSV reader or, for formats with a registered loader
@@ -81,6 +109,8 @@ void run_estimate(const EstimateOptions& o) {
   while (probe.size() < kRateProbeRows && next(row)) probe.push_back(row);
   if (probe.empty()) throw io::InputError(o.input, 2, 1, "no data rows after the header");
   double rate = o.params.sample_rate_hz;
+  // A state carries the rate its windows were sized for: a piece of a trial continues at it.
+  if (rate <= 0.0 && !state_text.empty()) rate = io::state_sample_rate_hz(state_text, o.state_in);
   if (rate <= 0.0) {
     std::vector<double> t;
     for (const auto& r : probe) t.push_back(r.t_s);
@@ -106,6 +136,14 @@ void run_estimate(const EstimateOptions& o) {
   }
   const RobustParams rp = method == Method::Robust ? o.params.robust_params(rate) : RobustParams{};
   AnyKneeEstimator<double> est(method, kp, rate, acc, rp);
+  const io::StateSpec spec{method, rate, kp, acc, rp};
+  if (method == Method::Robust) {
+    auto& r = std::get<MethodEstimator<Method::Robust, double>>(est.variant());
+    if (!std::isnan(o.thigh_null_dps)) r.thigh().set_null_dps(o.thigh_null_dps);
+    if (!std::isnan(o.shank_null_dps)) r.shank().set_null_dps(o.shank_null_dps);
+  }
+  if (!state_text.empty()) io::state_from_json(state_text, o.state_in, est, spec);
+  std::uint32_t seen_flags = 0;
 
   io::AtomicOutput out(o.output);
   fmt::memory_buffer buf;
@@ -114,7 +152,9 @@ void run_estimate(const EstimateOptions& o) {
       "thigh_null_dps,shank_null_dps,flags\n";
   buf.append(header.data(), header.data() + header.size());
   auto emit = [&](const io::TrialRow& r) {
-    write_row(buf, conv, est.update(r.t_s, r.thigh, r.shank));
+    const KneeOutput<double> k = est.update(r.t_s, r.thigh, r.shank);
+    seen_flags |= k.flags;
+    write_row(buf, conv, k);
     if (buf.size() >= kFlushBytes) {
       out.write({buf.data(), buf.size()});
       buf.clear();
@@ -125,7 +165,28 @@ void run_estimate(const EstimateOptions& o) {
   probe.shrink_to_fit();
   while (next(row)) emit(row);
   out.write({buf.data(), buf.size()});
+  // The state is complete before either file is replaced; both are atomic.
+  std::unique_ptr<io::AtomicOutput> state_out;
+  if (!o.state_out.empty()) {
+    state_out = std::make_unique<io::AtomicOutput>(o.state_out);
+    state_out->write(io::state_to_json(est, spec));
+  }
   out.commit();
+  if (state_out) state_out->commit();
+  const bool thigh_moving = (seen_flags & kInitInMotion) != 0;
+  const bool shank_moving = ((seen_flags >> kShankShift) & kInitInMotion) != 0;
+  if (thigh_moving || shank_moving) {
+    const char* which = thigh_moving && shank_moving ? "thigh and shank" : (thigh_moving ? "thigh" : "shank");
+    if (method == Method::Robust) {
+      warn(fmt::format("the trial did not start at rest ({}): robust took its null from --thigh-null-dps/"
+                       "--shank-null-dps or the state (else 0) and flags kUncertain until it converged",
+                       which));
+    } else {
+      warn(fmt::format("the trial did not start at rest ({}): the start-of-trial null and tilt are unreliable "
+                       "(flag kInitInMotion, 1024)",
+                       which));
+    }
+  }
   const io::InputStats& st = stream ? stream->stats() : loaded->stats;
   for (const auto& w : io::describe(st, topts)) warn(w);
 }
@@ -150,10 +211,20 @@ void setup_estimate(CLI::App& app) {
   add_input_options(sub, o->in);
   add_method_options(sub, o->params);
   add_config_option(sub, o->config);
+  sub->add_option("--state-in", o->state_in,
+                  "Start from this state (JSON, docs/state.md; refused when made with another method, rate or "
+                  "parameters). Without --sample-rate-hz the state's rate is used")
+      ->check(CLI::ExistingFile)->group("State");
+  sub->add_option("--state-out", o->state_out, "Write the final state here (JSON, atomically)")->group("State");
+  sub->add_option("--thigh-null-dps", o->thigh_null_dps,
+                  "Robust: thigh gyro null used when the trial does not start at rest [default: 0]")
+      ->group("Method parameters (Williamson & Andrews 2001; the same for thigh and shank)");
+  sub->add_option("--shank-null-dps", o->shank_null_dps, "Robust: shank gyro null, as above")
+      ->group("Method parameters (Williamson & Andrews 2001; the same for thigh and shank)");
   sub->footer(
       "flags: bits 0-15 thigh, 16-31 shank; per segment 1 initialising, 2 null updated, 4 reset applied, "
       "8 non-finite input, 16 time gap, 32 time not increasing, 64 gyro saturated, 128 accel saturated, "
-      "256 uncertain, 512 at rest.");
+      "256 uncertain, 512 at rest, 1024 initialised in motion.");
   sub->callback([sub, o] {
     apply_config(sub, o->config);
     o->in.max_gap_s = o->params.seg.max_gap_s;

@@ -11,6 +11,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstddef>
+#include <stdexcept>
 
 namespace gyrogonio::detail {
 
@@ -41,6 +42,23 @@ class RestWindow {
     tilt_.clear();
   }
   bool full() const noexcept { return t_.size() >= n_; }
+
+  /// The five windows, as plain data.
+  struct State {
+    Ring<double> t_s{3}, gz_dps{3}, ax_g{3}, ay_g{3}, tilt_deg{3};
+  };
+  State get_state() const { return {t_, gz_, ax_, ay_, tilt_}; }
+  /// Throws std::invalid_argument when the windows' length is not this one's.
+  void set_state(const State& s) {
+    for (const Ring<double>* r : {&s.t_s, &s.gz_dps, &s.ax_g, &s.ay_g, &s.tilt_deg}) {
+      if (r->capacity() != n_) throw std::invalid_argument("rest window state: length differs (rest_window_s or the rate)");
+    }
+    t_ = s.t_s;
+    gz_ = s.gz_dps;
+    ax_ = s.ax_g;
+    ay_ = s.ay_g;
+    tilt_ = s.tilt_deg;
+  }
   std::size_t capacity() const noexcept { return n_; }
 
   /// Precondition: full().
@@ -138,11 +156,52 @@ class ClipBridge {
   bool active() const noexcept { return state_ == kIn; }
   void reset() noexcept { *this = ClipBridge{}; }
 
- private:
-  enum State { kIdle, kIn, kAfter };
   struct TG {
     double t, g;
   };
+  /// Everything, as plain data. `phase`: 0 idle, 1 in a clip, 2 measuring the exit slope.
+  struct State {
+    TG hist[kSlopeSamples]{};
+    int n_hist{0};
+    int phase{0};
+    double sign{1.0};
+    double t0_s{0.0}, T_s{0.0}, last_T_s{0.0};
+    double slope_in{0.0};
+    double integrated{0.0};
+    double pending{0.0};
+    int after{0};
+  };
+  State get_state() const noexcept {
+    State s;
+    for (int i = 0; i < kSlopeSamples; ++i) s.hist[i] = hist_[i];
+    s.n_hist = n_hist_;
+    s.phase = static_cast<int>(state_);
+    s.sign = sign_;
+    s.t0_s = t0_;
+    s.T_s = T_;
+    s.last_T_s = last_T_;
+    s.slope_in = slope_in_;
+    s.integrated = integrated_;
+    s.pending = pending_;
+    s.after = after_;
+    return s;
+  }
+  void set_state(const State& s) noexcept {
+    for (int i = 0; i < kSlopeSamples; ++i) hist_[i] = s.hist[i];
+    n_hist_ = std::clamp(s.n_hist, 0, kSlopeSamples);
+    state_ = s.phase == 1 ? kIn : (s.phase == 2 ? kAfter : kIdle);
+    sign_ = s.sign;
+    t0_ = s.t0_s;
+    T_ = s.T_s;
+    last_T_ = s.last_T_s;
+    slope_in_ = s.slope_in;
+    integrated_ = s.integrated;
+    pending_ = s.pending;
+    after_ = s.after;
+  }
+
+ private:
+  enum Phase { kIdle, kIn, kAfter };
 
   void push(double t_s, double gz) noexcept {
     for (int i = kSlopeSamples - 1; i > 0; --i) hist_[i] = hist_[i - 1];
@@ -186,7 +245,7 @@ class ClipBridge {
 
   TG hist_[kSlopeSamples]{};
   int n_hist_{0};
-  State state_{kIdle};
+  Phase state_{kIdle};
   double sign_{1.0};
   double t0_{0.0}, T_{0.0}, last_T_{0.0};
   double slope_in_{0.0};

@@ -74,6 +74,16 @@ class AngularMotion {
   void reset() noexcept { have_ = false; w_ = acc_ = 0.0; }
   double rate_rps() const noexcept { return w_; }
   double accel_rps2() const noexcept { return acc_; }
+  struct State {
+    bool have{false};
+    double w_rps{0.0}, acc_rps2{0.0};
+  };
+  State get_state() const noexcept { return {have_, w_, acc_}; }
+  void set_state(const State& s) noexcept {
+    have_ = s.have;
+    w_ = s.w_rps;
+    acc_ = s.acc_rps2;
+  }
 
  private:
   double k_{1.0};

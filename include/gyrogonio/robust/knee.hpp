@@ -15,6 +15,17 @@
 
 namespace gyrogonio {
 
+/// Everything of a RobustKneeEstimator that changes: both segments, the two angular-motion filters, the clock and the
+/// velocity filter (see RobustSegmentEstimator::State).
+struct RobustKneeState {
+  RobustSegmentState thigh{};
+  RobustSegmentState shank{};
+  detail::AngularMotion::State thigh_motion{}, shank_motion{};
+  double t_prev_s{0.0};
+  bool started{false};
+  detail::KneeCombiner::State combiner{};
+};
+
 /// The robust method for the knee: two RobustSegmentEstimator coupled through the chain
 /// compensation, with the same update() and KneeOutput as methods A–F.
 ///
@@ -79,6 +90,21 @@ class RobustKneeEstimator {
     ws_.reset();
     clock_.reset();
     combiner_.reset();
+  }
+
+  using State = RobustKneeState;
+  State get_state() const {
+    return {thigh_.get_state(), shank_.get_state(), wt_.get_state(), ws_.get_state(), clock_.last_t_s(),
+            clock_.started(), combiner_.get_state()};
+  }
+  void set_state(const State& s) {
+    thigh_.set_state(s.thigh);
+    shank_.set_state(s.shank);
+    wt_.set_state(s.thigh_motion);
+    ws_.set_state(s.shank_motion);
+    clock_.reset();
+    if (s.started) clock_.commit(s.t_prev_s);
+    combiner_.set_state(s.combiner);
   }
 
   const segment_type& thigh() const noexcept { return thigh_; }

@@ -48,6 +48,9 @@ struct RobustParams {
   double trusted_rest_s{3.0};     ///< a rest this long makes the null "trusted" (the bound's centre). Default 3 s
   double bias_bound_dps{1.5};     ///< the null stays within this of the last trusted null. Default 1.5 °/s
   double bias_motion_tau_s{0.0};  ///< slow bias tracking during motion, time constant; 0 = off. Default off (see docs/robust.md; 60 s suits a gyro drifting ~1 °/s per minute)
+  double start_bias_tau_s{3.0};   ///< started in motion: the null follows the correction's drift with this time constant until converged. Default 3 s
+  double start_bias_max_dps{5.0}; ///< ... within this of the prior null. Default 5 °/s
+  double converged_drift_dps{0.2};///< converged once the correction's low-passed drift is below this (after 3 start_bias_tau_s). Default 0.2 °/s
   bool bridge_clipped_gyro{true}; ///< estimate the rate above full scale while clipped (detail::ClipBridge). Default on
   double saturation_margin{0.005};///< |x| >= (1 − margin)·range counts as clipped (ADC codes stop below full scale). Default 0.005
   ChainModel chain{ChainModel::kHipFixed};  ///< specific-force compensation. Default hip fixed (see docs/robust.md)
@@ -96,6 +99,11 @@ struct RobustParams {
             "0 <= bias_bound_dps (finite)");
     require(std::isfinite(bias_motion_tau_s) && (bias_motion_tau_s == 0.0 || bias_motion_tau_s >= min_s), seg,
             "bias_motion_tau_s", bias_motion_tau_s, "0 (off) or >= one sample period");
+    positive_time("start_bias_tau_s", start_bias_tau_s, 1);
+    require(std::isfinite(start_bias_max_dps) && start_bias_max_dps >= 0.0, seg, "start_bias_max_dps",
+            start_bias_max_dps, "0 <= start_bias_max_dps (finite)");
+    require(std::isfinite(converged_drift_dps) && converged_drift_dps > 0.0, seg, "converged_drift_dps",
+            converged_drift_dps, "0 < converged_drift_dps (finite)");
     require(std::isfinite(saturation_margin) && saturation_margin >= 0.0 && saturation_margin < 0.5, seg,
             "saturation_margin", saturation_margin, "0 <= saturation_margin < 0.5");
     require(chain == ChainModel::kNone || chain == ChainModel::kHipFixed || chain == ChainModel::kAnkleFixed, seg,

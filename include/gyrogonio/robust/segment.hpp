@@ -18,6 +18,38 @@
 
 namespace gyrogonio {
 
+/// Everything of a RobustSegmentEstimator that changes, as plain data (the parameters are not in
+/// it): an estimator of the same parameters and rate given it by set_state() continues bit for bit.
+struct RobustSegmentState {
+  double t_prev_s{0.0};
+  bool started{false};
+  bool have_acc{false};
+  double acc_prev_deg{0.0};
+  long init_count{0};
+  double ref_ax{0.0}, ref_ay{0.0}, ref_gz{0.0};
+  double sum_ax{0.0}, sum_ay{0.0}, sum_gz{0.0}, sum_dx{0.0}, sum_dy{0.0};
+  double sum_ax2{0.0}, sum_ay2{0.0}, sum_gz2{0.0};
+  bool converged{true};
+  bool tracking{false};
+  double prior_null_dps{0.0};
+  double unconverged_since_s{std::numeric_limits<double>::infinity()};
+  double drift_lp_dps{0.0};
+  double theta_g_deg{0.0}, delta_deg{0.0};
+  double lp_x_g{1.0}, lp_y_g{0.0};
+  double null_dps{0.0}, trusted_null_dps{0.0};
+  double gyro_noise_dps{std::numeric_limits<double>::infinity()};
+  double accel_noise_g{std::numeric_limits<double>::infinity()};
+  bool at_rest{false};
+  double rest_since_s{std::numeric_limits<double>::infinity()};
+  double rest_gyro_mean_dps{0.0};
+  long since_check{0};
+  double recover_until_s{-std::numeric_limits<double>::infinity()};
+  double offset_deg{0.0};
+  double last_rate_dps{0.0};
+  detail::RestWindow::State rest{};
+  detail::ClipBridge::State bridge{};
+};
+
 /// Tilt of one segment by the robust method. update() is noexcept and allocation free; all state is
 /// double whatever Scalar is.
 template <class Scalar>
@@ -77,7 +109,10 @@ class RobustSegmentEstimator {
     }
 
     if (initialising()) {
-      if (acc_ok && gyro_ok) accumulate_init(ax, ay, gz);
+      if (acc_ok && gyro_ok) {
+        track_during_init(dt, gz, ax, ay, acc_tilt);
+        accumulate_init(ax, ay, gz, t_s);
+      }
       flags |= kInitialising;
       const double r = gyro_ok ? gz - null_ : 0.0;
       last_rate_ = r;
@@ -98,19 +133,7 @@ class RobustSegmentEstimator {
     if (theta_g_deg_ > 360.0 || theta_g_deg_ < -360.0) theta_g_deg_ = std::remainder(theta_g_deg_, 360.0);
 
     const double tau = recovering(t_s) ? p_.tau_recover_s : (at_rest_ ? p_.tau_rest_s : p_.tau_motion_s);
-    if (acc_ok) {
-      // Specific force, compensated, rotated into the near-inertial frame (x up when the tilt is right).
-      const double fx = ax - kin_x_g, fy = ay - kin_y_g;
-      const double c = std::cos(theta_g_deg_ * kRadPerDeg), sn = std::sin(theta_g_deg_ * kRadPerDeg);
-      const double ix = c * fx - sn * fy, iy = sn * fx + c * fy;
-      const double k = -std::expm1(-dt / tau);
-      lp_x_ += k * (ix - lp_x_);
-      lp_y_ += k * (iy - lp_y_);
-    }
-    const double delta_new = -std::atan2(lp_y_, lp_x_) * kDegPerRad;
-    const double d_delta = wrap_deg(delta_new - delta_deg_);
-    delta_deg_ += d_delta;
-    if (delta_deg_ > 360.0 || delta_deg_ < -360.0) delta_deg_ = std::remainder(delta_deg_, 360.0);
+    const double d_delta = correct(acc_ok, ax - kin_x_g, ay - kin_y_g, dt, tau);
 
     // Rest window: only clean samples; a clipped or missing value breaks the window.
     if (acc_ok && gyro_ok && !gyro_sat) {
@@ -124,7 +147,9 @@ class RobustSegmentEstimator {
       since_check_ = 0;
       if (check_rest(t_s)) flags |= kNullUpdated;
     }
-    if (!at_rest_ && p_.bias_motion_tau_s > 0.0 && gyro_ok && !recovering(t_s) && !acc_sat) {
+    if (!converged_) {
+      converge_in_motion(t_s, dt, d_delta, gyro_ok && !recovering(t_s) && !acc_sat);
+    } else if (!at_rest_ && p_.bias_motion_tau_s > 0.0 && gyro_ok && !recovering(t_s) && !acc_sat) {
       // A null error e makes the gyro tilt drift at e and the correction follow at −e: feed the
       // correction's drift back into the null (the integral path of a PI complementary filter).
       null_ = clamp_null(null_ - d_delta / p_.bias_motion_tau_s);
@@ -143,7 +168,11 @@ class RobustSegmentEstimator {
     init_count_ = 0;
     ref_ax_ = ref_ay_ = ref_gz_ = 0.0;
     sum_ax_ = sum_ay_ = sum_gz_ = sum_dx_ = sum_dy_ = sum_ax2_ = sum_ay2_ = sum_gz2_ = 0.0;
-    init_still_ = true;
+    converged_ = true;
+    tracking_ = false;
+    drift_lp_dps_ = 0.0;
+    unconverged_since_s_ = inf;
+    prior_null_ = 0.0;
     theta_g_deg_ = delta_deg_ = 0.0;
     lp_x_ = 1.0;
     lp_y_ = 0.0;
@@ -168,7 +197,18 @@ class RobustSegmentEstimator {
   double tilt_deg() const noexcept { return wrap_deg(raw_tilt_deg() - offset_deg_); }
   double null_dps() const noexcept { return null_; }
   double trusted_null_dps() const noexcept { return trusted_null_; }
-  void set_null_dps(double v) noexcept { null_ = trusted_null_ = v; }
+  /// Sets the null (and the bias bound's centre). Before the end of initialisation it is also the
+  /// prior: the null used when the initialisation window turns out not to be still (a still window
+  /// measures its own null, which wins).
+  void set_null_dps(double v) noexcept {
+    null_ = trusted_null_ = v;
+    if (initialising()) {
+      prior_null_ = v;
+    }
+  }
+  /// False from the end of an initialisation window in motion until the null has converged (a rest,
+  /// or the correction's drift below converged_drift_dps); kUncertain meanwhile.
+  bool converged() const noexcept { return converged_; }
   /// Measured sensor noise (SD over a still window): the base of the rest thresholds.
   double gyro_noise_dps() const noexcept { return gyro_noise_dps_; }
   double accel_noise_g() const noexcept { return accel_noise_g_; }
@@ -178,6 +218,56 @@ class RobustSegmentEstimator {
   double accel_threshold() const noexcept {
     return std::clamp(p_.rest_noise_factor * accel_noise_g_, p_.rest_accel_min_g, p_.rest_accel_max_g);
   }
+  using State = RobustSegmentState;
+  State get_state() const {
+    return {clock_.last_t_s(), clock_.started(), have_acc_, acc_prev_deg_, init_count_, ref_ax_, ref_ay_, ref_gz_,
+            sum_ax_, sum_ay_, sum_gz_, sum_dx_, sum_dy_, sum_ax2_, sum_ay2_, sum_gz2_, converged_, tracking_,
+            prior_null_, unconverged_since_s_, drift_lp_dps_, theta_g_deg_, delta_deg_, lp_x_, lp_y_, null_,
+            trusted_null_, gyro_noise_dps_, accel_noise_g_, at_rest_, rest_since_s_, rest_gyro_mean_, since_check_,
+            recover_until_s_, offset_deg_, last_rate_, rest_.get_state(), bridge_.get_state()};
+  }
+  /// Throws std::invalid_argument when the rest window's length differs (another rest_window_s or rate).
+  void set_state(const State& s) {
+    rest_.set_state(s.rest);
+    bridge_.set_state(s.bridge);
+    clock_.reset();
+    if (s.started) clock_.commit(s.t_prev_s);
+    have_acc_ = s.have_acc;
+    acc_prev_deg_ = s.acc_prev_deg;
+    init_count_ = s.init_count;
+    ref_ax_ = s.ref_ax;
+    ref_ay_ = s.ref_ay;
+    ref_gz_ = s.ref_gz;
+    sum_ax_ = s.sum_ax;
+    sum_ay_ = s.sum_ay;
+    sum_gz_ = s.sum_gz;
+    sum_dx_ = s.sum_dx;
+    sum_dy_ = s.sum_dy;
+    sum_ax2_ = s.sum_ax2;
+    sum_ay2_ = s.sum_ay2;
+    sum_gz2_ = s.sum_gz2;
+    converged_ = s.converged;
+    tracking_ = s.tracking;
+    prior_null_ = s.prior_null_dps;
+    unconverged_since_s_ = s.unconverged_since_s;
+    drift_lp_dps_ = s.drift_lp_dps;
+    theta_g_deg_ = s.theta_g_deg;
+    delta_deg_ = s.delta_deg;
+    lp_x_ = s.lp_x_g;
+    lp_y_ = s.lp_y_g;
+    null_ = s.null_dps;
+    trusted_null_ = s.trusted_null_dps;
+    gyro_noise_dps_ = s.gyro_noise_dps;
+    accel_noise_g_ = s.accel_noise_g;
+    at_rest_ = s.at_rest;
+    rest_since_s_ = s.rest_since_s;
+    rest_gyro_mean_ = s.rest_gyro_mean_dps;
+    since_check_ = s.since_check;
+    recover_until_s_ = s.recover_until_s;
+    offset_deg_ = s.offset_deg;
+    last_rate_ = s.last_rate_dps;
+  }
+
   /// Mounting offset subtracted from the tilt output, degrees.
   double offset_deg() const noexcept { return offset_deg_; }
   void set_offset_deg(double v) noexcept { offset_deg_ = v; }
@@ -191,7 +281,8 @@ class RobustSegmentEstimator {
   std::uint32_t status_flags() const noexcept {
     std::uint32_t f = 0;
     if (at_rest_) f |= kAtRest;
-    if (recovering(clock_.last_t_s()) || !init_still_) f |= kUncertain;
+    if (recovering(clock_.last_t_s())) f |= kUncertain;
+    if (!converged_) f |= kUncertain | kInitInMotion;  // started in motion, not yet converged
     return f;
   }
 
@@ -200,7 +291,58 @@ class RobustSegmentEstimator {
     return std::atan2(-sum_ay_, sum_ax_) * kDegPerRad;
   }
 
-  void accumulate_init(double ax, double ay, double gz) noexcept {
+  /// The inclination correction, one sample: (fx, fy) is the compensated specific force (g).
+  /// Returns the change of the correction, degrees.
+  double correct(bool acc_ok, double fx, double fy, double dt, double tau) noexcept {
+    if (acc_ok) {
+      // Specific force rotated into the near-inertial frame (x up when the tilt is right).
+      const double c = std::cos(theta_g_deg_ * kRadPerDeg), sn = std::sin(theta_g_deg_ * kRadPerDeg);
+      const double ix = c * fx - sn * fy, iy = sn * fx + c * fy;
+      const double k = -std::expm1(-dt / tau);
+      lp_x_ += k * (ix - lp_x_);
+      lp_y_ += k * (iy - lp_y_);
+    }
+    const double delta_new = -std::atan2(lp_y_, lp_x_) * kDegPerRad;
+    const double d_delta = wrap_deg(delta_new - delta_deg_);
+    delta_deg_ += d_delta;
+    if (delta_deg_ > 360.0 || delta_deg_ < -360.0) delta_deg_ = std::remainder(delta_deg_, 360.0);
+    return d_delta;
+  }
+
+  /// Tilt tracking from the first sample of the window, seeded by the accelerometer, integrating
+  /// with the prior null and corrected continuously (tau_motion_s). Used only if the window turns
+  /// out not to be still; a still window's end overwrites it (accumulate_init()).
+  void track_during_init(double dt, double gz, double ax, double ay, double acc_tilt_deg) noexcept {
+    if (!tracking_) {
+      tracking_ = true;
+      theta_g_deg_ = acc_tilt_deg;
+      delta_deg_ = 0.0;
+      const double norm = std::hypot(ax, ay);
+      lp_x_ = norm > 0.0 ? norm : 1.0;
+      lp_y_ = 0.0;
+      return;
+    }
+    theta_g_deg_ += (gz - prior_null_) * dt;
+    if (theta_g_deg_ > 360.0 || theta_g_deg_ < -360.0) theta_g_deg_ = std::remainder(theta_g_deg_, 360.0);
+    correct(true, ax, ay, dt, p_.tau_motion_s);
+  }
+
+  /// Not converged (the window was in motion): the null follows the correction's drift with
+  /// start_bias_tau_s, within start_bias_max_dps of the prior, until the low-passed drift stays below
+  /// converged_drift_dps after 3 start_bias_tau_s (or a rest converges it, check_rest()).
+  void converge_in_motion(double t_s, double dt, double d_delta, bool usable) noexcept {
+    if (at_rest_ || !usable) return;
+    const double lo = prior_null_ - p_.start_bias_max_dps, hi = prior_null_ + p_.start_bias_max_dps;
+    null_ = std::clamp(null_ - d_delta / p_.start_bias_tau_s, lo, hi);
+    const double k = -std::expm1(-dt / p_.start_bias_tau_s);
+    drift_lp_dps_ += k * (d_delta / derivative_step(dt) - drift_lp_dps_);
+    if (t_s - unconverged_since_s_ >= 3.0 * p_.start_bias_tau_s && std::abs(drift_lp_dps_) < p_.converged_drift_dps) {
+      converged_ = true;
+      trusted_null_ = null_;
+    }
+  }
+
+  void accumulate_init(double ax, double ay, double gz, double t_s) noexcept {
     if (init_count_ == 0) {
       ref_ax_ = ax;
       ref_ay_ = ay;
@@ -224,8 +366,17 @@ class RobustSegmentEstimator {
     const double mg = sum_gz_ / n, mx = sum_dx_ / n, my = sum_dy_ / n;
     gyro_noise_dps_ = std::sqrt(std::max(0.0, sum_gz2_ / n - mg * mg));
     accel_noise_g_ = std::sqrt(std::max(0.0, sum_ax2_ / n - mx * mx + sum_ay2_ / n - my * my));
-    init_still_ = gyro_noise_dps_ <= p_.rest_gyro_max_dps / p_.rest_noise_factor &&
-                  accel_noise_g_ <= p_.rest_accel_max_g / p_.rest_noise_factor;
+    const bool still = gyro_noise_dps_ <= p_.rest_gyro_max_dps / p_.rest_noise_factor &&
+                       accel_noise_g_ <= p_.rest_accel_max_g / p_.rest_noise_factor;
+    if (!still && tracking_) {
+      // A window in motion yields no null: the prior (a loaded state, set_null_dps(), else 0) and
+      // the tilt tracked since the first sample carry on until the null converges.
+      null_ = trusted_null_ = prior_null_;
+      converged_ = false;
+      unconverged_since_s_ = t_s;
+      drift_lp_dps_ = 0.0;
+      return;
+    }
     const double t0 = init_tilt_deg();
     theta_g_deg_ = t0;
     delta_deg_ = 0.0;
@@ -252,8 +403,9 @@ class RobustSegmentEstimator {
     const detail::RestStats st = rest_.stats();
     // Mean rate corrected by the accelerometer's own slope: postural sway at rest is not bias.
     const double rest_bias = st.gyro_mean_dps - st.accel_tilt_slope_dps;
+    // Not converged, there is no trusted null yet to bound the rest estimate by.
     const bool still = st.gyro_sd_dps < gyro_threshold() && st.accel_sd_g < accel_threshold() &&
-                       std::abs(rest_bias - trusted_null_) <= p_.bias_bound_dps;
+                       (!converged_ || std::abs(rest_bias - trusted_null_) <= p_.bias_bound_dps);
     if (!still) {
       leave_rest();
       return false;
@@ -266,7 +418,10 @@ class RobustSegmentEstimator {
     if (!at_rest_) {
       at_rest_ = true;
       rest_since_s_ = t_s;
-      init_still_ = true;
+      if (!converged_) {
+        converged_ = true;
+        trusted_null_ = rest_bias;  // the bound's centre is the first rest's estimate
+      }
     }
     rest_gyro_mean_ = st.gyro_mean_dps;
     const double g = -std::expm1(-p_.rest_check_period_s / p_.rest_null_tau_s);
@@ -300,7 +455,11 @@ class RobustSegmentEstimator {
   double ref_ax_{0.0}, ref_ay_{0.0}, ref_gz_{0.0};
   double sum_ax_{0.0}, sum_ay_{0.0}, sum_gz_{0.0}, sum_dx_{0.0}, sum_dy_{0.0};
   double sum_ax2_{0.0}, sum_ay2_{0.0}, sum_gz2_{0.0};
-  bool init_still_{true};
+  bool converged_{true};        ///< false from a window in motion until converged (kUncertain)
+  bool tracking_{false};        ///< tilt tracking started inside the initialisation window
+  double prior_null_{0.0};      ///< the null a window in motion falls back to
+  double unconverged_since_s_{std::numeric_limits<double>::infinity()};
+  double drift_lp_dps_{0.0};    ///< low-passed drift of the correction while not converged
   double theta_g_deg_{0.0};  ///< gyro-propagated tilt: the near-inertial frame
   double delta_deg_{0.0};    ///< inclination correction: tilt = theta_g + delta
   double lp_x_{1.0}, lp_y_{0.0};  ///< low-passed specific force in the near-inertial frame, g
