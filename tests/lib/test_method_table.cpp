@@ -85,6 +85,16 @@ class MedianOfThreeNuller {
     return true;
   }
   void reset() noexcept { n_ = 0; }
+  /// What changes, so an estimator using this policy can be saved and continue (concepts.hpp).
+  struct State {
+    double g[3]{};
+    long n{0};
+  };
+  State get_state() const { return {{g_[0], g_[1], g_[2]}, n_}; }
+  void set_state(const State& s) noexcept {
+    for (int i = 0; i < 3; ++i) g_[i] = s.g[i];
+    n_ = s.n;
+  }
 
   class Lanes : detail::batch::LaneTypes {
    public:

@@ -397,6 +397,7 @@ void describe(V& v, RobustSegmentState& s) {
   v.field("prior_null_dps", s.prior_null_dps);
   v.field("unconverged_since_s", s.unconverged_since_s);
   v.field("drift_lp_dps", s.drift_lp_dps);
+  v.field("settled_from_s", s.settled_from_s);
   v.field("theta_g_deg", s.theta_g_deg);
   v.field("delta_deg", s.delta_deg);
   v.field("lp_x_g", s.lp_x_g);

@@ -39,6 +39,7 @@ void SimConfig::validate() const {
     throw std::invalid_argument(fmt::format("--fes: '{}' must be off, stand or on", fes));
   require(rate_hz >= 10.0 && rate_hz <= 10000.0, "--rate-hz", rate_hz, "in [10, 10000] Hz");
   require(duration_s >= 0.0 && duration_s <= 86400.0, "--duration-s", duration_s, "in [0, 86400] s");
+  require(start_s >= 0.0 && start_s <= 86400.0, "--start-s", start_s, "in [0, 86400] s");
   require(reps >= 0 && reps <= 1000, "--reps", reps, "in [0, 1000]");
   require(sweep_deg > 0.0 && sweep_deg <= 170.0, "--sweep-deg", sweep_deg, "in (0, 170] deg");
   require(sweep_s >= 0.2 && sweep_s <= 60.0, "--sweep-s", sweep_s, "in [0.2, 60] s");
@@ -89,6 +90,7 @@ const std::vector<ParamInfo>& param_table() {
       {"--seed", "Trial", "random seed of motion and every sensor effect", false, U{[](SimConfig& c) -> std::uint64_t& { return c.seed; }}},
       {"--rate-hz", "Trial", "sample rate, Hz", false, D{[](SimConfig& c) -> double& { return c.rate_hz; }}},
       {"--duration-s", "Trial", "trial length, s (0 = the scenario's own; sit/stand scenarios pad their last rest)", false, D{[](SimConfig& c) -> double& { return c.duration_s; }}},
+      {"--start-s", "Trial", "the recording starts this far into the scenario (earlier rows are not written; t_s keeps the scenario's time): e.g. walking or pendulum from mid-stride / mid-swing", false, D{[](SimConfig& c) -> double& { return c.start_s; }}},
       {"--reps", "Trial", "repetitions (0 = scenario default: 2 sit-stand-sit, 1 model-sit-stand)", false, I{[](SimConfig& c) -> int& { return c.reps; }}},
       {"--profile", "Trial", "movement style of sit/stand: able | paraplegic (FES-driven quick knee extension, locked knee)", false, S{[](SimConfig& c) -> std::string& { return c.profile; }}},
       {"--fes", "Trial", "stimulation: off | stand (from 0.5 s before each rise until mid sit-down; whole quiet-standing/walking) | on (whole trial)", false, S{[](SimConfig& c) -> std::string& { return c.fes; }}},
@@ -193,6 +195,7 @@ std::string command_line(const SimConfig& c0, std::string_view output) {
   SimConfig c = c0;
   std::string s = "gyrogonio simulate";
   for (const auto& p : param_table()) {
+    if (p.flag == "--start-s" && c.start_s == 0.0) continue;  // the default: older command lines stay as they were
     s += ' ';
     s += p.flag;
     s += ' ';

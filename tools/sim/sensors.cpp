@@ -308,7 +308,11 @@ Trial simulate(const SimConfig& c) {
                      ct_sign * c.gonio_crosstalk_deg * (knee / 90.0) * std::cos(2.0 * kPi * ct_hz * tk + ct_ph) +
                      c.gonio_noise_deg * gnoise + slip * smoothstep5((tk - slip_t) / 0.2);
     r.fes = fes_envelope(m.fes_on, tk) > 0.0 ? 1 : 0;
-    if (keep[k]) out.rows.push_back(r);
+    if (keep[k] && static_cast<double>(k) >= c.start_s * c.rate_hz - 1e-9) out.rows.push_back(r);
+  }
+  if (out.rows.empty()) {
+    throw std::invalid_argument(fmt::format("--start-s = {} is out of range: below the trial's duration, {} s",
+                                            c.start_s, m.duration_s));
   }
   return out;
 }

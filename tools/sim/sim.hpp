@@ -133,6 +133,10 @@ struct SimConfig {
   std::uint64_t seed{1};
   double rate_hz{100.0};
   double duration_s{0.0};  ///< 0 = the scenario's own length
+  /// The recording starts this far into the scenario: earlier rows are simulated (every random
+  /// stream advances alike) but not written, so a start in motion is the same recording cut. t_s keeps
+  /// the scenario's time. 0 = from the start.
+  double start_s{0.0};
   int reps{0};             ///< 0 = the scenario's default number of repetitions
   std::string profile{"able"};  ///< able | paraplegic (sit–stand style)
   std::string fes{"off"};       ///< off | stand (during rising and standing) | on (whole trial)

@@ -34,6 +34,7 @@ struct RobustSegmentState {
   double prior_null_dps{0.0};
   double unconverged_since_s{std::numeric_limits<double>::infinity()};
   double drift_lp_dps{0.0};
+  double settled_from_s{-std::numeric_limits<double>::infinity()};
   double theta_g_deg{0.0}, delta_deg{0.0};
   double lp_x_g{1.0}, lp_y_g{0.0};
   double null_dps{0.0}, trusted_null_dps{0.0};
@@ -89,6 +90,7 @@ class RobustSegmentEstimator {
       leave_rest();
       bridge_.reset();  // a clip cannot be bridged across unknown motion
       recover_until_s_ = t_s + p_.reconverge_s;
+      settled_from_s_ = recover_until_s_ + 3.0 * p_.tau_motion_s;
     }
 
     const double ax = static_cast<double>(s.ax_g), ay = static_cast<double>(s.ay_g);
@@ -98,7 +100,10 @@ class RobustSegmentEstimator {
     const detail::SampleCheck chk = detail::check_sample(ax, ay, gz, gyro_clip_, accel_clip_);
     flags |= chk.flags;
     const bool gyro_ok = chk.gyro_ok, gyro_sat = chk.gyro_sat, acc_sat = chk.accel_sat;
-    if (gyro_sat) recover_until_s_ = t_s + p_.reconverge_s;
+    if (gyro_sat) {
+      recover_until_s_ = t_s + p_.reconverge_s;
+      settled_from_s_ = recover_until_s_ + 3.0 * p_.tau_motion_s;
+    }
     const bool acc_ok = chk.accel_ok && !acc_sat;
     double acc_tilt = acc_prev_deg_;
     if (acc_ok) {
@@ -148,7 +153,8 @@ class RobustSegmentEstimator {
       if (check_rest(t_s)) flags |= kNullUpdated;
     }
     if (!converged_) {
-      converge_in_motion(t_s, dt, d_delta, gyro_ok && !recovering(t_s) && !acc_sat);
+      // Not while the correction still works off a clip or a gap: its drift would be taken for bias.
+      converge_in_motion(t_s, dt, d_delta, gyro_ok && t_s >= settled_from_s_ && !acc_sat);
     } else if (!at_rest_ && p_.bias_motion_tau_s > 0.0 && gyro_ok && !recovering(t_s) && !acc_sat) {
       // A null error e makes the gyro tilt drift at e and the correction follow at −e: feed the
       // correction's drift back into the null (the integral path of a PI complementary filter).
@@ -171,6 +177,7 @@ class RobustSegmentEstimator {
     converged_ = true;
     tracking_ = false;
     drift_lp_dps_ = 0.0;
+    settled_from_s_ = -inf;
     unconverged_since_s_ = inf;
     prior_null_ = 0.0;
     theta_g_deg_ = delta_deg_ = 0.0;
@@ -222,7 +229,7 @@ class RobustSegmentEstimator {
   State get_state() const {
     return {clock_.last_t_s(), clock_.started(), have_acc_, acc_prev_deg_, init_count_, ref_ax_, ref_ay_, ref_gz_,
             sum_ax_, sum_ay_, sum_gz_, sum_dx_, sum_dy_, sum_ax2_, sum_ay2_, sum_gz2_, converged_, tracking_,
-            prior_null_, unconverged_since_s_, drift_lp_dps_, theta_g_deg_, delta_deg_, lp_x_, lp_y_, null_,
+            prior_null_, unconverged_since_s_, drift_lp_dps_, settled_from_s_, theta_g_deg_, delta_deg_, lp_x_, lp_y_, null_,
             trusted_null_, gyro_noise_dps_, accel_noise_g_, at_rest_, rest_since_s_, rest_gyro_mean_, since_check_,
             recover_until_s_, offset_deg_, last_rate_, rest_.get_state(), bridge_.get_state()};
   }
@@ -251,6 +258,7 @@ class RobustSegmentEstimator {
     prior_null_ = s.prior_null_dps;
     unconverged_since_s_ = s.unconverged_since_s;
     drift_lp_dps_ = s.drift_lp_dps;
+    settled_from_s_ = s.settled_from_s;
     theta_g_deg_ = s.theta_g_deg;
     delta_deg_ = s.delta_deg;
     lp_x_ = s.lp_x_g;
@@ -419,14 +427,18 @@ class RobustSegmentEstimator {
       at_rest_ = true;
       rest_since_s_ = t_s;
       if (!converged_) {
-        converged_ = true;
-        trusted_null_ = rest_bias;  // the bound's centre is the first rest's estimate
+        // The window in motion measured no noise: the first rest's SDs set the thresholds.
+        gyro_noise_dps_ = st.gyro_sd_dps;
+        accel_noise_g_ = st.accel_sd_g;
       }
     }
     rest_gyro_mean_ = st.gyro_mean_dps;
     const double g = -std::expm1(-p_.rest_check_period_s / p_.rest_null_tau_s);
-    null_ = clamp_null(null_ + g * (rest_bias - null_));
-    if (t_s - rest_since_s_ >= p_.trusted_rest_s) trusted_null_ = null_;
+    null_ = converged_ ? clamp_null(null_ + g * (rest_bias - null_)) : null_ + g * (rest_bias - null_);
+    if (t_s - rest_since_s_ >= p_.trusted_rest_s) {
+      trusted_null_ = null_;
+      converged_ = true;  // a start in motion converges at its first trusted rest
+    }
     return true;
   }
 
@@ -460,6 +472,7 @@ class RobustSegmentEstimator {
   double prior_null_{0.0};      ///< the null a window in motion falls back to
   double unconverged_since_s_{std::numeric_limits<double>::infinity()};
   double drift_lp_dps_{0.0};    ///< low-passed drift of the correction while not converged
+  double settled_from_s_{-std::numeric_limits<double>::infinity()};  ///< 3 tau_motion_s after recovering
   double theta_g_deg_{0.0};  ///< gyro-propagated tilt: the near-inertial frame
   double delta_deg_{0.0};    ///< inclination correction: tilt = theta_g + delta
   double lp_x_{1.0}, lp_y_{0.0};  ///< low-passed specific force in the near-inertial frame, g
