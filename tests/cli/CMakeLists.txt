@@ -12,3 +12,13 @@ add_dependencies(test_cli gyrogonio)
 # Not a test: reader throughput, `bench_cli_read FILE` (docs/cli.md, "Performance").
 add_executable(bench_cli_read EXCLUDE_FROM_ALL bench_read.cpp)
 target_link_libraries(bench_cli_read PRIVATE gyrogonio_io gyrogonio_warnings)
+
+# Split runs: a trial cut in two, the second piece from the first's state, equals the whole run byte
+# for byte (every method, every shipped trial, four split points); states of other parameters refused.
+find_package(Python3 COMPONENTS Interpreter)
+if(Python3_FOUND)
+  add_test(NAME estimate_state_split
+           COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/state_split.py $<TARGET_FILE:gyrogonio>
+                   ${PROJECT_SOURCE_DIR}/data ${CMAKE_CURRENT_BINARY_DIR}/state_split)
+  set_tests_properties(estimate_state_split PROPERTIES TIMEOUT 900)
+endif()
