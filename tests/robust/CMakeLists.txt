@@ -19,3 +19,10 @@ endif()
 if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
   target_compile_options(robust_ablation PRIVATE -Wno-maybe-uninitialized)
 endif()
+
+# Starting in motion (issue 13): robust on the simulator's walking, pendulum and sit-stand-sit cut
+# mid-motion, against the same recording started still.
+if(TARGET gyrogonio_sim)
+  gyrogonio_add_test(test_robust_start test_start_anywhere.cpp)
+  target_link_libraries(test_robust_start PRIVATE gyrogonio_sim)
+endif()
