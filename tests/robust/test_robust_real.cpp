@@ -130,3 +130,56 @@ TEST_CASE("BROAD trial 02: real noise, rest detection and tilt", "[robust][real]
   CHECK(r_planar < f_planar);
   CHECK(r_all < f_all);
 }
+
+TEST_CASE("BROAD trial 02 cut 45 s in (in motion): robust as good as the still start from 10 s on", "[robust][real][start]") {
+  const auto path = broad_path();
+  if (path.empty()) SKIP("../shared/real-data/broad-02 not present");
+  const Broad b = load(path);
+  REQUIRE(b.t.size() > 50000);
+  const double rate = (static_cast<double>(b.t.size()) - 1) / (b.t.back() - b.t.front());
+  std::size_t cut = 0;
+  while (b.t[cut] < 45.0) ++cut;
+  REQUIRE(b.movement[cut] == 1);  // the recording is in motion where it is cut
+  auto run = [&](std::size_t from, std::vector<double>& est, std::uint32_t& flags_after_init) {
+    RobustSegmentEstimator<double> e(RobustParams{}, rate);
+    est.assign(b.t.size(), std::nan(""));
+    for (std::size_t i = from; i < b.t.size(); ++i) {
+      const auto o = e.update(b.t[i], ClusterSample<double>{b.ax[i], b.ay[i], b.gz[i]});
+      est[i] = o.tilt_deg;
+      if (b.t[i] < b.t[from] + 1.2) flags_after_init = o.flags;
+    }
+  };
+  std::vector<double> still, moving;
+  std::uint32_t f_still = 0, f_moving = 0;
+  run(0, still, f_still);
+  run(cut, moving, f_moving);
+  // The still start's mounting offset (its initial rest), applied to both.
+  double off = 0;
+  int n = 0;
+  for (std::size_t i = 0; i < b.t.size(); ++i) {
+    if (b.t[i] > 2.0 && b.t[i] < 30.0 && std::isfinite(b.ref[i])) {
+      off += std::remainder(still[i] - b.ref[i], 360.0);
+      ++n;
+    }
+  }
+  off /= n;
+  auto rms = [&](const std::vector<double>& est) {
+    double s = 0;
+    int k = 0;
+    for (std::size_t i = cut; i < b.t.size(); ++i) {
+      if (b.t[i] < b.t[cut] + 10.0 || !std::isfinite(b.ref[i])) continue;
+      const double d = std::remainder(est[i] - b.ref[i] - off, 360.0);
+      s += d * d;
+      ++k;
+    }
+    return std::sqrt(s / k);
+  };
+  const double r_still = rms(still), r_moving = rms(moving);
+  std::printf("BROAD 02 from 55 s: robust started still %.2f deg RMS, started in motion at 45 s %.2f deg\n", r_still,
+              r_moving);
+  CAPTURE(r_still, r_moving);
+  CHECK((f_moving & kInitInMotion) != 0);
+  CHECK((f_moving & kUncertain) != 0);
+  CHECK((f_still & kInitInMotion) == 0);
+  CHECK((r_moving <= 1.5 * r_still || r_moving <= r_still + 0.3));
+}
