@@ -25,6 +25,15 @@ if(GYROGONIO_LCM_FOUND AND TARGET gyrogonio_bridge)
                      ${GYROGONIO_LCM_GEN_DIR})
     set_tests_properties(reliability_udpm_faults_netns PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 120 RUN_SERIAL TRUE)
   endif()
+  # bridge --state: killed with SIGKILL mid-gait and restarted on the same stream, it resumes with the
+  # saved nulls and tilts, estimate for estimate equal to an uninterrupted bridge (file:// only).
+  if(TARGET gyrogonio)
+    add_test(NAME reliability_bridge_kill_restart
+             COMMAND ${GYROGONIO_LCM_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/bridge_kill_restart.py $<TARGET_FILE:gyrogonio>
+                     ${CMAKE_CURRENT_BINARY_DIR}/kill_restart)
+    set_tests_properties(reliability_bridge_kill_restart PROPERTIES
+                         ENVIRONMENT "PYTHONPATH=${GYROGONIO_LCM_GEN_DIR}" TIMEOUT 180 LABELS reliability)
+  endif()
 endif()
 
 # Regression tests of fuzzing and review findings (docs/reliability.md, "Findings"), all fixed.

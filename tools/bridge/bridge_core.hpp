@@ -29,6 +29,7 @@
 #include <cstddef>
 #include <cstdint>
 #include <limits>
+#include <optional>
 #include <sstream>
 #include <stdexcept>
 #include <utility>
@@ -294,6 +295,19 @@ class BridgeCore {
   std::int64_t reinits() const noexcept { return reinits_; }
   std::int64_t pair_tolerance_us() const noexcept { return tol_us_; }
   std::int64_t reorder_window_us() const noexcept { return reorder_us_; }
+
+  /// The estimator, e.g. to save or load its state (bridge --state).
+  Estimator& estimator() noexcept { return est_; }
+  const Estimator& estimator() const noexcept { return est_; }
+  /// The utime that the estimator's t = 0 stands for, once the first pair set it.
+  std::optional<std::int64_t> time_origin_us() const noexcept {
+    return origin_set_ ? std::optional<std::int64_t>(origin_us_) : std::nullopt;
+  }
+  /// Continues a saved state's time base (bridge --state): the next estimates' t_s follow on.
+  void set_time_origin_us(std::int64_t u) noexcept {
+    origin_us_ = u;
+    origin_set_ = true;
+  }
 
  private:
   struct Stream {

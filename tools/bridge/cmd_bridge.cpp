@@ -8,6 +8,8 @@
 #include <fmt/core.h>
 
 #include <cmath>
+#include <filesystem>
+#include <optional>
 #include <cstdint>
 #include <memory>
 #include <string>
@@ -27,6 +29,8 @@ struct BridgeOptions {
   double duration_s{0.0};
   bool quiet{false};
   std::string config;
+  std::string state;           ///< --state: loaded at start when it exists, saved periodically and at exit
+  double state_period_s{10.0};
 };
 
 void run_bridge(const BridgeOptions& o) {
@@ -55,9 +59,46 @@ void run_bridge(const BridgeOptions& o) {
     throw cli::Error{cli::kUsage, "a file:// input log cannot be published to: give --publish-url "
                                   "(e.g. 'file:///tmp/estimates.lcmlog?mode=w')"};
 
+  if (!(std::isfinite(o.state_period_s) && o.state_period_s > 0.0 && o.state_period_s <= 86400.0))
+    throw cli::Error{cli::kUsage, fmt::format("--state-period-s {} is out of range: 0 < value <= 86400", o.state_period_s)};
+  const io::StateSpec spec = estimator_spec(o.est);
+  std::optional<std::int64_t> origin;
+  bool loaded = false;
+  if (!o.state.empty() && std::filesystem::exists(o.state)) {
+    try {
+      origin = io::load_state(o.state, est, spec);
+    } catch (const io::InputError& e) {
+      throw cli::Error{cli::kInputData, e.what()};
+    } catch (const io::IoError& e) {
+      throw cli::Error{cli::kIo, e.what()};
+    } catch (const std::invalid_argument& e) {
+      throw cli::Error{cli::kUsage, e.what()};
+    }
+    loaded = true;
+  }
+
   LcmBridge<AnyKneeEstimator<double>> bridge(in.get(), out ? out->get() : in.get(), Channels::from_prefix(o.prefix),
                                              method, std::move(est), bp,
                                              from_log ? ClockMode::kLog : ClockMode::kWall);
+  bridge.set_state_loaded(loaded);
+  if (origin) bridge.core().set_time_origin_us(*origin);
+  // The state is saved only once the estimator has seen a sample of this run (or was loaded): an idle
+  // bridge never replaces a saved state with a fresh one.
+  auto save = [&] {
+    if (o.state.empty()) return;
+    const auto t0 = bridge.core().time_origin_us();
+    if (!t0) return;
+    try {
+      io::save_state(o.state, bridge.core().estimator(), spec, t0);
+    } catch (const io::IoError& e) {
+      throw cli::Error{cli::kIo, e.what()};
+    }
+  };
+  if (!o.quiet && !o.state.empty())
+    fmt::print(stderr, "gyrogonio bridge: state {}: {}\n", o.state,
+               loaded ? "loaded (nulls and tilts resumed)" : "none yet, saved every --state-period-s");
+  const std::int64_t save_us = std::llround(o.state_period_s * 1e6);
+  std::int64_t next_save = wall_utime_us() + save_us;
   const auto& ch = bridge.channels();
   if (!o.quiet)
     fmt::print(stderr, "gyrogonio bridge: method {}, {} + {} or {} -> {}, {}, {} (url '{}')\n", method,
@@ -69,6 +110,10 @@ void run_bridge(const BridgeOptions& o) {
   bool end_of_log = false;
   while (!stop.requested() && wall_utime_us() < t_end) {
     const int r = bridge.step(100);
+    if (!o.state.empty() && wall_utime_us() >= next_save) {
+      save();
+      next_save = wall_utime_us() + save_us;
+    }
     if (r < 0) {
       if (stop.requested()) break;  // select() interrupted by the signal
       if (from_log) { end_of_log = true; break; }
@@ -76,6 +121,7 @@ void run_bridge(const BridgeOptions& o) {
     }
   }
   bridge.publish_status();
+  save();
   const auto& c = bridge.core();
   if (!o.quiet) {
     auto line = [](const char* name, const ClusterHealth& h) {
@@ -118,6 +164,12 @@ void setup_bridge(CLI::App& app) {
   sub->add_option("--duration-s", o->duration_s, "Stop after this long, s (0: run until a signal)")
       ->capture_default_str();
   sub->add_flag("-q,--quiet", o->quiet, "No summary on stderr");
+  sub->add_option("--state", o->state,
+                  "Estimator state file (JSON, docs/state.md): loaded at start when it exists (refused when made "
+                  "with another method, rate or parameters), saved atomically every --state-period-s and at exit; "
+                  "STATUS.state_loaded says whether one was loaded");
+  sub->add_option("--state-period-s", o->state_period_s, "How often --state is saved, s (host clock)")
+      ->capture_default_str();
   cli::add_config_option(sub, o->config);
   sub->callback([sub, o] {
     cli::apply_config(sub, o->config);

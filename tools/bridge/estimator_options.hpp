@@ -6,6 +6,7 @@
 /// 100 Hz and must be positive.
 #include "cli/common.hpp"
 #include "gyrogonio/registry.hpp"
+#include "io/state_json.hpp"
 
 #include <gyrogonio/accel_only.hpp>
 #include <gyrogonio/methods.hpp>
@@ -58,6 +59,19 @@ inline AnyKneeEstimator<double> make_estimator(const EstimatorOptions& o) {
   } catch (const std::invalid_argument& e) {
     throw cli::Error{cli::kUsage, e.what()};
   }
+}
+
+/// What make_estimator(o) builds the estimator with, for its state file (bridge --state).
+inline io::StateSpec estimator_spec(const EstimatorOptions& o) {
+  const double rate = o.rate_hz();
+  const Method m = cli::parse_methods({o.method}).front();
+  io::StateSpec s;
+  s.method = m;
+  s.sample_rate_hz = rate;
+  s.knee = o.params.knee_params(std::nullopt, std::nullopt, rate);
+  s.accel = AccelOnlyParams{o.accel_cutoff_hz, o.accel_order};
+  if (m == Method::Robust) s.robust = o.params.robust_params(rate);
+  return s;
 }
 
 }  // namespace gyrogonio::bridge

@@ -90,6 +90,9 @@ class LcmBridge {
   void publish_status() { core_.publish_status(now(), sink_); }
 
   const Core& core() const noexcept { return core_; }
+  Core& core() noexcept { return core_; }
+  /// What STATUS reports in state_loaded (bridge --state).
+  void set_state_loaded(bool loaded) noexcept { status_.state_loaded = loaded ? 1 : 0; }
   const TransportCounters& counters() const noexcept { return counters_; }
   const Channels& channels() const noexcept { return ch_; }
 

@@ -677,7 +677,8 @@ class Reader {
 
 }  // namespace
 
-std::string state_to_json(const AnyKneeEstimator<double>& est, const StateSpec& spec_in) {
+std::string state_to_json(const AnyKneeEstimator<double>& est, const StateSpec& spec_in,
+                          std::optional<std::int64_t> time_origin_utime_us) {
   StateSpec spec = spec_in;
   AnyKneeEstimator<double>::State st = est.get_state();
   Writer body(1);
@@ -686,15 +687,18 @@ std::string state_to_json(const AnyKneeEstimator<double>& est, const StateSpec& 
   std::visit([&](auto& s) { body.field("state", s); }, st);
   return "{\n  \"format\": \"" + std::string(kStateFormat) + "\",\n  \"version\": " + int_text(kStateVersion) +
          ",\n  \"method\": \"" + std::string(method_name(est.method())) + "\",\n  \"sample_rate_hz\": " +
-         number_text(spec.sample_rate_hz) + "," + body.take() + "\n}\n";
+         number_text(spec.sample_rate_hz) + "," +
+         (time_origin_utime_us ? "\n  \"time_origin_utime_us\": " + int_text(*time_origin_utime_us) + "," : std::string()) +
+         body.take() + "\n}\n";
 }
 
-void save_state(const std::string& path, const AnyKneeEstimator<double>& est, const StateSpec& spec) {
-  write_file_atomically(path, state_to_json(est, spec));
+void save_state(const std::string& path, const AnyKneeEstimator<double>& est, const StateSpec& spec,
+                std::optional<std::int64_t> time_origin_utime_us) {
+  write_file_atomically(path, state_to_json(est, spec, time_origin_utime_us));
 }
 
-void state_from_json(std::string_view text, const std::string& file, AnyKneeEstimator<double>& est,
-                     const StateSpec& spec_in) {
+std::optional<std::int64_t> state_from_json(std::string_view text, const std::string& file,
+                                            AnyKneeEstimator<double>& est, const StateSpec& spec_in) {
   const JValue doc = Parser(text, file).document();
   if (doc.kind != JValue::kObject) throw InputError(file, doc.line, doc.column, "a state file is a JSON object");
   auto member = [&](const char* key, JValue::Kind kind, const char* what) -> const JValue& {
@@ -732,11 +736,18 @@ void state_from_json(std::string_view text, const std::string& file, AnyKneeEsti
   AnyKneeEstimator<double>::State st = est.get_state();
   Reader r(doc, file, "", false);
   std::visit([&](auto& s) { r.field("state", s); }, st);
+  std::optional<std::int64_t> origin;
+  if (doc.find("time_origin_utime_us")) {
+    std::int64_t u = 0;
+    r.field("time_origin_utime_us", u);
+    origin = u;
+  }
   try {
     est.set_state(st);
   } catch (const std::invalid_argument& e) {
     throw InputError(file, doc.line, doc.column, e.what());
   }
+  return origin;
 }
 
 std::string read_state_file(const std::string& path) {
@@ -761,8 +772,9 @@ double state_sample_rate_hz(std::string_view text, const std::string& file) {
   return d;
 }
 
-void load_state(const std::string& path, AnyKneeEstimator<double>& est, const StateSpec& spec) {
-  state_from_json(read_state_file(path), path, est, spec);
+std::optional<std::int64_t> load_state(const std::string& path, AnyKneeEstimator<double>& est,
+                                       const StateSpec& spec) {
+  return state_from_json(read_state_file(path), path, est, spec);
 }
 
 }  // namespace gyrogonio::io

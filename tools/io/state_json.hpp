@@ -6,6 +6,8 @@
 /// continues exactly as the one that saved it.
 #include <gyrogonio/methods.hpp>
 
+#include <cstdint>
+#include <optional>
 #include <string>
 #include <string_view>
 
@@ -24,18 +26,22 @@ struct StateSpec {
 inline constexpr std::string_view kStateFormat = "gyrogonio-state";
 inline constexpr int kStateVersion = 1;
 
-/// The JSON text of `est`'s state (a trailing newline included).
-std::string state_to_json(const AnyKneeEstimator<double>& est, const StateSpec& spec);
+/// The JSON text of `est`'s state (a trailing newline included). `time_origin_utime_us`: the utime
+/// the estimator's t = 0 stands for (the bridge's time base), written when given.
+std::string state_to_json(const AnyKneeEstimator<double>& est, const StateSpec& spec,
+                          std::optional<std::int64_t> time_origin_utime_us = std::nullopt);
 
 /// Writes state_to_json() to `path` atomically (IoError on failure).
-void save_state(const std::string& path, const AnyKneeEstimator<double>& est, const StateSpec& spec);
+void save_state(const std::string& path, const AnyKneeEstimator<double>& est, const StateSpec& spec,
+                std::optional<std::int64_t> time_origin_utime_us = std::nullopt);
 
 /// Parses `text` (read from `file`, for messages) into `est`. Throws InputError "file:line:column:
 /// ..." for malformed JSON, a wrong format or version, a missing or mistyped member; and
 /// std::invalid_argument naming the first differing parameter ("thigh.null_window_s") when the state
 /// was made with another method, rate or parameters than `spec`. `est` is unchanged on failure.
-void state_from_json(std::string_view text, const std::string& file, AnyKneeEstimator<double>& est,
-                     const StateSpec& spec);
+/// Returns the document's time_origin_utime_us when it has one.
+std::optional<std::int64_t> state_from_json(std::string_view text, const std::string& file,
+                                            AnyKneeEstimator<double>& est, const StateSpec& spec);
 
 /// The sample rate a state was made with (InputError as state_from_json() for a malformed file).
 double state_sample_rate_hz(std::string_view text, const std::string& file);
@@ -44,6 +50,7 @@ double state_sample_rate_hz(std::string_view text, const std::string& file);
 std::string read_state_file(const std::string& path);
 
 /// Reads `path` (IoError when it cannot be read) and calls state_from_json().
-void load_state(const std::string& path, AnyKneeEstimator<double>& est, const StateSpec& spec);
+std::optional<std::int64_t> load_state(const std::string& path, AnyKneeEstimator<double>& est,
+                                       const StateSpec& spec);
 
 }  // namespace gyrogonio::io
