@@ -62,6 +62,8 @@ TEST_CASE("a manifest command line records every parameter", "[sim][repro]") {
   c.body.thigh_offset_m = -0.031;
   c.accel_adc_bits = 10;
   c.fes = "on";
+  c.start_s = 1.5;  // --start-s is written only when set: the manifests made before it stay as they were
+  CHECK(gs::command_line(gs::SimConfig{}, "x.csv").find(" --start-s ") == std::string::npos);
   const std::string line = gs::command_line(c, "x.csv");
   for (const auto& p : gs::param_table()) CHECK(line.find(" " + p.flag + " ") != std::string::npos);
   const auto [back, out] = parse_line(line);
