@@ -57,11 +57,13 @@ std::map<std::string, Sub> table() {
   auto trial_arg = [](std::map<std::string, std::string>& f, const char* role) {
     return f.count("STDIN") ? std::string(" -") : " " + q(f[role]);
   };
-  t["estimate"] = {{"trial", "SIDECAR", "STDIN", "--config", "--calibration"}, {"--output", "STDOUT"},
+  t["estimate"] = {{"trial", "SIDECAR", "STDIN", "--config", "--calibration", "--state-in"},
+                   {"--output", "STDOUT", "--state-out"},
                    {"--method", "--thigh-axes", "--shank-axes"},
                    [=](auto& f) {
                      return "estimate" + trial_arg(f, "trial") + opt(f, "--config", "--config") +
-                            opt(f, "--calibration", "--calibration") + opt(f, "--output", "-o") + stdin_redirect(f) +
+                            opt(f, "--calibration", "--calibration") + opt(f, "--state-in", "--state-in") +
+                            opt(f, "--output", "-o") + opt(f, "--state-out", "--state-out") + stdin_redirect(f) +
                             stdout_redirect(f);
                    }};
   t["eval"] = {{"trials", "SIDECAR", "--config", "--calibration"}, {"--output", "--results", "STDOUT"},
@@ -104,10 +106,10 @@ std::map<std::string, Sub> table() {
                       return "fit-chain " + q(f["trial"]) + opt(f, "--config", "--config") +
                              opt(f, "--calibration", "--calibration") + " </dev/null" + stdout_redirect(f);
                     }};
-  t["bridge"] = {{"--lcm-url", "--config"}, {"--publish-url"}, {"--prefix", "--method"},
+  t["bridge"] = {{"--lcm-url", "--config"}, {"--publish-url", "--state"}, {"--prefix", "--method"},
                  [=](auto& f) {
                    return "bridge -q --lcm-url " + q("file://" + f["--lcm-url"] + "?speed=0") +
-                          opt(f, "--config", "--config") + " --publish-url " +
+                          opt(f, "--config", "--config") + opt(f, "--state", "--state") + " --publish-url " +
                           q("file://" + (f.count("--publish-url") ? f["--publish-url"] : f["--lcm-url"] + ".out") + "?mode=w") +
                           " </dev/null";
                  }};

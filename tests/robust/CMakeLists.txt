@@ -32,3 +32,10 @@ if(TARGET test_robust)
     ENVIRONMENT "GYROGONIO_SHARED_DIR=${CMAKE_CURRENT_BINARY_DIR}/no-such-shared;GYROGONIO_REQUIRE_SHARED=1"
     PASS_REGULAR_EXPRESSION "GYROGONIO_REQUIRE_SHARED is set")
 endif()
+
+# Starting in motion (issue 13): robust on the simulator's walking, pendulum and sit-stand-sit cut
+# mid-motion, against the same recording started still.
+if(TARGET gyrogonio_sim)
+  gyrogonio_add_test(test_robust_start test_start_anywhere.cpp)
+  target_link_libraries(test_robust_start PRIVATE gyrogonio_sim)
+endif()
