@@ -140,6 +140,17 @@ class KneeEstimator:
         """Back to the start: the next sample begins a new initialisation."""
         self._e.reset()
 
+    def get_state(self) -> str:
+        """Everything needed to continue bit for bit, as the versioned JSON text of docs/state.md (the
+        method, rate and parameters it was made with, then the state); what ``estimate --state-out``
+        writes, so the two can be exchanged."""
+        return self._e.get_state()
+
+    def set_state(self, state: str) -> None:
+        """Continues from a state (the JSON text of get_state() or of a ``--state-out`` file). Raises
+        ValueError naming the first differing parameter when it was made with other ones."""
+        self._e.set_state(str(state))
+
 
 def simulate(scenario: str = "sit-stand-sit", seed: int = 1, **options: Any) -> dict[str, _np.ndarray]:
     """A simulated trial with its ground truth: ``gyrogonio simulate --scenario S --seed N`` in Python.

@@ -8,6 +8,7 @@
 
 #include "cli/results.hpp"
 #include "cli/tables.hpp"
+#include "io/state_json.hpp"
 #include "io/trial.hpp"
 #include "sim.hpp"
 
@@ -48,6 +49,8 @@ struct Config {
   double sample_rate_hz{0.0};  // 0: from the time column
   bool included{false};        // --convention included
   bool thigh_null_given{false}, shank_null_given{false};  // methods A/D: given here, not from a sidecar
+  double thigh_null_dps{std::numeric_limits<double>::quiet_NaN()};  // robust: prior null (NaN: none)
+  double shank_null_dps{std::numeric_limits<double>::quiet_NaN()};
 };
 
 double as_double(const std::string& name, const Value& v) {
@@ -137,6 +140,10 @@ const std::vector<OptionInfo>& option_table() {
          c.shank_null_given = true;
        },
        "methods A/D: shank gyro null from a previous day, deg/s (as for the thigh)"},
+      {"thigh_null_dps", dbl([](Config& c) -> double& { return c.thigh_null_dps; }),
+       "robust: the thigh's prior gyro null, used when the start is not still (docs/robust.md), deg/s"},
+      {"shank_null_dps", dbl([](Config& c) -> double& { return c.shank_null_dps; }),
+       "robust: the shank's prior gyro null, as for the thigh, deg/s"},
       {"sample_rate_hz", dbl([](Config& c) -> double& { return c.sample_rate_hz; }),
        "nominal rate the windows are sized for; 0 = 1 / median dt of the first 256 samples, Hz"},
       {"accel_cutoff_hz", dbl([](Config& c) -> double& { return c.acc.cutoff_hz; }),
@@ -232,7 +239,23 @@ AnyKneeEstimator<double> make_estimator(const Config& c, double rate) {
   c.knee.validate(rate);
   if (c.method == Method::Acc) c.acc.validate(rate);
   if (c.method == Method::Robust) c.robust.validate(rate);
-  return AnyKneeEstimator<double>(c.method, c.knee, rate, c.acc, c.robust);
+  const bool priors = !std::isnan(c.thigh_null_dps) || !std::isnan(c.shank_null_dps);
+  if (priors && c.method != Method::Robust) {
+    throw std::invalid_argument("thigh_null_dps/shank_null_dps are for method robust (methods A and D: "
+                                "thigh_previous_null_dps/shank_previous_null_dps)");
+  }
+  for (double v : {c.thigh_null_dps, c.shank_null_dps}) {
+    if (!std::isnan(v) && !(std::abs(v) <= kMaxPlausibleRateDps)) {
+      throw std::invalid_argument("thigh_null_dps/shank_null_dps = " + std::to_string(v) + " is out of range: |value| <= 1e5");
+    }
+  }
+  AnyKneeEstimator<double> e(c.method, c.knee, rate, c.acc, c.robust);
+  if (c.method == Method::Robust) {  // as `gyrogonio estimate` sets them
+    auto& r = std::get<MethodEstimator<Method::Robust, double>>(e.variant());
+    if (!std::isnan(c.thigh_null_dps)) r.thigh().set_null_dps(c.thigh_null_dps);
+    if (!std::isnan(c.shank_null_dps)) r.shank().set_null_dps(c.shank_null_dps);
+  }
+  return e;
 }
 
 using Col = nb::ndarray<const double, nb::ndim<1>, nb::c_contig, nb::device::cpu>;
@@ -309,6 +332,16 @@ class PyKneeEstimator {
     return run(est_, cfg_.included, t, tax, tay, tgz, sax, say, sgz);
   }
   void reset() { est_.reset(); }
+  /// The state as the JSON text of docs/state.md (what `estimate --state-out` writes).
+  std::string get_state() const { return io::state_to_json(est_, spec()); }
+  /// Continues from a state (JSON text); refused, naming the parameter, when made with others.
+  void set_state(const std::string& text) {
+    try {
+      io::state_from_json(text, "<state>", est_, spec());
+    } catch (const io::InputError& e) {
+      throw std::invalid_argument(e.what());
+    }
+  }
   std::string method() const { return std::string(method_name(cfg_.method)); }
   double sample_rate_hz() const { return rate_; }
 
@@ -319,6 +352,7 @@ class PyKneeEstimator {
     }
     return make_estimator(c, rate);
   }
+  io::StateSpec spec() const { return {cfg_.method, rate_, cfg_.knee, cfg_.acc, cfg_.robust}; }
   Config cfg_;
   double rate_;
   AnyKneeEstimator<double> est_;
@@ -502,6 +536,8 @@ NB_MODULE(_gyrogonio, m) {
       .def("update_batch", &PyKneeEstimator::update_batch, nb::arg("t_s"), nb::arg("thigh_ax_g"), nb::arg("thigh_ay_g"),
            nb::arg("thigh_gz_dps"), nb::arg("shank_ax_g"), nb::arg("shank_ay_g"), nb::arg("shank_gz_dps"))
       .def("reset", &PyKneeEstimator::reset)
+      .def("get_state", &PyKneeEstimator::get_state)
+      .def("set_state", &PyKneeEstimator::set_state, nb::arg("state"))
       .def_prop_ro("method", &PyKneeEstimator::method)
       .def_prop_ro("sample_rate_hz", &PyKneeEstimator::sample_rate_hz);
 }

@@ -17,5 +17,6 @@ py="$work/venv/bin/python"
 "$py" -m pip install -q --disable-pip-version-check "$src"
 cd "$work"   # so that `import gyrogonio` is the installed package, not the source folder
 "$py" -c "import gyrogonio, sys; print('gyrogonio', gyrogonio.__version__, 'from', gyrogonio.__file__)"
-"$py" -c "import gyrogonio; help(gyrogonio.estimate)" | grep -q "robust_tau_motion_s"
+doc=$("$py" -c "import gyrogonio, pydoc; print(pydoc.render_doc(gyrogonio.estimate))")
+grep -q "robust_tau_motion_s" <<< "$doc"
 exec "$py" "$src/tests/python/test_package.py" "$bin" "$src"

@@ -158,6 +158,44 @@ def test_stateful_estimator_equals_estimate_exactly():
             assert np.array_equal(again["knee_deg"], ref["knee_deg"]), (path.name, m)
 
 
+def test_state_continues_bit_for_bit_and_matches_the_cli():
+    path = DATA / "walking.csv"
+    trial = read_trial(path)
+    n = len(trial["t_s"])
+    cut = n // 2
+    for m in METHODS:
+        ref = gyrogonio.estimate(trial, method=m, sample_rate_hz=100.0)
+        a = gyrogonio.KneeEstimator(m, 100.0)
+        a.update_batch({c: trial[c][:cut] for c in gyrogonio.INPUT_COLUMNS})
+        state = a.get_state()
+        b = gyrogonio.KneeEstimator(m, 100.0)
+        b.set_state(state)
+        rest = b.update_batch({c: trial[c][cut:] for c in gyrogonio.INPUT_COLUMNS})
+        for c in COLS:
+            assert np.array_equal(rest[c], ref[c][cut:]), (m, c)
+    # A state of other parameters is refused with the parameter's name.
+    other = gyrogonio.KneeEstimator("F", 100.0, null_window_s=0.5)
+    try:
+        other.set_state(gyrogonio.KneeEstimator("F", 100.0).get_state())
+    except ValueError as e:
+        assert "null_window_s" in str(e), str(e)
+    else:
+        raise AssertionError("a state of other parameters was accepted")
+    # The CLI's --state-out file continues in Python, and vice versa.
+    with tempfile.TemporaryDirectory() as d:
+        first = Path(d) / "first.csv"
+        lines = path.read_text().splitlines()
+        first.write_text("\n".join(lines[:cut + 1]) + "\n")
+        st = Path(d) / "s.json"
+        subprocess.run([BIN, "estimate", str(first), "-m", "F", "--sample-rate-hz", "100", "--state-out", str(st),
+                        "-o", str(Path(d) / "o.csv")], check=True, capture_output=True)
+        b = gyrogonio.KneeEstimator("F", 100.0)
+        b.set_state(st.read_text())
+        rest = b.update_batch({c: trial[c][cut:] for c in gyrogonio.INPUT_COLUMNS})
+        ref = gyrogonio.estimate(trial, method="F", sample_rate_hz=100.0)
+        assert np.array_equal(rest["knee_deg"], ref["knee_deg"][cut:])
+
+
 def test_option_names_are_the_cli_long_options():
     text = subprocess.run([BIN, "estimate", "--help"], capture_output=True, text=True, check=True).stdout
     cli = {o[2:].replace("-", "_") for o in re.findall(r"--[a-z0-9][a-z0-9-]*", text)}

@@ -181,6 +181,7 @@ TEST_CASE("class 3: every subcommand refuses every output that is one of its inp
   write_file(d / "good.nulls.csv", "segment,previous_day_null_dps\nthigh,0.1\nshank,0.2\n");
   write_file(d / "cal.csv", cal_file());
   write_file(d / "cfg.toml", "# no options\n");
+  write_file(d / "state.json", "{}\n");  // --state-in must exist; the refusal comes before it is read
   REQUIRE(sh("eval good.csv --methods F --results r.jsonl", d.path).rc == 0);
   for (const char* r : kRecordings) write_file(d / ("rec" + std::string(r) + ".csv"), trial_csv(50));
   write_file(d / "in.lcmlog", log_event(0, 1, "GYROGONIO_RAW", "x"));
@@ -190,6 +191,7 @@ TEST_CASE("class 3: every subcommand refuses every output that is one of its inp
     if (role == "SIDECAR") return d / "good.nulls.csv";
     if (role == "--config") return d / "cfg.toml";
     if (role == "--calibration") return d / "cal.csv";
+    if (role == "--state-in") return d / "state.json";
     if (role == "--lcm-url") return d / "in.lcmlog";
     return d / ("rec" + role + ".csv");
   };
@@ -229,7 +231,7 @@ TEST_CASE("class 3: every subcommand refuses every output that is one of its inp
       }
     }
   }
-  CHECK(refused == 189);  // docs/reliability.md quotes this count
+  CHECK(refused == 219);  // docs/reliability.md quotes this count
 
   // Two outputs that are one file.
   const Run two = sh("eval good.csv --methods F -o same.txt --results same.txt", d.path);

@@ -127,8 +127,7 @@ TEST_CASE("BROAD trial 02: real noise, rest detection and tilt", "[robust][real]
 }
 
 TEST_CASE("BROAD trial 02 cut 45 s in (in motion): robust as good as the still start from 10 s on", "[robust][real][start]") {
-  const auto path = broad_path();
-  if (path.empty()) SKIP("../shared/real-data/broad-02 not present");
+  const auto path = test::real_data_or_skip("broad-02/broad_02_slow_rotation.csv");
   const Broad b = load(path);
   REQUIRE(b.t.size() > 50000);
   const double rate = (static_cast<double>(b.t.size()) - 1) / (b.t.back() - b.t.front());
