@@ -162,10 +162,10 @@ template <class F, std::size_t... I>
 decltype(auto) visit_method(Method m, F&& f, std::index_sequence<I...>) {
   using R = decltype(f(std::integral_constant<Method, kEveryMethod[0]>{}));
   if constexpr (std::is_void_v<R>) {
-    ((m == kEveryMethod[I] ? (f(std::integral_constant<Method, kEveryMethod[I]>{}), true) : false) || ...);
+    (void)((m == kEveryMethod[I] ? (f(std::integral_constant<Method, kEveryMethod[I]>{}), true) : false) || ...);
   } else {
     std::remove_cvref_t<R> r{};
-    ((m == kEveryMethod[I] ? (r = f(std::integral_constant<Method, kEveryMethod[I]>{}), true) : false) || ...);
+    (void)((m == kEveryMethod[I] ? (r = f(std::integral_constant<Method, kEveryMethod[I]>{}), true) : false) || ...);
     return r;
   }
 }

@@ -71,12 +71,12 @@ class AnyKneeEstimator {
   template <std::size_t... I>
   State get_state(std::index_sequence<I...>) const {
     std::optional<State> r;
-    ((v_.index() == I ? (r.emplace(std::in_place_index<I>, std::get<I>(v_).get_state()), true) : false) || ...);
+    (void)((v_.index() == I ? (r.emplace(std::in_place_index<I>, std::get<I>(v_).get_state()), true) : false) || ...);
     return std::move(*r);
   }
   template <std::size_t... I>
   void set_state(const State& s, std::index_sequence<I...>) {
-    ((v_.index() == I ? (std::get<I>(v_).set_state(std::get<I>(s)), true) : false) || ...);
+    (void)((v_.index() == I ? (std::get<I>(v_).set_state(std::get<I>(s)), true) : false) || ...);
   }
   Method method_;
   Variant v_;

@@ -30,12 +30,15 @@ struct JValue {
   bool b{false};
   std::string text;  // the number's token, or the string's value
   std::vector<JValue> items;
-  std::vector<std::pair<std::string, JValue>> members;
+  // An object's members as two parallel vectors: std::pair<std::string, JValue> would need JValue
+  // complete here (clang with libstdc++ refuses it; std::vector of an incomplete type is allowed).
+  std::vector<std::string> keys;
+  std::vector<JValue> values;
   std::size_t line{1}, column{1};
 
   const JValue* find(std::string_view key) const {
-    for (const auto& [k, v] : members) {
-      if (k == key) return &v;
+    for (std::size_t i = 0; i < keys.size(); ++i) {
+      if (keys[i] == key) return &values[i];
     }
     return nullptr;
   }
@@ -97,11 +100,13 @@ class Parser {
           skip_ws();
           if (i_ >= s_.size() || s_[i_] != '"') fail("expected a member name in quotes");
           std::string key = string_token();
-          for (const auto& m : v.members) {
-            if (m.first == key) fail("member \"" + key + "\" appears twice");
+          for (const auto& k : v.keys) {
+            if (k == key) fail("member \"" + key + "\" appears twice");
           }
           expect(':');
-          v.members.emplace_back(std::move(key), value());
+          JValue member = value();
+          v.keys.push_back(std::move(key));
+          v.values.push_back(std::move(member));
           skip_ws();
           if (i_ < s_.size() && s_[i_] == ',') {
             advance();
