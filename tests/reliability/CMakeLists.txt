@@ -17,6 +17,11 @@ if(TARGET gyrogonio)
     target_compile_definitions(test_reliability_round2 PRIVATE GYROGONIO_EXE="$<TARGET_FILE:gyrogonio>")
     target_link_libraries(test_reliability_round2 PRIVATE ZLIB::ZLIB)
     add_dependencies(test_reliability_round2 gyrogonio)
+    # GCC 12 reports a false -Wmaybe-uninitialized inside libstdc++'s std::regex under -fsanitize=address
+    # (as for robust_ablation); only on the file that uses <regex>.
+    if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
+      set_source_files_properties(test_output_is_input.cpp PROPERTIES COMPILE_OPTIONS "-Wno-maybe-uninitialized")
+    endif()
     if(GYROGONIO_LCM_FOUND AND TARGET gyrogonio_lcmtypes)
       target_link_libraries(test_reliability_round2 PRIVATE gyrogonio_lcmtypes)
       target_compile_definitions(test_reliability_round2 PRIVATE GYROGONIO_R2_HAVE_LCM=1)
