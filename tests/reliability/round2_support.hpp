@@ -2,6 +2,8 @@
 // Support of the round-two reliability tests (issue 12): a scratch directory, the built binary run
 // through /bin/sh (redirections, ulimit, traps), analytic trials with a known knee angle, and
 // hand-made LCM event logs (the documented format, written byte by byte here, not by liblcm).
+#include "../cli/cli_support.hpp"
+
 #include <sys/stat.h>
 #include <sys/wait.h>
 #include <unistd.h>
@@ -21,31 +23,10 @@ namespace round2 {
 
 namespace fs = std::filesystem;
 
-struct TempDir {
-  fs::path path;
-  TempDir() {
-    std::string templ = (fs::temp_directory_path() / "gyrogonio-r2-XXXXXX").string();
-    if (::mkdtemp(templ.data()) == nullptr) throw std::runtime_error("mkdtemp failed");
-    path = templ;
-  }
-  ~TempDir() {
-    std::error_code ec;
-    fs::remove_all(path, ec);
-  }
-  std::string operator/(const std::string& name) const { return (path / name).string(); }
-};
-
-inline std::string read_file(const std::string& p) {
-  std::ifstream f(p, std::ios::binary);
-  std::stringstream s;
-  s << f.rdbuf();
-  return s.str();
-}
-
-inline void write_file(const std::string& p, const std::string& text) {
-  std::ofstream f(p, std::ios::binary);
-  f << text;
-}
+// The scratch directory and whole-file helpers of the CLI tests.
+using clitest::read_file;
+using clitest::TempDir;
+using clitest::write_file;
 
 inline std::string q(const std::string& s) {
   std::string r = "'";
