@@ -2,7 +2,7 @@
 find_package(ZLIB REQUIRED)  # the BROAD 6-axis trials are read as .csv.gz (Debian: zlib1g-dev)
 gyrogonio_add_test(test_six_axis test_inclination.cpp test_inclination_real.cpp test_hinge.cpp test_hinge_knee.cpp)
 target_link_libraries(test_six_axis PRIVATE ZLIB::ZLIB)
-gyrogonio_add_test(test_six_axis_alloc test_inclination_alloc.cpp)
+gyrogonio_add_test(test_six_axis_alloc test_inclination_alloc.cpp ../lcm/alloc_counter.cpp)
 
 # Not a test: the table of docs/six-axis.md (six_axis_table [--offline] [KEY=VALUE ...]).
 add_executable(six_axis_table broad6_table.cpp)

@@ -4,6 +4,7 @@
 // nor do HingeAxisEstimator::update() (first solve and refinements), identify_hinge_axes() and
 // SixAxisKnee::update().
 #include "sim6.hpp"
+#include "../lcm/alloc_counter.hpp"
 
 #include "gyrogonio/hinge.hpp"
 #include "gyrogonio/inclination.hpp"
@@ -13,34 +14,12 @@
 #include <catch2/catch_test_macros.hpp>
 
 #include <array>
-#include <atomic>
 #include <cmath>
 #include <cstdlib>
 #include <limits>
-#include <new>
 #include <vector>
 
-#if defined(__GNUC__) && !defined(__clang__)
-#pragma GCC diagnostic ignored "-Wmismatched-new-delete"
-#endif
-
-namespace {
-std::atomic<long> g_allocations{0};
-std::atomic<bool> g_counting{false};
-}  // namespace
-
-void* operator new(std::size_t n) {
-  if (g_counting.load(std::memory_order_relaxed)) g_allocations.fetch_add(1, std::memory_order_relaxed);
-  if (void* p = std::malloc(n == 0 ? 1 : n)) return p;
-  throw std::bad_alloc();
-}
-void operator delete(void* p) noexcept { std::free(p); }
-void operator delete(void* p, std::size_t) noexcept { std::free(p); }
-void* operator new(std::size_t n, const std::nothrow_t&) noexcept {
-  if (g_counting.load(std::memory_order_relaxed)) g_allocations.fetch_add(1, std::memory_order_relaxed);
-  return std::malloc(n == 0 ? 1 : n);
-}
-void operator delete(void* p, const std::nothrow_t&) noexcept { std::free(p); }
+// The counting operator new shared with the bridge tests: tests/lcm/alloc_counter.{hpp,cpp}.
 
 TEMPLATE_TEST_CASE("inclination update() and smooth_inclination() allocate nothing", "[six_axis][alloc]", float,
                    double) {
@@ -106,4 +85,13 @@ TEST_CASE("hinge axes and SixAxisKnee allocate nothing", "[six_axis][alloc]") {
   CHECK(changes > 5);  // the first solve and refinements ran inside the counted loop
   CHECK(h.valid);
   CHECK(knee.hinge().axes().valid);
+}
+
+TEST_CASE("the allocation counter of these tests counts (a control)", "[six_axis][alloc]") {
+  g_allocations = 0;
+  g_counting = true;
+  auto* v = new std::vector<double>(100);
+  g_counting = false;
+  delete v;
+  CHECK(g_allocations >= 2);  // the vector object and its storage
 }
