@@ -90,8 +90,10 @@ TEST_CASE("hinge axes and SixAxisKnee allocate nothing", "[six_axis][alloc]") {
 TEST_CASE("the allocation counter of these tests counts (a control)", "[six_axis][alloc]") {
   g_allocations = 0;
   g_counting = true;
-  auto* v = new std::vector<double>(100);
+  {
+    std::vector<double> v(100);  // its storage comes through ::operator new (not elidable)
+    v[7] = 1.0;
+  }
   g_counting = false;
-  delete v;
-  CHECK(g_allocations >= 2);  // the vector object and its storage
+  CHECK(g_allocations >= 1);
 }
