@@ -45,3 +45,23 @@ if(TARGET gyrogonio)
            COMMAND python3 ${CMAKE_CURRENT_SOURCE_DIR}/readme/check_readme.py $<TARGET_FILE:gyrogonio>
                    ${PROJECT_SOURCE_DIR} README.md)
 endif()
+
+# Every figure table of README and docs/robust.md under a `<!-- table-of: COMMAND -->` comment is what
+# COMMAND prints today, within two units of each figure's last digit (tests/readme/check_tables.py).
+if(TARGET gyrogonio)
+  add_test(NAME figure_tables
+           COMMAND python3 ${CMAKE_CURRENT_SOURCE_DIR}/readme/check_tables.py $<TARGET_FILE:gyrogonio>
+                   ${PROJECT_SOURCE_DIR} README.md docs/robust.md)
+  set_tests_properties(figure_tables PROPERTIES TIMEOUT 1800)
+endif()
+if(TARGET gyrogonio)
+  # ... and the checker itself catches each kind of drift (a figure 3 units off, a velocity 3 units
+  # off, a row that is gone) and accepts two units.
+  add_test(NAME figure_tables_detects_drift
+           COMMAND python3 ${CMAKE_CURRENT_SOURCE_DIR}/readme/check_tables.py $<TARGET_FILE:gyrogonio>
+                   ${CMAKE_CURRENT_SOURCE_DIR}/readme/fixtures drift.md)
+  set_tests_properties(figure_tables_detects_drift PROPERTIES PASS_REGULAR_EXPRESSION "0 passed, 3 failed")
+  add_test(NAME figure_tables_tolerance
+           COMMAND python3 ${CMAKE_CURRENT_SOURCE_DIR}/readme/check_tables.py $<TARGET_FILE:gyrogonio>
+                   ${CMAKE_CURRENT_SOURCE_DIR}/readme/fixtures within.md)
+endif()

@@ -72,6 +72,7 @@ def main():
     ap.add_argument("--gyrogonio", required=True)
     ap.add_argument("-j", "--jobs", type=int, default=2)
     ap.add_argument("--manifest", help="the simulate lines of the trials (default: SET_DIR/manifest.txt)")
+    ap.add_argument("--pooled", action="store_true", help="end with a row 'all (N)': the mean over every trial")
     ap.add_argument("set_dir")
     args = ap.parse_args()
     ranges = manifest_ranges(args.manifest or os.path.join(args.set_dir, "manifest.txt"))
@@ -101,6 +102,13 @@ def main():
             s = f"{ang:.2f} / {vel:.1f}"
             cells.append(f"**{s}**" if ang == best else s)
         print(f"| {g} ({n}) | " + " | ".join(cells) + " |")
+    if args.pooled:
+        n = sum(len(results[(g, METHODS[0])]) for g in groups)
+        mean = {m: [sum(x[k] for g in groups for x in results[(g, m)]) / n for k in (0, 1)] for m in METHODS}
+        best = min(mean[m][0] for m in METHODS)
+        cells = [(f"**{mean[m][0]:.2f} / {mean[m][1]:.1f}**" if mean[m][0] == best else f"{mean[m][0]:.2f} / {mean[m][1]:.1f}")
+                 for m in METHODS]
+        print(f"| all ({n}) | " + " | ".join(cells) + " |")
     print()
     print("RMS error against the simulator's truth, mean over the trials: angle (deg) / velocity (deg/s); "
           "bold = lowest angle error.")

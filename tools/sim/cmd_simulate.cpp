@@ -9,6 +9,7 @@
 #include "sim.hpp"
 
 #include <fmt/format.h>
+#include <fmt/ranges.h>
 
 #include <filesystem>
 #include <fstream>
@@ -16,6 +17,8 @@
 #include <memory>
 #include <sstream>
 #include <stdexcept>
+#include <string>
+#include <vector>
 
 namespace gyrogonio::cli {
 
@@ -176,14 +179,19 @@ void setup_simulate(CLI::App& app) {
       "shank_gz_dps, ref_knee_deg) plus fes (0/1) and the truth columns true_knee_deg, true_knee_vel_dps,\n"
       "true_thigh_tilt_deg, true_shank_tilt_deg; and <stem>.nulls.csv with the previous-day gyro nulls.\n"
       "Sets: 'paper' (8 sweeps, 6 model sit-stands, 6 able-bodied and 6 FES sit-stand-sit, quiet standing\n"
-      "with and without FES, stand-to-sit, pendulum, walking, a 600 s trial) and 'shipped' (the data/ subset).\n"
+      "with and without FES, stand-to-sit, pendulum, walking, a 600 s trial), also named 'tuning' (every\n"
+      "default was chosen on it); 'evaluation' (the same scenarios, other seeds, legs drawn from adult\n"
+      "anthropometry: the documented figures come from it); 'shipped' (the data/ subset of 'paper').\n"
       "Accelerations are derived analytically from the chain kinematics; per-cluster constants (nulls,\n"
       "offsets, scale errors, misalignment) are drawn from the seed, each effect from its own stream.";
   CLI::App* sub = app.add_subcommand("simulate", "Simulate thigh/shank accelerometer + gyro trials with ground truth");
   sub->footer(footer);
   add_trial_options(*sub, *opts);
-  auto* set = sub->add_option("--set", opts->set, "write a scenario set and its manifest into --out: paper | shipped")
-                  ->check(CLI::IsMember({"paper", "shipped"}))
+  std::vector<std::string> set_names;
+  for (const auto& s : gs::set_names()) set_names.push_back(s.first);
+  auto* set = sub->add_option("--set", opts->set,
+                              fmt::format("write a scenario set and its manifest into --out: {}", fmt::join(set_names, " | ")))
+                  ->check(CLI::IsMember(set_names))
                   ->group("Output");
   auto* man = sub->add_option("--from-manifest", opts->manifest, "regenerate every trial of a manifest into --out")
                   ->check(CLI::ExistingFile)

@@ -207,12 +207,65 @@ std::string command_line(const SimConfig& c0, std::string_view output) {
   return s;
 }
 
+namespace {
+
+/// An adult leg drawn from published anthropometry (Winter, Biomechanics and Motor Control of Human
+/// Movement, 4th ed. 2009, Table 4.1: thigh 0.245 H, leg 0.246 H) for a stature H uniform in
+/// [1.50, 1.95] m (about the 5th percentile of women to the 99th of men), each segment's proportion
+/// ±5 % (individual variation), the clusters where a strap sits (thigh 30–60 % of its length above
+/// the knee, shank 40–75 % above the ankle) and 2–7 cm off the bone (soft tissue and the board).
+Body anthropometric_leg(std::uint64_t seed) {
+  Rng r(seed, 0xB0D1u);
+  const double h = r.uniform(1.50, 1.95);
+  Body b;
+  b.thigh_length_m = 0.245 * h * (1.0 + r.symmetric(0.05));
+  b.shank_length_m = 0.246 * h * (1.0 + r.symmetric(0.05));
+  b.thigh_cluster_m = b.thigh_length_m * r.uniform(0.30, 0.60);
+  b.shank_cluster_m = b.shank_length_m * r.uniform(0.40, 0.75);
+  b.thigh_offset_m = r.uniform(0.02, 0.07);
+  b.shank_offset_m = r.uniform(0.02, 0.07);
+  return b;
+}
+
+/// A pin-jointed rig other than the tuning set's: segments 35–45 cm, clusters 20–30 cm from each
+/// pin, 1–3 cm off axis.
+Body model_rig(std::uint64_t seed) {
+  Rng r(seed, 0xB0D2u);
+  Body b;
+  b.thigh_length_m = r.uniform(0.35, 0.45);
+  b.shank_length_m = r.uniform(0.35, 0.45);
+  b.thigh_cluster_m = r.uniform(0.20, 0.30);
+  b.shank_cluster_m = r.uniform(0.20, 0.30);
+  b.thigh_offset_m = r.uniform(0.01, 0.03);
+  b.shank_offset_m = r.uniform(0.01, 0.03);
+  return b;
+}
+
+}  // namespace
+
+const std::vector<std::pair<std::string, std::string>>& set_names() {
+  static const std::vector<std::pair<std::string, std::string>> v{
+      {"paper", "the paper's protocol plus the harder scenarios (the tuning set under its first name)"},
+      {"tuning", "the same trials as 'paper': every default of robust was chosen on these"},
+      {"evaluation", "the same scenarios, other seeds, every leg drawn from adult anthropometry: report on these"},
+      {"shipped", "the data/ subset of 'paper'"}};
+  return v;
+}
+
 std::vector<SetEntry> scenario_set(std::string_view name) {
-  const bool paper = name == "paper";
+  const bool evaluation = name == "evaluation";
+  const bool paper = name == "paper" || name == "tuning" || evaluation;
   if (!paper && name != "shipped")
-    throw std::invalid_argument(fmt::format("set: unknown '{}' (paper | shipped)", name));
+    throw std::invalid_argument(fmt::format("set: unknown '{}' (paper | tuning | evaluation | shipped)", name));
+  // The evaluation set shares no seed with the tuning set (whose seeds are below 1000).
+  const std::uint64_t base = evaluation ? 10000 : 0;
   std::vector<SetEntry> v;
-  const auto add = [&](std::string file, SimConfig c) { v.push_back({std::move(file), std::move(c)}); };
+  const auto add = [&](std::string file, SimConfig c) {
+    c.seed += base;
+    const bool rig = c.scenario == "sweep" || c.scenario.rfind("model", 0) == 0;
+    if (evaluation) c.body = rig ? model_rig(c.seed) : anthropometric_leg(c.seed);
+    v.push_back({std::move(file), std::move(c)});
+  };
   // The pin-jointed 2-D model: 40 cm segments, clusters 25 cm from each pin, 2 cm off axis.
   SimConfig model;
   model.body = {0.40, 0.40, 0.25, 0.02, 0.25, 0.02};

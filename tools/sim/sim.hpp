@@ -251,8 +251,12 @@ struct SetEntry {
   std::string file;
   SimConfig config;
 };
-/// "paper": the paper's protocol plus the harder scenarios; "shipped": the data/ subset.
+/// "paper" (= "tuning"): the paper's protocol plus the harder scenarios, the set every default was
+/// chosen on; "evaluation": the same scenarios with other seeds and anthropometric bodies, the set
+/// the documented figures come from; "shipped": the data/ subset of "paper".
 std::vector<SetEntry> scenario_set(std::string_view name);
+/// The names scenario_set accepts, each with a line for --help.
+const std::vector<std::pair<std::string, std::string>>& set_names();
 
 // --- anti-alias filter (also used by the tests) ----------------------------------------------
 
