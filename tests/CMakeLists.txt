@@ -51,7 +51,7 @@ endif()
 if(TARGET gyrogonio)
   add_test(NAME figure_tables
            COMMAND python3 ${CMAKE_CURRENT_SOURCE_DIR}/readme/check_tables.py $<TARGET_FILE:gyrogonio>
-                   ${PROJECT_SOURCE_DIR} README.md docs/robust.md)
+                   ${PROJECT_SOURCE_DIR} ABLATION=$<TARGET_FILE:robust_ablation> README.md docs/robust.md)
   set_tests_properties(figure_tables PROPERTIES TIMEOUT 1800)
 endif()
 if(TARGET gyrogonio)

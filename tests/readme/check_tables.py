@@ -2,11 +2,11 @@
 # SPDX-License-Identifier: MIT
 """Every figure table in a Markdown file that names its command is what that command prints today.
 
-    check_tables.py GYROGONIO_BINARY SOURCE_DIR FILE.md...
+    check_tables.py GYROGONIO_BINARY SOURCE_DIR [NAME=PATH...] FILE.md...
 
 A Markdown table (consecutive lines starting with `|`) directly under a comment
 `<!-- table-of: COMMAND -->` is checked: COMMAND runs in bash in SOURCE_DIR with $G the binary and
-$TMP a fresh empty directory, and the table rows it prints are matched to the documented rows by
+$TMP a fresh empty directory (and each NAME=PATH as $NAME, e.g. a test binary), and the table rows it prints are matched to the documented rows by
 their first cell. Each documented number may differ from the printed one by at most two units of
 its own last digit (0.88 allows 0.86..0.90, 6.4 allows 6.2..6.6): the stated tolerance of every
 documented figure. A documented row the command does not print, a different number of figures in a
@@ -53,9 +53,9 @@ def within(documented, printed):
     return abs(float(documented) - float(printed)) <= 2 * 10.0 ** -decimals + 1e-12
 
 
-def check(command, rows, binary, src):
+def check(command, rows, binary, src, extra):
     with tempfile.TemporaryDirectory() as tmp:
-        env = dict(os.environ, G=binary, TMP=tmp, LC_ALL="C")
+        env = dict(os.environ, G=binary, TMP=tmp, LC_ALL="C", **extra)
         run = subprocess.run(["bash", "-c", command], cwd=src, capture_output=True, text=True, env=env)
     if run.returncode != 0:
         return [f"`{command}` failed (exit {run.returncode}): {run.stderr.strip()[-400:]}"]
@@ -80,12 +80,14 @@ def check(command, rows, binary, src):
 
 
 def main():
-    binary, src, files = sys.argv[1], Path(sys.argv[2]), sys.argv[3:]
+    binary, src = sys.argv[1], Path(sys.argv[2])
+    extra = dict(a.split("=", 1) for a in sys.argv[3:] if "=" in a)
+    files = [a for a in sys.argv[3:] if "=" not in a]
     failures = checked = 0
     for f in files:
         for line_no, command, rows in tables((src / f).read_text()):
             checked += 1
-            problems = check(command, rows, binary, src)
+            problems = check(command, rows, binary, src, extra)
             if problems:
                 failures += 1
                 print(f"{f}:{line_no}: `{command}`")
