@@ -60,7 +60,7 @@ if(TARGET gyrogonio)
   add_test(NAME figure_tables_detects_drift
            COMMAND python3 ${CMAKE_CURRENT_SOURCE_DIR}/readme/check_tables.py $<TARGET_FILE:gyrogonio>
                    ${CMAKE_CURRENT_SOURCE_DIR}/readme/fixtures drift.md)
-  set_tests_properties(figure_tables_detects_drift PROPERTIES PASS_REGULAR_EXPRESSION "0 passed, 3 failed")
+  set_tests_properties(figure_tables_detects_drift PROPERTIES PASS_REGULAR_EXPRESSION "0 passed, 3 failed, 0 skipped")
   add_test(NAME figure_tables_tolerance
            COMMAND python3 ${CMAKE_CURRENT_SOURCE_DIR}/readme/check_tables.py $<TARGET_FILE:gyrogonio>
                    ${CMAKE_CURRENT_SOURCE_DIR}/readme/fixtures within.md)

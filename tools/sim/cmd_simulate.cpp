@@ -33,6 +33,7 @@ struct SimulateOptions {
   std::string set;
   std::string out_dir;
   std::string manifest;
+  std::string sensor_model;
   bool ideal{false};
 };
 
@@ -197,12 +198,31 @@ void setup_simulate(CLI::App& app) {
                   ->check(CLI::ExistingFile)
                   ->group("Output");
   sub->add_option("--out", opts->out_dir, "output directory for --set and --from-manifest")->group("Output");
+  std::vector<std::string> model_names;
+  std::string model_help = "sensor errors by name, before the explicit options of this command line:";
+  for (const auto& m : gs::sensor_models()) {
+    model_names.push_back(m.first);
+    model_help += fmt::format(" {} = {};", m.first, m.second);
+  }
+  model_help.back() = '.';
+  sub->add_option("--sensor-model", opts->sensor_model, model_help)
+      ->check(CLI::IsMember(model_names))
+      ->excludes(set)
+      ->excludes(man)
+      ->group("Output");
   sub->add_flag("--ideal", opts->ideal,
                 "switch every sensor and acquisition error off except those given explicitly on this command line")
       ->group("Output");
   set->excludes(man);
   sub->callback([sub, opts] {
     SimulateOptions o = *opts;
+    if (!o.sensor_model.empty()) {
+      gs::SimConfig model = gs::with_sensor_model(o.config, o.sensor_model);
+      for (const auto& p : gs::param_table()) {
+        if (!p.is_error || sub->count(p.flag) > 0) continue;
+        std::visit([&](const auto& ref) { ref(o.config) = ref(model); }, p.ref);
+      }
+    }
     if (o.ideal) {
       gs::SimConfig clean = gs::ideal(o.config);
       for (const auto& p : gs::param_table()) {

@@ -164,6 +164,29 @@ SimConfig ideal(SimConfig c) {
   return c;
 }
 
+const std::vector<std::pair<std::string, std::string>>& sensor_models() {
+  static const std::vector<std::pair<std::string, std::string>> v{
+      {"paper", "the defaults, hand-set for a 2001 cluster"},
+      {"broad", "measured on the ten BROAD 6-axis recordings, docs/sensor-models.md"}};
+  return v;
+}
+
+SimConfig with_sensor_model(SimConfig c, std::string_view name) {
+  if (name == "paper") return c;
+  if (name != "broad") throw std::invalid_argument(fmt::format("--sensor-model: unknown '{}' (paper | broad)", name));
+  // `scripts/measure-sensor-model --table preset ../shared/real-data/broad-6axis`, three significant
+  // digits; the test sensor_model_preset fails when the measurement and these values part.
+  c.accel_noise_g = 0.00338;           // white, per axis, at 100 Hz (flat density from 285.7 Hz)
+  c.gyro_noise_dps = 0.0630;           // white, at 100 Hz
+  c.gyro_null_dps = 0.444;             // turn-on bias: RMS 0.256 deg/s over 30 axis-trials, as a half-width
+  c.gyro_between_days_dps = 0.444;     // the bias spread between sessions is the same spread
+  c.gyro_rw_dps_per_sqrt_s = 0.000547; // bound from the start-to-end rest drift (holds any thermal drift)
+  c.gyro_thermal_dps = 0.0;            // no warm-up seen: the drift bound above already holds it
+  c.accel_offset_g = 0.00724;          // per axis at rest (with the residual optical alignment), half-width
+  c.gyro_scale_error = 0.00639;        // median over trials per axis, RMS over axes, as a half-width
+  return c;
+}
+
 void set_param(SimConfig& c, std::string_view flag, std::string_view value) {
   for (const auto& p : param_table()) {
     if (p.flag != flag) continue;
@@ -262,6 +285,8 @@ std::vector<SetEntry> scenario_set(std::string_view name) {
   std::vector<SetEntry> v;
   const auto add = [&](std::string file, SimConfig c) {
     c.seed += base;
+    // ... and its sensors are the errors measured on real recordings (ranges and ADC stay the protocol's).
+    if (evaluation) c = with_sensor_model(std::move(c), "broad");
     const bool rig = c.scenario == "sweep" || c.scenario.rfind("model", 0) == 0;
     if (evaluation) c.body = rig ? model_rig(c.seed) : anthropometric_leg(c.seed);
     v.push_back({std::move(file), std::move(c)});

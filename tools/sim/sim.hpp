@@ -216,6 +216,13 @@ const std::vector<std::pair<std::string, std::string>>& scenarios();
 /// The same config with every sensor/acquisition error off (motion and seed unchanged).
 SimConfig ideal(SimConfig c);
 
+/// Sensor error models by name, each with a line for --help: "paper" (the hand-set defaults) and
+/// "broad" (measured from real recordings, docs/sensor-models.md).
+const std::vector<std::pair<std::string, std::string>>& sensor_models();
+/// The same config with the named model's sensor errors; ranges, ADC and the rest unchanged.
+/// Throws std::invalid_argument for an unknown name.
+SimConfig with_sensor_model(SimConfig c, std::string_view name);
+
 /// Set a parameter by its flag ("--gyro-noise-dps") from text; throws std::invalid_argument.
 void set_param(SimConfig& c, std::string_view flag, std::string_view value);
 
