@@ -13,6 +13,8 @@
 #include <cmath>
 #include <map>
 #include <string>
+#include <string_view>
+#include <utility>
 #include <vector>
 
 namespace gs = gyrogonio::sim;
@@ -155,6 +157,16 @@ const std::map<std::string, Group>& shipped_results() {
   return groups;
 }
 
+/// A figure the README states, as text ("1.39"): the measured value must lie within two units of the
+/// text's last digit (the README's stated tolerance for every figure; tests/readme/check_tables.py).
+void check_documented(double measured, std::string_view documented, std::string_view what) {
+  const auto dot = documented.find('.');
+  const int decimals = dot == std::string_view::npos ? 0 : static_cast<int>(documented.size() - dot - 1);
+  const double value = std::stod(std::string(documented));
+  CAPTURE(what, documented, measured);
+  CHECK(std::abs(measured - value) <= 2.0 * std::pow(10.0, -decimals) + 1e-12);
+}
+
 }  // namespace
 
 TEST_CASE("findings: gyro methods with reset beat accelerometer-only on angle in sit-stand-sit", "[sim][findings]") {
@@ -190,6 +202,41 @@ TEST_CASE("findings: a previous-day null without resets (method A) drifts by ten
   }
 }
 
+TEST_CASE("findings: the figures the README's findings list states", "[sim][findings]") {
+  // README "The paper's findings on the shipped trials": manoeuvre RMS against truth (E, F, accelerometer)
+  const auto& g = shipped_results();
+  const auto man = [&](const char* name, gg::Method m) { return g.at(name).mean(&Errors::manoeuvre_rms_deg, m); };
+  check_documented(man("able_sit_stand_sit", gg::Method::E), "1.39", "able E");
+  check_documented(man("able_sit_stand_sit", gg::Method::F), "1.55", "able F");
+  check_documented(man("able_sit_stand_sit", gg::Method::Acc), "1.67", "able acc");
+  check_documented(man("fes_sit_stand_sit", gg::Method::E), "0.84", "FES E");
+  check_documented(man("fes_sit_stand_sit", gg::Method::F), "0.92", "FES F");
+  check_documented(man("fes_sit_stand_sit", gg::Method::Acc), "1.83", "FES acc");
+  check_documented(man("model_sit_stand", gg::Method::E), "1.53", "model E");
+  check_documented(man("model_sit_stand", gg::Method::F), "1.41", "model F");
+  check_documented(man("model_sit_stand", gg::Method::Acc), "2.01", "model acc");
+  // velocity, gyro E vs differentiated accelerometer
+  const auto vel = [&](const char* name) {
+    return std::pair{g.at(name).mean(&Errors::gyro_vel_rms_dps), g.at(name).mean(&Errors::acc_vel_rms_dps)};
+  };
+  check_documented(vel("able_sit_stand_sit").first, "0.91", "able gyro vel");
+  check_documented(vel("able_sit_stand_sit").second, "30.1", "able acc vel");
+  check_documented(vel("fes_sit_stand_sit").first, "7.4", "FES gyro vel");
+  check_documented(vel("fes_sit_stand_sit").second, "151.8", "FES acc vel");
+  check_documented(vel("model_sit_stand").first, "0.93", "model gyro vel");
+  check_documented(vel("model_sit_stand").second, "18.8", "model acc vel");
+  check_documented(vel("model_sweep").first, "0.88", "sweep gyro vel");
+  check_documented(vel("model_sweep").second, "13.3", "sweep acc vel");
+  // "its largest thigh tilt error is at least 77° in every able-bodied trial and 38° in every FES trial"
+  const double a_able = g.at("able_sit_stand_sit").min(&Errors::a_max_tilt_err_deg);
+  const double a_fes = g.at("fes_sit_stand_sit").min(&Errors::a_max_tilt_err_deg);
+  fmt::print("method A, smallest over trials of the largest thigh tilt error: able {:.1f}, FES {:.1f} deg\n", a_able, a_fes);
+  CHECK(a_able >= 77.0);
+  CHECK(a_able < 79.0);  // "at least 77": the bound is the smallest trial's, rounded down
+  CHECK(a_fes >= 38.0);
+  CHECK(a_fes < 40.0);
+}
+
 TEST_CASE("findings: over a 10 min trial auto-nulling keeps up with the thermal drift", "[sim][findings][long]") {
   gs::SimConfig c;
   c.scenario = "long";
@@ -201,6 +248,13 @@ TEST_CASE("findings: over a 10 min trial auto-nulling keeps up with the thermal 
   fmt::print("\n");
   CHECK(e.knee_rms_deg.at(gg::Method::C) < e.knee_rms_deg.at(gg::Method::B));
   CHECK(e.knee_rms_deg.at(gg::Method::F) < e.knee_rms_deg.at(gg::Method::C));
+  // README: "knee RMS A 124°, B 119°, C 3.5°, D 3.9°, E 1.00°, F 1.18°"
+  check_documented(e.knee_rms_deg.at(gg::Method::A), "124", "long A");
+  check_documented(e.knee_rms_deg.at(gg::Method::B), "119", "long B");
+  check_documented(e.knee_rms_deg.at(gg::Method::C), "3.5", "long C");
+  check_documented(e.knee_rms_deg.at(gg::Method::D), "3.9", "long D");
+  check_documented(e.knee_rms_deg.at(gg::Method::E), "1.00", "long E");
+  check_documented(e.knee_rms_deg.at(gg::Method::F), "1.18", "long F");
 }
 
 TEST_CASE("findings: FES raises the high-frequency residual, the gyro method's stays below the accelerometer's",
