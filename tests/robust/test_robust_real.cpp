@@ -95,9 +95,11 @@ TEST_CASE("BROAD trial 02: real noise, rest detection and tilt", "[robust][real]
   SegmentEstimator<double, AutoNuller, AutoResetter> f(sp, rate);
   std::vector<std::uint32_t> fflags;
   const auto [f_all, f_planar] = tilt_rms(b, f, &fflags);
-  std::printf("BROAD 02 tilt RMS (deg): robust %.2f (near-planar rows %.2f), method F %.2f (%.2f)\n", r_all,
-              r_planar, f_all, f_planar);
-  CAPTURE(r_all, r_planar, f_all, f_planar);
+  AccelOnlySegmentEstimator<double> acc(AccelOnlyParams{}, rate);
+  const auto [a_all, a_planar] = tilt_rms(b, acc);
+  std::printf("BROAD 02 tilt RMS (deg): robust %.2f (near-planar rows %.2f), method F %.2f (%.2f), "
+              "accelerometer %.2f (%.2f)\n", r_all, r_planar, f_all, f_planar, a_all, a_planar);
+  CAPTURE(r_all, r_planar, f_all, f_planar, a_all, a_planar);
 
   // The initial 34 s are rest: the robust detector says so; the paper's σ = 0.1° test never fires.
   int rest = 0, n = 0, f_nulls = 0;
@@ -124,6 +126,14 @@ TEST_CASE("BROAD trial 02: real noise, rest detection and tilt", "[robust][real]
   CHECK(std::abs(robust.null_dps() - 0.2) < 0.3);
   CHECK(r_planar < f_planar);
   CHECK(r_all < f_all);
+  // the figures README and docs/robust.md state ("robust 7.64°, method F 9.22°, accelerometer 7.13°;
+  // near-planar 1.18°, 1.52°, 1.20°"), within two units of their last digit
+  CHECK(std::abs(r_all - 7.64) <= 0.02);
+  CHECK(std::abs(r_planar - 1.18) <= 0.02);
+  CHECK(std::abs(f_all - 9.22) <= 0.02);
+  CHECK(std::abs(f_planar - 1.52) <= 0.02);
+  CHECK(std::abs(a_all - 7.13) <= 0.02);
+  CHECK(std::abs(a_planar - 1.20) <= 0.02);
 }
 
 TEST_CASE("BROAD trial 02 cut 45 s in (in motion): robust as good as the still start from 10 s on", "[robust][real][start]") {
@@ -176,4 +186,7 @@ TEST_CASE("BROAD trial 02 cut 45 s in (in motion): robust as good as the still s
   CHECK((f_moving & kUncertain) != 0);
   CHECK((f_still & kInitInMotion) == 0);
   CHECK((r_moving <= 1.5 * r_still || r_moving <= r_still + 0.3));
+  // docs/robust.md: "9.01° RMS from 55 s on against 9.01° for the same stretch of the still start"
+  CHECK(std::abs(r_moving - 9.01) <= 0.02);
+  CHECK(std::abs(r_still - 9.01) <= 0.02);
 }
