@@ -30,3 +30,12 @@ if(Python3_FOUND)
                    ${PROJECT_SOURCE_DIR}/data ${CMAKE_CURRENT_BINARY_DIR}/state_split)
   set_tests_properties(estimate_state_split PROPERTIES TIMEOUT 900)
 endif()
+
+# estimate TRIALS... -o DIR (one output per trial, refusals) and --format sto read by OpenSim's rules
+# (tests/cli/estimate_many_sto.py, issue 16).
+if(Python3_FOUND)
+  add_test(NAME estimate_many_sto
+           COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/estimate_many_sto.py $<TARGET_FILE:gyrogonio>
+                   ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/estimate_many_sto)
+  set_tests_properties(estimate_many_sto PROPERTIES TIMEOUT 300)
+endif()

@@ -57,11 +57,11 @@ std::map<std::string, Sub> table() {
   auto trial_arg = [](std::map<std::string, std::string>& f, const char* role) {
     return f.count("STDIN") ? std::string(" -") : " " + q(f[role]);
   };
-  t["estimate"] = {{"trial", "SIDECAR", "STDIN", "--config", "--calibration", "--state-in"},
+  t["estimate"] = {{"trials", "SIDECAR", "STDIN", "--config", "--calibration", "--state-in"},
                    {"--output", "STDOUT", "--state-out"},
                    {"--method", "--thigh-axes", "--shank-axes"},
                    [=](auto& f) {
-                     return "estimate" + trial_arg(f, "trial") + opt(f, "--config", "--config") +
+                     return "estimate" + trial_arg(f, "trials") + opt(f, "--config", "--config") +
                             opt(f, "--calibration", "--calibration") + opt(f, "--state-in", "--state-in") +
                             opt(f, "--output", "-o") + opt(f, "--state-out", "--state-out") + stdin_redirect(f) +
                             stdout_redirect(f);
@@ -232,6 +232,36 @@ TEST_CASE("class 3: every subcommand refuses every output that is one of its inp
     }
   }
   CHECK(refused == 219);  // docs/reliability.md quotes this count
+
+  // estimate TRIALS... -o DIR: an output in DIR that is an input (by its path, a symbolic link or a
+  // hard link), DIR an input directory, two trials with one output name: refused, nothing written.
+  write_file(d / "other.csv", trial_csv(300));
+  for (const std::string via : {"path", "symlink", "hardlink"}) {
+    const fs::path dir = d / ("many-" + via);
+    if (via != "path") {
+      fs::create_directory(dir);
+      if (via == "symlink") fs::create_symlink(d / "good.csv", dir / "good.csv");
+      else fs::create_hard_link(d / "good.csv", dir / "good.csv");
+    }
+    const std::string before = read_file(d / "good.csv");
+    const Run r = sh("estimate good.csv other.csv -o " + q(via == "path" ? d.path.string() : dir.string()), d.path);
+    INFO("estimate TRIALS -o DIR, an output is the input via " << via);
+    CHECK(r.rc == 2);
+    CHECK_THAT(r.err, ContainsSubstring("refusing to overwrite an input"));
+    CHECK(read_file(d / "good.csv") == before);
+    CHECK(temporaries(d.path.string()) == 0);
+  }
+  fs::create_directory(d / "trials");
+  write_file(d / "trials/a.csv", trial_csv(300));
+  const Run in_dir = sh("estimate trials -o trials", d.path);
+  CHECK(in_dir.rc == 2);
+  CHECK_THAT(in_dir.err, ContainsSubstring("is the input directory"));
+  fs::create_directory(d / "trials/sub");
+  write_file(d / "trials/sub/a.csv", trial_csv(300));
+  const Run dup = sh("estimate trials -o many-out", d.path);
+  CHECK(dup.rc == 2);
+  CHECK_THAT(dup.err, ContainsSubstring("would both be written to"));
+  CHECK(!fs::exists(d / "many-out"));
 
   // Two outputs that are one file.
   const Run two = sh("eval good.csv --methods F -o same.txt --results same.txt", d.path);

@@ -1,6 +1,7 @@
 // gyrogonio estimate: per-sample knee angle, velocity, segment tilts, rates, nulls and flags.
 // Streams: rows are converted, estimated and written one at a time, so memory stays flat.
 #include "cli/common.hpp"
+#include "cli/estimate_output.hpp"
 #include "io/output.hpp"
 #include "io/state_json.hpp"
 
@@ -10,6 +11,7 @@
 
 #include <cmath>
 #include <cstdint>
+#include <filesystem>
 #include <limits>
 #include <memory>
 #include <variant>
@@ -17,8 +19,11 @@
 namespace gyrogonio::cli {
 
 struct EstimateOptions {
-  std::string input;
+  std::vector<std::string> inputs;  ///< as given; one trial, or many with -o DIR
+  std::string input;                ///< the trial run_estimate() reads
   std::string output{"-"};
+  std::string format;               ///< --format csv|sto; empty: from the output's name
+  int jobs{1};                      ///< many trials: how many at once
   std::string method{"F"};
   std::string convention{"flexion"};
   double accel_cutoff_hz{0.0};
@@ -35,26 +40,19 @@ struct EstimateOptions {
 namespace {
 
 constexpr std::size_t kRateProbeRows = 256;   // rows buffered to find the nominal rate
-constexpr std::size_t kFlushBytes = 1 << 16;
-
-void write_row(fmt::memory_buffer& b, Convention conv, const KneeOutput<double>& o) {
-  if (std::isfinite(o.t_s)) {
-    fmt::format_to(std::back_inserter(b), "{}", o.t_s);  // shortest round trip, as fmt_double
-  } else {
-    const std::string t = fmt_double(o.t_s);
-    b.append(t.data(), t.data() + t.size());
-  }
-  for (double v : {convert_angle(conv, o.knee_deg), convert_rate(conv, o.knee_vel_dps), o.thigh.tilt_deg,
-                   o.shank.tilt_deg, o.thigh.rate_dps, o.shank.rate_dps, o.thigh.null_dps, o.shank.null_dps}) {
-    b.push_back(',');
-    append_fixed6(b, v);
-  }
-  fmt::format_to(std::back_inserter(b), ",{}\n", o.flags);
-}
 
 }  // namespace
 
-void run_estimate(const EstimateOptions& o) {
+/// One trial to one output. Warnings go to stderr, or into `warnings` when given (many trials).
+void run_estimate(const EstimateOptions& o, std::vector<std::string>* warnings = nullptr) {
+  auto warn = [warnings](const std::string& w) {
+    if (warnings) {
+      warnings->push_back(w);
+    } else {
+      cli::warn(w);
+    }
+  };
+  const EstimateFormat format = resolve_estimate_format(o.format, o.output);
   const Convention conv = parse_convention(o.convention);
   const Method method = parse_methods({o.method}).front();
   io::TrialOptions topts = o.in.to_trial_options(false);
@@ -142,26 +140,17 @@ void run_estimate(const EstimateOptions& o) {
   if (!state_text.empty()) io::state_from_json(state_text, o.state_in, est, spec);
   std::uint32_t seen_flags = 0;
 
-  io::AtomicOutput out(o.output);
-  fmt::memory_buffer buf;
-  const std::string_view header =
-      "t_s,knee_deg,knee_vel_dps,thigh_tilt_deg,shank_tilt_deg,thigh_rate_dps,shank_rate_dps,"
-      "thigh_null_dps,shank_null_dps,flags\n";
-  buf.append(header.data(), header.data() + header.size());
+  EstimateSink out(o.output, format, conv, trial_stem(o.input));
   auto emit = [&](const io::TrialRow& r) {
     const KneeOutput<double> k = est.update(r.t_s, r.thigh, r.shank);
     seen_flags |= k.flags;
-    write_row(buf, conv, k);
-    if (buf.size() >= kFlushBytes) {
-      out.write({buf.data(), buf.size()});
-      buf.clear();
-    }
+    out.row(k);
   };
   for (const auto& r : probe) emit(r);
   probe.clear();
   probe.shrink_to_fit();
   while (next(row)) emit(row);
-  out.write({buf.data(), buf.size()});
+  out.finish();
   // The state is complete before either file is replaced; both are atomic.
   std::unique_ptr<io::AtomicOutput> state_out;
   if (!o.state_out.empty()) {
@@ -188,15 +177,58 @@ void run_estimate(const EstimateOptions& o) {
   for (const auto& w : io::describe(st, topts)) warn(w);
 }
 
+/// One trial as before, or many (several arguments, a directory, or -o naming a directory).
+void run_estimate_trials(const EstimateOptions& o) {
+  namespace fs = std::filesystem;
+  std::error_code ec;
+  const bool one = o.inputs.size() == 1 && !fs::is_directory(o.inputs.front(), ec) &&
+                   o.inputs.front().find_first_of("*?[") == std::string::npos &&
+                   !(o.output != "-" && (fs::is_directory(o.output, ec) || o.output.back() == '/'));
+  if (one) {
+    EstimateOptions single = o;
+    single.input = o.inputs.front();
+    run_estimate(single);
+    return;
+  }
+  if (!o.state_in.empty() || !o.state_out.empty()) {
+    throw Error{kUsage, "--state-in/--state-out are for one trial (a state continues one recording)"};
+  }
+  if (o.jobs < 0) throw Error{kUsage, fmt::format("--jobs {}: expected 0 (all cores) or more", o.jobs)};
+  const EstimateFormat format = resolve_estimate_format(o.format, "");
+  const ManyOutputs plan = plan_many_outputs(o.inputs, o.output, format);
+  // Every trial, sidecar and option file against every output, before anything is written.
+  apply_guard([&](io::FileGuard& g) {
+    guard_trials(g, plan.trials);
+    guard_common(g, o.in, o.config);
+    for (const auto& out : plan.outputs) g.output(out, "-o");
+  });
+  run_many(plan, o.jobs, [&](const std::string& trial, const std::string& output, std::vector<std::string>& w) {
+    EstimateOptions single = o;
+    single.input = trial;
+    single.output = output;
+    single.format = format == EstimateFormat::kSto ? "sto" : "csv";
+    run_estimate(single, &w);
+  });
+  fmt::print(stderr, "gyrogonio: wrote {} file(s) to {}\n", plan.outputs.size(), o.output);
+}
+
 void setup_estimate(CLI::App& app) {
   auto o = std::make_shared<EstimateOptions>();
   auto* sub = app.add_subcommand("estimate", "Per-sample knee angle and angular velocity of one trial (CSV out)");
-  sub->add_option("trial", o->input, "Trial CSV (canonical columns, or see --map); - reads standard input")
+  sub->add_option("trials", o->inputs,
+                  "Trial CSV (canonical columns, or see --map); - reads standard input. Several trials, a "
+                  "directory or a quoted glob: one output each in -o DIR")
       ->required();
   sub->add_option("-o,--output", o->output,
                   "Output CSV: t_s,knee_deg,knee_vel_dps,thigh_tilt_deg,shank_tilt_deg,thigh_rate_dps,"
-                  "shank_rate_dps,thigh_null_dps,shank_null_dps,flags (- = stdout; written atomically)")
+                  "shank_rate_dps,thigh_null_dps,shank_null_dps,flags (- = stdout; written atomically). With "
+                  "several trials: a directory (created if missing), one TRIAL_STEM.csv or .sto per trial")
       ->capture_default_str();
+  sub->add_option("--format", o->format,
+                  "csv, or sto: OpenSim's storage format (header, endheader, time and the angles and rates in "
+                  "degrees, tab separated). Default: sto when -o ends in .sto or .mot, else csv")
+      ->check(CLI::IsMember({"csv", "sto"}));
+  sub->add_option("-j,--jobs", o->jobs, "Several trials: how many at once (0 = all cores)")->capture_default_str();
   sub->add_option("-m,--method", o->method, "One of " + method_choices("|") + ". " + cli::method_help())
       ->capture_default_str();
   sub->add_option("--convention", o->convention, "Print knee_deg as flexion (0 = straight) or included (180 - flexion, the paper's)")
@@ -225,7 +257,7 @@ void setup_estimate(CLI::App& app) {
   sub->callback([sub, o] {
     apply_config(sub, o->config);
     o->in.max_gap_s = o->params.seg.max_gap_s;
-    run_guarded([&] { run_estimate(*o); });
+    run_guarded([&] { run_estimate_trials(*o); });
   });
 }
 
