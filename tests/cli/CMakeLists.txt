@@ -39,3 +39,12 @@ if(Python3_FOUND)
                    ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/estimate_many_sto)
   set_tests_properties(estimate_many_sto PROPERTIES TIMEOUT 300)
 endif()
+
+# report on IMU-only trials and a 10-minute 1 kHz trial, in headless Chromium when installed
+# (tests/cli/report_imu.py, issue 16).
+if(Python3_FOUND)
+  add_test(NAME report_imu
+           COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/report_imu.py $<TARGET_FILE:gyrogonio>
+                   ${CMAKE_CURRENT_BINARY_DIR}/report_imu)
+  set_tests_properties(report_imu PROPERTIES TIMEOUT 600)
+endif()

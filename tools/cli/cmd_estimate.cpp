@@ -177,13 +177,13 @@ void run_estimate(const EstimateOptions& o, std::vector<std::string>* warnings =
   for (const auto& w : io::describe(st, topts)) warn(w);
 }
 
-/// One trial as before, or many (several arguments, a directory, or -o naming a directory).
+/// One trial file as before (-o names a file; a directory there stays an I/O error, exit 4), or
+/// many: several arguments, a directory or a quoted glob, with -o DIR.
 void run_estimate_trials(const EstimateOptions& o) {
   namespace fs = std::filesystem;
   std::error_code ec;
   const bool one = o.inputs.size() == 1 && !fs::is_directory(o.inputs.front(), ec) &&
-                   o.inputs.front().find_first_of("*?[") == std::string::npos &&
-                   !(o.output != "-" && (fs::is_directory(o.output, ec) || o.output.back() == '/'));
+                   o.inputs.front().find_first_of("*?[") == std::string::npos;
   if (one) {
     EstimateOptions single = o;
     single.input = o.inputs.front();
