@@ -45,6 +45,6 @@ endif()
 if(Python3_FOUND)
   add_test(NAME report_imu
            COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/report_imu.py $<TARGET_FILE:gyrogonio>
-                   ${CMAKE_CURRENT_BINARY_DIR}/report_imu)
+                   ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/report_imu)
   set_tests_properties(report_imu PROPERTIES TIMEOUT 600)
 endif()

@@ -3,23 +3,26 @@
 """report on IMU-only trials and a 10-minute 1 kHz trial, checked in headless Chromium (ctest
 report_imu; issue 16, item 5).
 
-    report_imu.py GYROGONIO WORK_DIR
+    report_imu.py GYROGONIO SOURCE_DIR WORK_DIR
 
 IMU only (no ref_knee_deg): the report is written, has no tables and no error panels, and has per
 trial the angle, velocity, nulls and flags panels; --methods chooses the plotted methods (robust
 included), each named in the legend. A 10-minute 1 kHz trial: event markers that would overlap
 are aggregated, so the file stays under 1 MB and no plot has more markers than its width allows.
+The sizes docs/cli.md quotes are re-measured here (within 5 %; the marker count exactly).
 Headless Chromium (when installed; otherwise these checks are skipped with a message) loads each
 report with no console error, and its DOM has every SVG of the file.
 """
 import csv
+import math
 import re
 import shutil
 import subprocess
 import sys
 from pathlib import Path
 
-G, WORK = sys.argv[1], Path(sys.argv[2])
+G, SRC, WORK = sys.argv[1], Path(sys.argv[2]), Path(sys.argv[3])
+DOC = (SRC / "docs" / "cli.md").read_text()
 shutil.rmtree(WORK, ignore_errors=True)
 WORK.mkdir(parents=True)
 failures = []
@@ -89,6 +92,31 @@ for svg in re.findall(r"<svg.*?</svg>", h4, re.S):
     markers = len(re.findall(r"<path d=\"M[-0-9.]+,25 ", svg))
     check(markers <= 2 * 91, f"a plot has {markers} event markers: at most 2 colours x 910 px / 10 px")
 check(" x" in h4 and "from" in h4, "aggregated markers say how many events and their span")
+m = re.search(r"10-minute 1 kHz IMU-only walking trial with\s+`--methods F,robust` \(600 001 samples, ([0-9 ]+) auto-resets\)"
+              r" gives (\d+) kB", DOC)
+check(m is not None and abs(size / 1000 - int(m.group(2))) <= 0.05 * int(m.group(2)),
+      f"docs/cli.md's size of the 10-minute report ({m and m.group(2)} kB) is the measured {size / 1000:.0f} kB")
+resets = int(re.search(r"(\d+) auto-reset", h4).group(1))
+check(m is not None and int(m.group(1).replace(" ", "")) == resets, f"docs/cli.md's auto-reset count is {resets}")
+
+# the still 20-minute trial of docs/cli.md (the same rows as tests/reliability's trial_csv(120000))
+still = WORK / "still20.csv"
+with open(still, "w") as f:
+    d = math.pi / 180
+    th, sh = 10 * d, 40 * d
+    f.write("t_s,thigh_ax_g,thigh_ay_g,thigh_gz_dps,shank_ax_g,shank_ay_g,shank_gz_dps,ref_knee_deg\n")
+    for i in range(120000):
+        w = 1e-4 * math.sin(0.37 * i)
+        f.write("%.10g,%.9f,%.9f,0.4,%.9f,%.9f,-0.3,%.6f\n" % (i / 100.0, math.cos(th) + w, -math.sin(th), math.cos(sh),
+                                                             -math.sin(sh) + w, 30.0))
+rep5 = WORK / "still20.html"
+run("report", still, "--methods", "E,F", "-o", rep5)
+h5 = rep5.read_text()
+n5 = h5.count("</title></path>")
+m = re.search(r"gives (\d+) markers and (\d+) kB, in", DOC)
+check(m is not None and int(m.group(1)) == n5, f"docs/cli.md's marker count of the still trial is the measured {n5}")
+check(m is not None and abs(len(h5) / 1000 - int(m.group(2))) <= 0.05 * int(m.group(2)),
+      f"docs/cli.md's size of the still trial's report is the measured {len(h5) / 1000:.0f} kB")
 
 # headless Chromium
 chromium = shutil.which("chromium") or shutil.which("chromium-browser")

@@ -403,9 +403,9 @@ TEST_CASE("class 7: bounded memory for configs, columns and report markers", "[r
   const std::string html = read_file(d / "r.html");
   std::size_t markers = 0;
   for (std::size_t p = html.find("</title></path>"); p != std::string::npos; p = html.find("</title></path>", p + 1)) ++markers;
-  CHECK(markers <= 4 * 1000);  // at most one per colour and pixel column in each plot
+  CHECK(markers <= 4 * 100);  // at most one per colour and 10 px (a triangle's width) in each plot: 91 measured
   CHECK(html.find(" x") != std::string::npos);
-  CHECK(html.size() < 1'000'000);  // 2.4 MB before (11 995 markers); 293 kB measured after
+  CHECK(html.size() < 1'000'000);  // 2.4 MB before (11 995 markers); 293 kB one per pixel column; 77 kB measured now
 }
 
 TEST_CASE("class 8: eval --keep-going skips a bad trial and writes the rest; without it nothing is written", "[round2]") {
