@@ -67,7 +67,7 @@ struct Subscriber {
   std::vector<std::atomic<std::int64_t>>* sent_ns;  // by sample index, written by the publisher
   std::vector<std::int64_t> latency_ns;
   std::int64_t utime0{0}, period_us{0};
-  gyrogonio::knee_t msg{};
+  gyrogonio_lcm::knee_t msg{};
   std::atomic<long> received{0};
   static void on_knee(const lcm_recv_buf_t* rb, const char*, void* u) {
     const std::int64_t t = now_ns();
@@ -160,7 +160,7 @@ int main(int argc, char** argv) {
     std::this_thread::sleep_for(std::chrono::milliseconds(300));
   }
   std::array<std::uint8_t, 256> buf{};
-  gyrogonio::raw_cluster_t m{};
+  gyrogonio_lcm::raw_cluster_t m{};
   const auto start = Clock::now();
   for (long i = 0; i < n; ++i) {
     std::this_thread::sleep_until(start + std::chrono::microseconds(i * period_us));

@@ -3,11 +3,15 @@
 # when GYROGONIO_BUILD_LCM is ON, before add_subdirectory(tools).
 #
 # Provides
-#   gyrogonio_lcmtypes        INTERFACE target: the generated C++ headers (<gyrogonio/knee_t.hpp>, ...)
+#   gyrogonio_lcmtypes        INTERFACE target: the generated C++ headers (<gyrogonio_lcm/knee_t.hpp>, ...)
 #                             and liblcm; link it to use the types and lcm::LCM
-#   gyrogonio_lcmtypes_gen    custom target that runs lcm-gen (C++ and Python) at build time
+#   gyrogonio_lcmtypes_gen    custom target that runs lcm-gen (C++ and Python) at build time (part of ALL)
 #   GYROGONIO_LCM_FOUND       TRUE
-#   GYROGONIO_LCM_GEN_DIR     where the generated code goes (Python package at .../gyrogonio)
+#   GYROGONIO_LCM_GEN_DIR     where the generated code goes (C++ headers and the Python package at
+#                             .../gyrogonio_lcm; the LCM package is gyrogonio_lcm, so that it never
+#                             shadows the Python extension `gyrogonio` nor the library's <gyrogonio/...>)
+#   GYROGONIO_PYTHON_SITE_DIR install destination of the Python types, relative to the prefix:
+#                             lib/python3.X/site-packages (X: the .venv's minor version)
 #   GYROGONIO_LCM_SITE_PACKAGES  the .venv's site-packages (for PYTHONPATH)
 #   GYROGONIO_LCM_BIN_DIR     the wheel's native binaries (lcm-gen, lcm-logger, lcm-logplayer)
 #   GYROGONIO_LCM_PYTHON      the .venv's python, which imports the wheel's `lcm` module
@@ -46,11 +50,11 @@ message(STATUS "gyrogonio: LCM ${lcm_VERSION} from ${GYROGONIO_LCM_SITE_PACKAGES
 
 # --- generate the types at build time (lcm-gen from the wheel) ----------------
 file(GLOB _gyrogonio_lcm_types CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/lcmtypes/*.lcm)
-set(_gyrogonio_lcm_outputs ${GYROGONIO_LCM_GEN_DIR}/gyrogonio/__init__.py)
+set(_gyrogonio_lcm_outputs ${GYROGONIO_LCM_GEN_DIR}/gyrogonio_lcm/__init__.py)
 foreach(_t IN LISTS _gyrogonio_lcm_types)
   get_filename_component(_n ${_t} NAME_WE)
-  list(APPEND _gyrogonio_lcm_outputs ${GYROGONIO_LCM_GEN_DIR}/gyrogonio/${_n}.hpp
-                                     ${GYROGONIO_LCM_GEN_DIR}/gyrogonio/${_n}.py)
+  list(APPEND _gyrogonio_lcm_outputs ${GYROGONIO_LCM_GEN_DIR}/gyrogonio_lcm/${_n}.hpp
+                                     ${GYROGONIO_LCM_GEN_DIR}/gyrogonio_lcm/${_n}.py)
 endforeach()
 add_custom_command(
   OUTPUT ${_gyrogonio_lcm_outputs}
@@ -60,10 +64,70 @@ add_custom_command(
   DEPENDS ${_gyrogonio_lcm_types} lcm-gen
   COMMENT "lcm-gen: C++ and Python types of lcmtypes/*.lcm"
   VERBATIM)
-add_custom_target(gyrogonio_lcmtypes_gen DEPENDS ${_gyrogonio_lcm_outputs})
+# ALL: `cmake --build` then `cmake --install` installs the types even when nothing else uses them.
+add_custom_target(gyrogonio_lcmtypes_gen ALL DEPENDS ${_gyrogonio_lcm_outputs})
 
 add_library(gyrogonio_lcmtypes INTERFACE)
 # SYSTEM: the generated code is not ours to keep -Wconversion clean; our own code still is.
 target_include_directories(gyrogonio_lcmtypes SYSTEM INTERFACE ${GYROGONIO_LCM_GEN_DIR})
 target_link_libraries(gyrogonio_lcmtypes INTERFACE lcm)
 add_dependencies(gyrogonio_lcmtypes gyrogonio_lcmtypes_gen)
+
+# --- install: the .lcm definitions, the C++ headers and the Python package ------
+# The C++ headers go to <prefix>/include/gyrogonio_lcm/ (their own prefix beside the library's
+# <gyrogonio/...>), the definitions to <prefix>/share/gyrogonio/lcmtypes/, the Python package to
+# <prefix>/lib/python3.X/site-packages/gyrogonio_lcm/ (PYTHONPATH=<that site-packages>, docs/lcm.md).
+execute_process(COMMAND ${GYROGONIO_LCM_PYTHON} -c "import sys; print(f'{sys.version_info[0]}.{sys.version_info[1]}')"
+                OUTPUT_VARIABLE _gyrogonio_py_version OUTPUT_STRIP_TRAILING_WHITESPACE RESULT_VARIABLE _rc)
+if(NOT _rc EQUAL 0 OR _gyrogonio_py_version STREQUAL "")
+  message(FATAL_ERROR "${GYROGONIO_LCM_PYTHON} did not run: run scripts/install-deps")
+endif()
+set(GYROGONIO_PYTHON_SITE_DIR ${CMAKE_INSTALL_LIBDIR}/python${_gyrogonio_py_version}/site-packages)
+if(GYROGONIO_INSTALL)
+  install(FILES ${_gyrogonio_lcm_types} DESTINATION ${CMAKE_INSTALL_DATADIR}/gyrogonio/lcmtypes)
+  install(DIRECTORY ${GYROGONIO_LCM_GEN_DIR}/gyrogonio_lcm/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/gyrogonio_lcm
+          FILES_MATCHING PATTERN "*.hpp")
+  install(DIRECTORY ${GYROGONIO_LCM_GEN_DIR}/gyrogonio_lcm/ DESTINATION ${GYROGONIO_PYTHON_SITE_DIR}/gyrogonio_lcm
+          FILES_MATCHING PATTERN "*.py")
+  # The installed CMake package's gyrogonio::lcmtypes (gyrogonioConfig.cmake: find_dependency(lcm)).
+  add_library(gyrogonio_lcmtypes_installed INTERFACE)
+  set_target_properties(gyrogonio_lcmtypes_installed PROPERTIES EXPORT_NAME lcmtypes)
+  target_include_directories(gyrogonio_lcmtypes_installed INTERFACE $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
+  # lcm-coretypes: LCM's header-only encode/decode (lcm_coretypes.h); add `lcm` to publish. Its
+  # double decode breaks strict aliasing (see GYROGONIO_LCM_COMPILE_OPTIONS), hence the option.
+  target_link_libraries(gyrogonio_lcmtypes_installed INTERFACE $<INSTALL_INTERFACE:lcm-coretypes>)
+  target_compile_options(gyrogonio_lcmtypes_installed INTERFACE
+                         $<INSTALL_INTERFACE:$<$<CXX_COMPILER_ID:GNU,Clang>:-fno-strict-aliasing>>)
+  install(TARGETS gyrogonio_lcmtypes_installed EXPORT gyrogonioLcmTargets)
+  install(EXPORT gyrogonioLcmTargets NAMESPACE gyrogonio:: DESTINATION ${CMAKE_INSTALL_DATADIR}/cmake/gyrogonio)
+endif()
+
+# --- optional: the lcm-spy type jar (needs a JDK's javac and jar, and the wheel's lcm.jar) ------
+# Built with ALL when a JDK is found; without one (or with -DCMAKE_DISABLE_FIND_PACKAGE_Java=ON) the
+# target does not exist and nothing else changes.
+find_package(Java 1.8 COMPONENTS Development QUIET)
+file(GLOB _gyrogonio_lcm_jar ${GYROGONIO_LCM_SITE_PACKAGES}/share/java/lcm.jar ${GYROGONIO_LCM_SITE_PACKAGES}/lcm/share/java/lcm.jar)
+if(Java_FOUND AND _gyrogonio_lcm_jar)
+  list(GET _gyrogonio_lcm_jar 0 _gyrogonio_lcm_jar)
+  set(_jdir ${PROJECT_BINARY_DIR}/lcmtypes-java)
+  add_custom_command(
+    OUTPUT ${PROJECT_BINARY_DIR}/gyrogonio_lcmtypes.jar
+    COMMAND ${CMAKE_COMMAND} -E rm -rf ${_jdir}
+    COMMAND ${CMAKE_COMMAND} -E make_directory ${_jdir}/src ${_jdir}/classes
+    COMMAND lcm-gen --java --jpath ${_jdir}/src ${_gyrogonio_lcm_types}
+    COMMAND ${CMAKE_COMMAND} -DJAVAC=${Java_JAVAC_EXECUTABLE} -DCLASSPATH=${_gyrogonio_lcm_jar}
+            -DSRC=${_jdir}/src -DOUT=${_jdir}/classes -P ${CMAKE_CURRENT_LIST_DIR}/javac_all.cmake
+    COMMAND ${Java_JAR_EXECUTABLE} cf ${PROJECT_BINARY_DIR}/gyrogonio_lcmtypes.jar -C ${_jdir}/classes .
+    DEPENDS ${_gyrogonio_lcm_types} lcm-gen
+    COMMENT "lcm-gen --java and javac: the lcm-spy type jar"
+    VERBATIM)
+  add_custom_target(gyrogonio_lcmtypes_jar ALL DEPENDS ${PROJECT_BINARY_DIR}/gyrogonio_lcmtypes.jar)
+  set(GYROGONIO_LCM_JAR ${PROJECT_BINARY_DIR}/gyrogonio_lcmtypes.jar)
+  if(GYROGONIO_INSTALL)
+    # lcm-spy finds the types through CLASSPATH: CLASSPATH=<prefix>/share/java/gyrogonio_lcmtypes.jar lcm-spy
+    install(FILES ${GYROGONIO_LCM_JAR} DESTINATION ${CMAKE_INSTALL_DATADIR}/java)
+  endif()
+  message(STATUS "gyrogonio: lcm-spy type jar target gyrogonio_lcmtypes_jar (javac ${Java_JAVAC_EXECUTABLE})")
+else()
+  message(STATUS "gyrogonio: no JDK (javac, jar) or no lcm.jar in the wheel: the lcm-spy type jar target is skipped")
+endif()

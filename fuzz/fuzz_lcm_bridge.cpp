@@ -45,7 +45,7 @@ bool decodes(const std::vector<std::uint8_t>& b) {
 struct StatusCatcher {
   int statuses{0};
   static void on(const lcm_recv_buf_t* rb, const char*, void* user) {
-    gyrogonio::bridge_status_t s;
+    gyrogonio_lcm::bridge_status_t s;
     if (s.decode(rb->data, 0, static_cast<int>(rb->data_size)) < 0) std::abort();
     ++static_cast<StatusCatcher*>(user)->statuses;
   }

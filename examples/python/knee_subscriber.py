@@ -1,5 +1,5 @@
 #!/usr/bin/env python3
-"""Subscribe to the bridge's knee estimates (<PREFIX>_KNEE, gyrogonio.knee_t) and its events, and
+"""Subscribe to the bridge's knee estimates (<PREFIX>_KNEE, gyrogonio_lcm.knee_t) and its events, and
 print them; optionally plot the knee angle live (needs matplotlib, which is not in the .venv).
 
 Uses the LCM wheel's `lcm` module and the Python types lcm-gen made at build time:
@@ -20,7 +20,7 @@ import time
 import lcm
 
 try:
-    from gyrogonio import bridge_status_t, knee_event_t, knee_t
+    from gyrogonio_lcm import bridge_status_t, knee_event_t, knee_t
 except ImportError:
     sys.exit("knee_subscriber: cannot import the generated types: put the build's lcmtypes directory "
              "on PYTHONPATH (e.g. PYTHONPATH=build/release/lcmtypes)")

@@ -4,7 +4,11 @@
 # Starting from the source tree rather than the developer's build keeps the test
 # independent of which optional parts that build has enabled.
 #
-# Inputs (-D): SOURCE_DIR, WORK_DIR, CONSUMER_DIR, GENERATOR, CXX_COMPILER, BUILD_TYPE.
+# Inputs (-D): SOURCE_DIR, WORK_DIR, CONSUMER_DIR, GENERATOR, CXX_COMPILER, BUILD_TYPE; optional
+# LCM_PYTHON and LCM_SITE_PACKAGES (the .venv's LCM wheel): then gyrogonio is configured with
+# GYROGONIO_BUILD_LCM=ON (and no Java, so the lcm-spy jar target is skipped), built (lcm-gen) and
+# installed, and the consumer also builds a C++ program on the installed LCM types
+# (find_package(gyrogonio COMPONENTS lcmtypes)) and imports the installed Python types.
 foreach(v SOURCE_DIR WORK_DIR CONSUMER_DIR GENERATOR CXX_COMPILER)
   if(NOT DEFINED ${v})
     message(FATAL_ERROR "run_consumer_test.cmake: -D${v}=... is required")
@@ -28,12 +32,24 @@ function(step what)
   set(step_output "${out}" PARENT_SCOPE)
 endfunction()
 
+set(with_lcm OFF)
+if(LCM_PYTHON AND LCM_SITE_PACKAGES AND EXISTS "${LCM_PYTHON}")
+  set(with_lcm ON)
+endif()
 step("configure gyrogonio"
   "${CMAKE_COMMAND}" -S "${SOURCE_DIR}" -B "${lib_build}" -G "${GENERATOR}"
   "-DCMAKE_CXX_COMPILER=${CXX_COMPILER}" "-DCMAKE_BUILD_TYPE=${BUILD_TYPE}"
-  -DGYROGONIO_BUILD_TESTS=OFF -DGYROGONIO_BUILD_TOOLS=OFF -DGYROGONIO_BUILD_LCM=OFF
-  -DGYROGONIO_BUILD_BENCH=OFF -DGYROGONIO_INSTALL=ON)
+  -DGYROGONIO_BUILD_TESTS=OFF -DGYROGONIO_BUILD_TOOLS=OFF -DGYROGONIO_BUILD_LCM=${with_lcm}
+  -DCMAKE_DISABLE_FIND_PACKAGE_Java=ON -DGYROGONIO_BUILD_BENCH=OFF -DGYROGONIO_INSTALL=ON)
+if(with_lcm)
+  if(NOT step_output MATCHES "lcm-spy type jar target is skipped")
+    message(FATAL_ERROR "consumer test: without Java the configure did not say the jar target is skipped:\n${step_output}")
+  endif()
+  step("build gyrogonio (lcm-gen)" "${CMAKE_COMMAND}" --build "${lib_build}")
+endif()
 step("cmake --install" "${CMAKE_COMMAND}" --install "${lib_build}" --prefix "${prefix}")
+# Nothing below may reach into a build tree: the build of gyrogonio goes before the consumer's.
+file(REMOVE_RECURSE "${lib_build}")
 
 foreach(f include/gyrogonio/gyrogonio.hpp include/gyrogonio/butterworth.hpp include/gyrogonio/eval.hpp
           include/gyrogonio/version.hpp include/gyrogonio/robust/fit.hpp share/pkgconfig/gyrogonio.pc
@@ -43,6 +59,26 @@ foreach(f include/gyrogonio/gyrogonio.hpp include/gyrogonio/butterworth.hpp incl
     message(FATAL_ERROR "consumer test: ${f} was not installed under ${prefix}")
   endif()
 endforeach()
+set(site "")
+if(with_lcm)
+  file(GLOB site "${prefix}/lib/python3*/site-packages")
+  if(NOT site)
+    message(FATAL_ERROR "consumer test: no lib/python3*/site-packages under ${prefix}")
+  endif()
+  foreach(f share/gyrogonio/lcmtypes/knee_t.lcm share/gyrogonio/lcmtypes/raw_cluster_t.lcm
+            include/gyrogonio_lcm/knee_t.hpp include/gyrogonio_lcm/bridge_status_t.hpp
+            share/cmake/gyrogonio/gyrogonioLcmTargets.cmake share/doc/gyrogonio/lcm.md)
+    if(NOT EXISTS "${prefix}/${f}")
+      message(FATAL_ERROR "consumer test: ${f} was not installed under ${prefix}")
+    endif()
+  endforeach()
+  if(NOT EXISTS "${site}/gyrogonio_lcm/__init__.py" OR NOT EXISTS "${site}/gyrogonio_lcm/knee_t.py")
+    message(FATAL_ERROR "consumer test: the Python types are not in ${site}/gyrogonio_lcm")
+  endif()
+  if(EXISTS "${prefix}/share/java/gyrogonio_lcmtypes.jar")
+    message(FATAL_ERROR "consumer test: a jar was installed although Java was disabled")
+  endif()
+endif()
 file(READ "${prefix}/share/doc/gyrogonio/LICENSE" _licence)
 if(NOT _licence MATCHES "MIT License")
   message(FATAL_ERROR "consumer test: the installed LICENSE is not the MIT licence")
@@ -69,7 +105,8 @@ step("configure consumer"
   "${CMAKE_COMMAND}" -S "${CONSUMER_DIR}" -B "${app_build}" -G "${GENERATOR}"
   "-DCMAKE_CXX_COMPILER=${CXX_COMPILER}" "-DCMAKE_BUILD_TYPE=${BUILD_TYPE}"
   "-DCMAKE_PREFIX_PATH=${prefix}" -DCMAKE_FIND_USE_PACKAGE_REGISTRY=OFF
-  "-DEXAMPLE_SOURCE=${WORK_DIR}/readme_example.cpp")
+  "-DEXAMPLE_SOURCE=${WORK_DIR}/readme_example.cpp" -DWITH_LCM=${with_lcm}
+  "-Dlcm_DIR=${LCM_SITE_PACKAGES}/lib/lcm/cmake")
 step("build consumer" "${CMAKE_COMMAND}" --build "${app_build}")
 
 step("run headers" "${app_build}/headers")
@@ -93,4 +130,25 @@ message(STATUS "example output:\n${step_output}")
 # The README says what it prints: the still 60° knee, once initialised.
 if(NOT step_output MATCHES "t_s=2.99 knee_deg=60.00 knee_vel_dps=0.00")
   message(FATAL_ERROR "consumer test: the README example did not print the 60.00° knee it promises:\n${step_output}")
+endif()
+
+if(with_lcm)
+  # The C++ program on the installed LCM types: a knee estimate from the library, published as
+  # gyrogonio_lcm::knee_t on memq:// and decoded back.
+  step("run lcm consumer" "${app_build}/lcm_consumer")
+  if(NOT step_output MATCHES "knee_t on memq: knee_deg=60.00")
+    message(FATAL_ERROR "consumer test: the LCM consumer printed\n${step_output}")
+  endif()
+  # The Python types from the prefix alone (run from the work folder, PYTHONPATH = the prefix's
+  # site-packages), with the pinned fingerprints.
+  set(ENV{PYTHONPATH} "${site}")
+  execute_process(COMMAND "${LCM_PYTHON}" -c "import gyrogonio_lcm, sys; from gyrogonio_lcm import knee_t; print(gyrogonio_lcm.__file__); k = knee_t(); k.knee_deg = 12.5; print(knee_t.decode(k.encode()).knee_deg)"
+                  WORKING_DIRECTORY "${WORK_DIR}" RESULT_VARIABLE rc OUTPUT_VARIABLE out ERROR_VARIABLE err)
+  string(FIND "${out}" "${site}/gyrogonio_lcm/__init__.py" at)
+  if(NOT rc EQUAL 0 OR at EQUAL -1 OR NOT out MATCHES "12.5")
+    message(FATAL_ERROR "consumer test: import gyrogonio_lcm from ${site} failed (${rc}):\n${out}\n${err}")
+  endif()
+  message(STATUS "consumer test: import gyrogonio_lcm: ok (${site})")
+  step("installed Python fingerprints" "${LCM_PYTHON}" "${SOURCE_DIR}/tests/lcm/fingerprints.py"
+       "${SOURCE_DIR}/tests/lcm/fingerprints.txt")
 endif()

@@ -10,6 +10,19 @@ target_link_libraries(test_bridge_core PRIVATE gyrogonio_bridge)
 gyrogonio_add_test(test_bridge_memq test_bridge_memq.cpp alloc_counter.cpp)
 target_link_libraries(test_bridge_memq PRIVATE gyrogonio_bridge)
 target_compile_options(test_bridge_memq PRIVATE ${GYROGONIO_LCM_COMPILE_OPTIONS})
+target_compile_definitions(test_bridge_memq PRIVATE GYROGONIO_FINGERPRINTS="${CMAKE_CURRENT_SOURCE_DIR}/fingerprints.txt")
+
+# The generated Python types keep the pinned wire fingerprints (the C++ ones: test_bridge_memq).
+add_test(NAME lcm_fingerprints_python
+         COMMAND ${GYROGONIO_LCM_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/fingerprints.py ${CMAKE_CURRENT_SOURCE_DIR}/fingerprints.txt)
+set_tests_properties(lcm_fingerprints_python PROPERTIES ENVIRONMENT "PYTHONPATH=${GYROGONIO_LCM_GEN_DIR}" TIMEOUT 30)
+
+# The lcm-spy type jar (built when a JDK is found) holds every type.
+if(GYROGONIO_LCM_JAR)
+  add_test(NAME lcm_spy_jar
+           COMMAND ${CMAKE_COMMAND} -DJAR_TOOL=${Java_JAR_EXECUTABLE} -DJAR=${GYROGONIO_LCM_JAR}
+                   -DTYPES_DIR=${PROJECT_SOURCE_DIR}/lcmtypes -P ${CMAKE_CURRENT_SOURCE_DIR}/check_jar.cmake)
+endif()
 
 # End-to-end tests through the real binary. They need `gyrogonio estimate` (tools/cli) and a
 # shipped trial (data/).

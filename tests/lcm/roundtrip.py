@@ -15,7 +15,7 @@ import subprocess
 import sys
 
 import lcm
-from gyrogonio import bridge_status_t, knee_t
+from gyrogonio_lcm import bridge_status_t, knee_t
 
 TOL = 0.5e-6 + 1e-9  # estimate prints 6 decimals
 

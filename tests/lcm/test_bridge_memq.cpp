@@ -11,7 +11,9 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <cstdio>
 #include <cstdlib>
+#include <map>
 #include <new>
 #include <string>
 #include <vector>
@@ -49,13 +51,13 @@ struct Rig {
   LcmHandle lcm{"memq://"};
   Channels ch;
   LcmBridge<AnyKneeEstimator<double>> bridge;
-  std::vector<gyrogonio::knee_t> knees;
-  std::vector<gyrogonio::knee_event_t> events;
-  std::vector<gyrogonio::bridge_status_t> statuses;
+  std::vector<gyrogonio_lcm::knee_t> knees;
+  std::vector<gyrogonio_lcm::knee_event_t> events;
+  std::vector<gyrogonio_lcm::bridge_status_t> statuses;
   bool keep{true};    // false: decode and count only (allocation test)
   bool ok{true};      // no REQUIRE in the loops: Catch2's bookkeeping is not the bridge's
   long knee_count{0};
-  gyrogonio::knee_t last_knee{};
+  gyrogonio_lcm::knee_t last_knee{};
   std::array<std::uint8_t, 512> buf{};
 
   explicit Rig(const std::string& prefix = "GYROGONIO", Method m = Method::F)
@@ -77,13 +79,13 @@ struct Rig {
   }
   static void on_event(const lcm_recv_buf_t* rb, const char*, void* u) {
     auto* r = static_cast<Rig*>(u);
-    gyrogonio::knee_event_t e;
+    gyrogonio_lcm::knee_event_t e;
     r->ok = r->ok && e.decode(rb->data, 0, static_cast<int>(rb->data_size)) >= 0;
     if (r->keep) r->events.push_back(e);
   }
   static void on_status(const lcm_recv_buf_t* rb, const char*, void* u) {
     auto* r = static_cast<Rig*>(u);
-    gyrogonio::bridge_status_t s;
+    gyrogonio_lcm::bridge_status_t s;
     r->ok = r->ok && s.decode(rb->data, 0, static_cast<int>(rb->data_size)) >= 0;
     r->statuses.push_back(s);
   }
@@ -93,7 +95,7 @@ struct Rig {
   }
   void cluster(Cluster c, std::int64_t k) {
     const Motion mo = motion(k);
-    gyrogonio::raw_cluster_t m{};
+    gyrogonio_lcm::raw_cluster_t m{};
     m.utime = kT0 + k * kPeriod;
     m.seq = k;
     const auto& s = c == Cluster::kThigh ? mo.thigh : mo.shank;
@@ -108,7 +110,7 @@ struct Rig {
   }
   void pair(std::int64_t k) {
     const Motion mo = motion(k);
-    gyrogonio::raw_pair_t m{};
+    gyrogonio_lcm::raw_pair_t m{};
     m.utime = kT0 + k * kPeriod;
     m.seq = k;
     m.thigh_ax_g = mo.thigh.ax_g;
@@ -179,7 +181,7 @@ TEST_CASE("bridge over memq: drops, duplicates, reordering and late messages, ex
   const auto& s = rig.statuses.back();
   CHECK(s.method == "F");
   CHECK(s.estimates == static_cast<std::int64_t>(paired.size()));
-  CHECK(s.state == gyrogonio::bridge_status_t::RUNNING);
+  CHECK(s.state == gyrogonio_lcm::bridge_status_t::RUNNING);
   CHECK(s.malformed == 0);
   CHECK(s.thigh.received == N - 1);
   CHECK(s.thigh.dropped == 1);
@@ -199,11 +201,11 @@ TEST_CASE("bridge over memq: drops, duplicates, reordering and late messages, ex
   // Method F auto-nulls during the still first second: its events carry the new null.
   int nulls = 0;
   for (const auto& e : rig.events) {
-    if (e.type != gyrogonio::knee_event_t::AUTO_NULL) continue;
+    if (e.type != gyrogonio_lcm::knee_event_t::AUTO_NULL) continue;
     ++nulls;
     const auto it = std::find_if(rig.knees.begin(), rig.knees.end(), [&](const auto& kn) { return kn.utime == e.utime; });
     REQUIRE(it != rig.knees.end());
-    CHECK(e.value == (e.cluster == gyrogonio::knee_event_t::CLUSTER_THIGH ? it->thigh_null_dps : it->shank_null_dps));
+    CHECK(e.value == (e.cluster == gyrogonio_lcm::knee_event_t::CLUSTER_THIGH ? it->thigh_null_dps : it->shank_null_dps));
   }
   std::int64_t null_flags = 0;
   for (const auto& kn : rig.knees) null_flags += (kn.flags & kNullUpdated) != 0;
@@ -259,4 +261,26 @@ TEST_CASE("bridge over memq allocates nothing per message after warm-up", "[lcm]
   g_counting = false;
   CHECK(g_allocations == 1);
   CHECK(v.size() == 100);
+}
+
+TEST_CASE("the C++ types keep the pinned wire fingerprints", "[lcm][compat]") {
+  // tests/lcm/fingerprints.txt: what clients built from earlier .lcm files decode.
+  std::FILE* f = std::fopen(GYROGONIO_FINGERPRINTS, "r");
+  REQUIRE(f != nullptr);
+  std::map<std::string, std::uint64_t> pinned;
+  char line[256];
+  while (std::fgets(line, sizeof line, f) != nullptr) {
+    char name[64];
+    unsigned long long fp = 0;
+    if (line[0] != '#' && std::sscanf(line, "%63s %llx", name, &fp) == 2) pinned[name] = fp;
+  }
+  std::fclose(f);
+  REQUIRE(pinned.size() == 6);
+  auto hash = [](std::int64_t h) { return static_cast<std::uint64_t>(h); };
+  CHECK(hash(gyrogonio_lcm::raw_cluster_t::getHash()) == pinned.at("raw_cluster_t"));
+  CHECK(hash(gyrogonio_lcm::raw_pair_t::getHash()) == pinned.at("raw_pair_t"));
+  CHECK(hash(gyrogonio_lcm::knee_t::getHash()) == pinned.at("knee_t"));
+  CHECK(hash(gyrogonio_lcm::knee_event_t::getHash()) == pinned.at("knee_event_t"));
+  CHECK(hash(gyrogonio_lcm::bridge_status_t::getHash()) == pinned.at("bridge_status_t"));
+  CHECK(hash(gyrogonio_lcm::cluster_health_t::getHash()) == pinned.at("cluster_health_t"));
 }

@@ -15,7 +15,7 @@ import csv
 import sys
 
 import lcm
-from gyrogonio import bridge_status_t, knee_t, raw_cluster_t
+from gyrogonio_lcm import bridge_status_t, knee_t, raw_cluster_t
 
 FIELDS = ["knee_deg", "knee_vel_dps", "thigh_tilt_deg", "shank_tilt_deg", "thigh_rate_dps", "shank_rate_dps",
           "thigh_null_dps", "shank_null_dps"]

@@ -25,7 +25,7 @@ import sys
 import time
 
 import lcm
-from gyrogonio import bridge_status_t, knee_t
+from gyrogonio_lcm import bridge_status_t, knee_t
 
 K_INITIALISING, K_INIT_IN_MOTION, SHANK = 1, 1 << 10, 16
 

@@ -62,7 +62,7 @@ class LogWriter {
   }
   void sample(const std::string& channel, std::int64_t utime, std::int64_t seq, const ClusterSample<double>& s,
               std::int64_t recv_us) {
-    gyrogonio::raw_cluster_t m{};
+    gyrogonio_lcm::raw_cluster_t m{};
     m.utime = utime;
     m.seq = seq;
     m.ax_g = s.ax_g;
@@ -80,9 +80,9 @@ class LogWriter {
 
 /// The bridge reading a log, publishing on memq, with what it published decoded.
 struct Result {
-  std::vector<gyrogonio::knee_t> knees;
-  std::vector<gyrogonio::knee_event_t> events;
-  std::vector<gyrogonio::bridge_status_t> statuses;
+  std::vector<gyrogonio_lcm::knee_t> knees;
+  std::vector<gyrogonio_lcm::knee_event_t> events;
+  std::vector<gyrogonio_lcm::bridge_status_t> statuses;
   TransportCounters counters{};
   int count(std::int8_t type, std::int8_t cluster = -1) const {
     int n = 0;
@@ -143,7 +143,7 @@ std::vector<std::uint8_t> encoded(const Msg& m) {
 }
 
 std::vector<std::uint8_t> raw(std::int64_t utime, std::int64_t seq, const ClusterSample<double>& s) {
-  gyrogonio::raw_cluster_t m{};
+  gyrogonio_lcm::raw_cluster_t m{};
   m.utime = utime;
   m.seq = seq;
   m.ax_g = s.ax_g;
@@ -212,7 +212,7 @@ void still_pair(LogWriter& w, std::int64_t k, std::int64_t seq, std::int64_t rec
   if (shank) w.sample(kCh.raw_shank, u, seq, cluster(40.0, -0.3), u + recv_offset_us + 500);
 }
 
-const gyrogonio::bridge_status_t& last_status(const Result& r) {
+const gyrogonio_lcm::bridge_status_t& last_status(const Result& r) {
   REQUIRE(!r.statuses.empty());
   return r.statuses.back();
 }
@@ -232,7 +232,7 @@ TEST_CASE("bridge: a publisher restart is followed through", "[reliability][brid
     CHECK(st.thigh.received == 600);
     CHECK(st.shank.received == 600);
     CHECK(st.thigh.late == 0);
-    CHECK(st.state == gyrogonio::bridge_status_t::RUNNING);
+    CHECK(st.state == gyrogonio_lcm::bridge_status_t::RUNNING);
     CHECK(std::abs(r.knees.back().knee_deg - 30.0) < 0.5);
   }
   SECTION("restart after a silence longer than the timeout: TIMEOUT, RESUMED, REINIT, then RUNNING") {
@@ -250,15 +250,15 @@ TEST_CASE("bridge: a publisher restart is followed through", "[reliability][brid
     }
     const Result r = run_live(script, kCh);
     CHECK(r.knees.size() == 600);
-    CHECK(r.count(gyrogonio::knee_event_t::TIMEOUT) == 2);
-    CHECK(r.count(gyrogonio::knee_event_t::RESUMED) == 2);
-    CHECK(r.count(gyrogonio::knee_event_t::REINIT) == 1);
+    CHECK(r.count(gyrogonio_lcm::knee_event_t::TIMEOUT) == 2);
+    CHECK(r.count(gyrogonio_lcm::knee_event_t::RESUMED) == 2);
+    CHECK(r.count(gyrogonio_lcm::knee_event_t::REINIT) == 1);
     bool saw_timeout_state = false;
-    for (const auto& st : r.statuses) saw_timeout_state = saw_timeout_state || st.state == gyrogonio::bridge_status_t::TIMEOUT;
+    for (const auto& st : r.statuses) saw_timeout_state = saw_timeout_state || st.state == gyrogonio_lcm::bridge_status_t::TIMEOUT;
     CHECK(saw_timeout_state);
     const auto& st = last_status(r);
     CHECK(st.reinits == 1);
-    CHECK(st.state == gyrogonio::bridge_status_t::RUNNING);
+    CHECK(st.state == gyrogonio_lcm::bridge_status_t::RUNNING);
     CHECK(!st.thigh.timed_out);
     CHECK(!st.shank.timed_out);
     CHECK(std::abs(r.knees.back().knee_deg - 30.0) < 0.5);
@@ -276,13 +276,13 @@ TEST_CASE("bridge: one cluster silent is reported and recovered from", "[reliabi
     if (!silent) script.push_back({kCh.raw_shank, raw(u, k, cluster(40.0, -0.3)), 0});
   }
   const Result r = run_live(script, kCh);
-  CHECK(r.count(gyrogonio::knee_event_t::TIMEOUT, gyrogonio::knee_event_t::CLUSTER_SHANK) == 1);
-  CHECK(r.count(gyrogonio::knee_event_t::TIMEOUT, gyrogonio::knee_event_t::CLUSTER_THIGH) == 0);
-  CHECK(r.count(gyrogonio::knee_event_t::RESUMED, gyrogonio::knee_event_t::CLUSTER_SHANK) == 1);
-  CHECK(r.count(gyrogonio::knee_event_t::REINIT) == 1);
+  CHECK(r.count(gyrogonio_lcm::knee_event_t::TIMEOUT, gyrogonio_lcm::knee_event_t::CLUSTER_SHANK) == 1);
+  CHECK(r.count(gyrogonio_lcm::knee_event_t::TIMEOUT, gyrogonio_lcm::knee_event_t::CLUSTER_THIGH) == 0);
+  CHECK(r.count(gyrogonio_lcm::knee_event_t::RESUMED, gyrogonio_lcm::knee_event_t::CLUSTER_SHANK) == 1);
+  CHECK(r.count(gyrogonio_lcm::knee_event_t::REINIT) == 1);
   bool reported = false;
   for (const auto& st : r.statuses)
-    reported = reported || (st.state == gyrogonio::bridge_status_t::TIMEOUT && st.shank.timed_out && !st.thigh.timed_out &&
+    reported = reported || (st.state == gyrogonio_lcm::bridge_status_t::TIMEOUT && st.shank.timed_out && !st.thigh.timed_out &&
                             st.shank.last_seen_age_s >= 0.2);
   CHECK(reported);
   const auto& st = last_status(r);
@@ -290,7 +290,7 @@ TEST_CASE("bridge: one cluster silent is reported and recovered from", "[reliabi
   CHECK(st.shank.received == 350);
   CHECK(st.thigh.unpaired == 50);  // the thigh samples of the silence found no partner
   CHECK(r.knees.size() == 350);
-  CHECK(st.state == gyrogonio::bridge_status_t::RUNNING);
+  CHECK(st.state == gyrogonio_lcm::bridge_status_t::RUNNING);
   CHECK(std::abs(r.knees.back().knee_deg - 30.0) < 0.5);
 }
 
@@ -314,7 +314,7 @@ TEST_CASE("bridge: a burst at 10x the nominal rate is absorbed", "[reliability][
   CHECK(st.thigh.received == 3600);
   CHECK(st.thigh.dropped == 0);
   CHECK(st.thigh.unpaired == 0);
-  CHECK(st.state == gyrogonio::bridge_status_t::RUNNING);
+  CHECK(st.state == gyrogonio_lcm::bridge_status_t::RUNNING);
   double peak = 0;
   for (const auto& x : r.statuses) peak = std::max(peak, x.thigh.rate_hz);
   CHECK(peak > 500.0);  // the status saw the burst
@@ -335,9 +335,9 @@ TEST_CASE("bridge: malformed and wrong-type messages are counted and change noth
         switch (k % 4) {
           case 0: w.bytes(c, u, {}); break;                                   // empty
           case 1: w.bytes(c, u, std::vector<std::uint8_t>(37, 0xA5)); break;  // junk
-          case 2: w.msg(c, u, gyrogonio::knee_t{}); break;                    // another type
+          case 2: w.msg(c, u, gyrogonio_lcm::knee_t{}); break;                    // another type
           default: {                                                          // truncated
-            gyrogonio::raw_cluster_t m{};
+            gyrogonio_lcm::raw_cluster_t m{};
             std::vector<std::uint8_t> b(static_cast<std::size_t>(m.getEncodedSize()));
             m.encode(b.data(), 0, static_cast<int>(b.size()));
             b.resize(b.size() / 2);
@@ -361,7 +361,7 @@ TEST_CASE("bridge: malformed and wrong-type messages are counted and change noth
     REQUIRE(r.knees[i].utime == clean.knees[i].utime);
     REQUIRE(r.knees[i].knee_deg == clean.knees[i].knee_deg);  // bit for bit
   }
-  CHECK(last_status(r).state == gyrogonio::bridge_status_t::RUNNING);
+  CHECK(last_status(r).state == gyrogonio_lcm::bridge_status_t::RUNNING);
 }
 
 TEST_CASE("bridge: an LCM URL that cannot be opened is a usage error naming it", "[reliability][bridge]") {

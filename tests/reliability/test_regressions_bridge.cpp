@@ -93,7 +93,7 @@ TEST_CASE("regression: ClockMode::kLog runs on the wall clock, so a replayed log
       const std::int64_t u = 1'700'000'000'000'000 + k * 10'000;
       for (int c = 0; c < 2; ++c) {
         if (c == 1 && k >= 300 && k < 600) continue;  // shank silent for 3 s of log time
-        gyrogonio::raw_cluster_t m{};
+        gyrogonio_lcm::raw_cluster_t m{};
         m.utime = u;
         m.seq = k;
         m.ax_g = 1.0;
@@ -120,8 +120,8 @@ TEST_CASE("regression: ClockMode::kLog runs on the wall clock, so a replayed log
   lcm_subscribe(
       out, ch.event.c_str(),
       [](const lcm_recv_buf_t* rb, const char*, void* u) {
-        gyrogonio::knee_event_t e;
-        if (e.decode(rb->data, 0, static_cast<int>(rb->data_size)) >= 0 && e.type == gyrogonio::knee_event_t::TIMEOUT)
+        gyrogonio_lcm::knee_event_t e;
+        if (e.decode(rb->data, 0, static_cast<int>(rb->data_size)) >= 0 && e.type == gyrogonio_lcm::knee_event_t::TIMEOUT)
           ++*static_cast<int*>(u);
       },
       &timeouts);

@@ -5,7 +5,7 @@
 #include "round2_support.hpp"
 
 #if GYROGONIO_R2_HAVE_LCM
-#include <gyrogonio/raw_pair_t.hpp>
+#include <gyrogonio_lcm/raw_pair_t.hpp>
 #endif
 
 #include <catch2/catch_test_macros.hpp>
@@ -101,7 +101,7 @@ std::string pair_log(int n, std::vector<std::size_t>& offsets, int nan_at = -1) 
   const double d = M_PI / 180.0;
   std::string s;
   for (int i = 0; i < n; ++i) {
-    gyrogonio::raw_pair_t m{};
+    gyrogonio_lcm::raw_pair_t m{};
     m.utime = 1'700'000'000'000'000 + std::int64_t{10'000} * i;
     m.seq = i;
     m.thigh_ax_g = std::cos(10 * d);

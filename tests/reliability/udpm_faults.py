@@ -9,7 +9,7 @@ import sys
 import time
 
 import lcm
-from gyrogonio import bridge_status_t, knee_event_t, knee_t, raw_cluster_t
+from gyrogonio_lcm import bridge_status_t, knee_event_t, knee_t, raw_cluster_t
 
 ap = argparse.ArgumentParser()
 ap.add_argument("--lcm-url", required=True)

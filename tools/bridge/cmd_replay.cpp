@@ -9,8 +9,8 @@
 #include "io/errors.hpp"
 #include "io/trial.hpp"
 
-#include <gyrogonio/raw_cluster_t.hpp>
-#include <gyrogonio/raw_pair_t.hpp>
+#include <gyrogonio_lcm/raw_cluster_t.hpp>
+#include <gyrogonio_lcm/raw_pair_t.hpp>
 
 #include <fmt/core.h>
 
@@ -101,8 +101,8 @@ void run_replay(const ReplayOptions& o) {
                                                     std::chrono::duration<double>(1.0 / o.max_rate_hz))
                                               : clock::duration::zero();
   std::array<std::uint8_t, 512> buf{};
-  gyrogonio::raw_cluster_t cm{};
-  gyrogonio::raw_pair_t pm{};
+  gyrogonio_lcm::raw_cluster_t cm{};
+  gyrogonio_lcm::raw_pair_t pm{};
   std::size_t published = 0;
   for (std::size_t i = 0; i < t.size(); ++i) {
     if (stop.requested()) break;

@@ -7,11 +7,11 @@
 #include "bridge/bridge_core.hpp"
 #include "bridge/channels.hpp"
 
-#include <gyrogonio/bridge_status_t.hpp>
-#include <gyrogonio/knee_event_t.hpp>
-#include <gyrogonio/knee_t.hpp>
-#include <gyrogonio/raw_cluster_t.hpp>
-#include <gyrogonio/raw_pair_t.hpp>
+#include <gyrogonio_lcm/bridge_status_t.hpp>
+#include <gyrogonio_lcm/knee_event_t.hpp>
+#include <gyrogonio_lcm/knee_t.hpp>
+#include <gyrogonio_lcm/raw_cluster_t.hpp>
+#include <gyrogonio_lcm/raw_pair_t.hpp>
 #include <lcm/lcm.h>
 
 #include <array>
@@ -170,7 +170,7 @@ class LcmBridge {
     event_.value = e.value;
     send(ch_.event, event_);
   }
-  static void fill(gyrogonio::cluster_health_t& m, const ClusterHealth& h) noexcept {
+  static void fill(gyrogonio_lcm::cluster_health_t& m, const ClusterHealth& h) noexcept {
     m.utime = h.utime_us;
     m.rate_hz = h.rate_hz;
     m.last_seen_age_s = h.last_seen_age_s;
@@ -204,11 +204,11 @@ class LcmBridge {
   std::int64_t log_now_us_{0};
   bool log_started_{false};
   TransportCounters counters_{};
-  gyrogonio::raw_cluster_t cluster_msg_{};
-  gyrogonio::raw_pair_t pair_msg_{};
-  gyrogonio::knee_t knee_{};
-  gyrogonio::knee_event_t event_{};
-  gyrogonio::bridge_status_t status_{};
+  gyrogonio_lcm::raw_cluster_t cluster_msg_{};
+  gyrogonio_lcm::raw_pair_t pair_msg_{};
+  gyrogonio_lcm::knee_t knee_{};
+  gyrogonio_lcm::knee_event_t event_{};
+  gyrogonio_lcm::bridge_status_t status_{};
   std::array<std::uint8_t, 2048> buf_{};
 };
 

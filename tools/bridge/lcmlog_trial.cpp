@@ -13,8 +13,8 @@
 #include "io/trial.hpp"
 
 #include <gyrogonio/knee.hpp>
-#include <gyrogonio/raw_cluster_t.hpp>
-#include <gyrogonio/raw_pair_t.hpp>
+#include <gyrogonio_lcm/raw_cluster_t.hpp>
+#include <gyrogonio_lcm/raw_pair_t.hpp>
 
 #include <fmt/format.h>
 
@@ -95,8 +95,8 @@ io::Trial load_lcmlog_trial(const std::string& path, const io::TrialOptions& opt
   io::LcmLogDamage pass1_damage;
   {
     io::LcmLogReader log(path);
-    gyrogonio::raw_cluster_t cm{};
-    gyrogonio::raw_pair_t pm{};
+    gyrogonio_lcm::raw_cluster_t cm{};
+    gyrogonio_lcm::raw_pair_t pm{};
     while (log.next(ev)) {
       std::string_view p;
       const int n = static_cast<int>(ev.data.size());
@@ -133,8 +133,8 @@ io::Trial load_lcmlog_trial(const std::string& path, const io::TrialOptions& opt
   std::uint64_t current = 0;
   BridgeCore<PairRecorder> core(PairRecorder{&trial, &offsets, &current}, bp);
   NullSink sink;
-  gyrogonio::raw_cluster_t cm{};
-  gyrogonio::raw_pair_t pm{};
+  gyrogonio_lcm::raw_cluster_t cm{};
+  gyrogonio_lcm::raw_pair_t pm{};
   io::LcmLogReader log(path);
   std::size_t malformed = 0;
   std::uint64_t first_malformed = 0;
