@@ -39,6 +39,13 @@ if(TARGET gyrogonio AND EXISTS ${_lcm_trial})
                            ENVIRONMENT "PYTHONPATH=${GYROGONIO_LCM_GEN_DIR};LCM_DEFAULT_URL=memq://" TIMEOUT 60)
     endforeach()
   endforeach()
+  # Offline equals live: a session logged off memq:// (restart, malformed messages) through
+  # `gyrogonio estimate session.lcmlog` gives the live bridge's KNEE messages.
+  gyrogonio_add_test(test_offline_live test_offline_live.cpp)
+  target_link_libraries(test_offline_live PRIVATE gyrogonio_bridge)
+  target_compile_options(test_offline_live PRIVATE ${GYROGONIO_LCM_COMPILE_OPTIONS})
+  target_compile_definitions(test_offline_live PRIVATE GYROGONIO_EXE="$<TARGET_FILE:gyrogonio>")
+  add_dependencies(test_offline_live gyrogonio)
   # Real bus (udpm) inside a private network namespace; SKIPPED (77) where none can be made.
   add_test(NAME lcm_udpm_netns
            COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/udpm_netns.sh $<TARGET_FILE:gyrogonio> ${GYROGONIO_LCM_PYTHON}

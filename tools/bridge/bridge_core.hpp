@@ -415,7 +415,8 @@ class BridgeCore {
       need_reinit_ = false;
       est_.reset();
       ++reinits_;
-      origin_set_ = false;
+      // The time origin is kept: one run's estimates stay on one time base, so `estimate` on the
+      // run's log (which restarts the estimator at the same pair) sees the same t_s, bit for bit.
       sink.event(Event{th.utime_us, EventType::kReinit, EventCluster::kBoth, 0.0});
     }
     if (!origin_set_) {

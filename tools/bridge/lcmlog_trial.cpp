@@ -6,7 +6,9 @@
 // Reads raw_cluster_t on <P>_RAW_THIGH / <P>_RAW_SHANK and raw_pair_t on <P>_RAW for a single
 // prefix <P> (found in the log; several prefixes are an error). t_s counts from the whole second
 // at or before the first paired utime. The samples are already in cluster axes, g and deg/s:
-// --axes and tilt offsets apply; unit, column-map and calibration options do not.
+// --axes and tilt offsets apply; unit, column-map and calibration options do not. As in the live
+// bridge, undecodable raw messages are skipped and counted, and a cluster that times out (by the
+// logged receive times) and resumes restarts the estimator (io::Trial::restarts).
 #include "bridge/bridge_core.hpp"
 #include "io/errors.hpp"
 #include "io/lcmlog.hpp"
@@ -32,19 +34,23 @@ namespace {
 
 constexpr double kRadPerDeg = 0.017453292519943295;
 
-/// Not an estimator: records each pair BridgeCore forms, in order.
+/// Not an estimator: records each pair BridgeCore forms, in order, and where BridgeCore restarted
+/// the estimator (a cluster that timed out and resumed: the live bridge's REINIT).
 struct PairRecorder {
   io::Trial* trial;
   std::vector<std::uint64_t>* offsets;
   const std::uint64_t* current;
+  bool restart_pending{false};
   KneeOutput<double> update(double t_s, const ClusterSample<double>& th, const ClusterSample<double>& sh) {
+    if (restart_pending) trial->restarts.push_back(trial->t_s.size());
+    restart_pending = false;
     offsets->push_back(*current);
     trial->t_s.push_back(t_s);
     trial->thigh.push_back(th);
     trial->shank.push_back(sh);
     return {};
   }
-  void reset() noexcept {}
+  void reset() noexcept { restart_pending = true; }
 };
 
 struct NullSink {
@@ -140,6 +146,11 @@ io::Trial load_lcmlog_trial(const std::string& path, const io::TrialOptions& opt
   std::uint64_t first_malformed = 0;
   while (log.next(ev)) {
     current = ev.offset;
+    // The live bridge's clock: the event's timestamp is the host receive time lcm-logger recorded,
+    // and the bridge checks its timeouts at least every 100 ms of it; checking them at every event,
+    // before it is handled, times out the same silences (all but those within 100 ms of
+    // --timeout-s), so a publisher restart after a silence restarts the estimator here too.
+    core.poll(ev.timestamp, sink);
     const int n = static_cast<int>(ev.data.size());
     if (ev.channel == ch_thigh || ev.channel == ch_shank) {
       if (cm.decode(ev.data.data(), 0, n) < 0) {
@@ -157,12 +168,23 @@ io::Trial load_lcmlog_trial(const std::string& path, const io::TrialOptions& opt
                    {pm.shank_ax_g, pm.shank_ay_g, pm.shank_gz_dps}, ev.timestamp, sink);
     }
   }
-  if (malformed > 0)
-    throw io::InputError(path, 1, 1, fmt::format("byte {}: {} raw message(s) did not decode (wrong type on the channel?), "
-                                                 "first here", first_malformed, malformed));
-  if (trial.t_s.empty()) throw io::InputError(path, 1, 1, "no thigh/shank pairs in the log");
+  if (trial.t_s.empty())
+    throw io::InputError(path, 1, 1, malformed == 0 ? std::string("no thigh/shank pairs in the log")
+                                                    : fmt::format("no thigh/shank pairs in the log; {} raw message(s) did "
+                                                                  "not decode, the first at byte {}", malformed,
+                                                                  first_malformed));
 
   auto& st = trial.stats;
+  // As the bridge does: a raw message that does not decode as its channel's type is skipped and
+  // counted (the bridge's STATUS.malformed).
+  if (malformed > 0)
+    st.notes.push_back(fmt::format("{}: {} raw message(s) did not decode as their channel's type (wrong type on the "
+                                   "channel?), first here: skipped, as the bridge skips them",
+                                   where(path, first_malformed), malformed));
+  if (!trial.restarts.empty())
+    st.notes.push_back(fmt::format("{}: {} publisher restart(s) after a silence of --timeout-s (0.5 s of receive time): "
+                                   "the estimator restarts there, as the live bridge re-initialises (REINIT), first at "
+                                   "t_s = {}", path, trial.restarts.size(), trial.t_s[trial.restarts.front()]));
   const io::LcmLogDamage& dmg = log.damage();
   if (dmg.regions > 0) {
     st.notes.push_back(fmt::format(

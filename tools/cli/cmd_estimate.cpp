@@ -8,6 +8,7 @@
 
 #include <fmt/format.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdint>
 #include <limits>
@@ -96,6 +97,7 @@ void run_estimate(const EstimateOptions& o) {
     r.t_s = loaded->t_s[loaded_i];
     r.thigh = loaded->thigh[loaded_i];
     r.shank = loaded->shank[loaded_i];
+    r.restart = std::binary_search(loaded->restarts.begin(), loaded->restarts.end(), loaded_i);
     ++loaded_i;
     return true;
   };
@@ -149,6 +151,7 @@ void run_estimate(const EstimateOptions& o) {
       "thigh_null_dps,shank_null_dps,flags\n";
   buf.append(header.data(), header.data() + header.size());
   auto emit = [&](const io::TrialRow& r) {
+    if (r.restart) est.reset();  // where the live bridge re-initialised (an .lcmlog's publisher restart)
     const KneeOutput<double> k = est.update(r.t_s, r.thigh, r.shank);
     seen_flags |= k.flags;
     write_row(buf, conv, k);

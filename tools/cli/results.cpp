@@ -44,7 +44,12 @@ Series run_method(const io::Trial& t, Method m, const KneeParams& p, double rate
   s.knee_deg.resize(n);
   s.knee_vel_dps.resize(n);
   s.flags.resize(n);
+  auto restart = t.restarts.begin();
   for (std::size_t i = 0; i < n; ++i) {
+    if (restart != t.restarts.end() && *restart == i) {  // the live bridge's REINIT (an .lcmlog)
+      est.reset();
+      ++restart;
+    }
     const auto o = est.update(t.t_s[i], t.thigh[i], t.shank[i]);
     s.knee_deg[i] = o.knee_deg;
     s.knee_vel_dps[i] = o.knee_vel_dps;
@@ -245,6 +250,8 @@ void evaluate_trials(std::span<const io::Trial> trials, const EvalSettings& s, s
     if (batch_lanes_support(m)) {
       run_lanes(ev, m, series, stats);
       for (std::size_t i = 0; i < trials.size(); ++i) {
+        // The lanes know no restarts: a trial with some (an .lcmlog's REINIT) runs on the scalar path.
+        if (ev[i] && !trials[i].restarts.empty()) guarded(i, [&] { series[i] = run_scalar(*ev[i], m, s); });
         if (ev[i]) add_method_row(*ev[i], m, series[i]);
       }
     } else {

@@ -87,6 +87,7 @@ struct TrialRow {
   double true_knee_vel_dps{std::numeric_limits<double>::quiet_NaN()};
   double true_thigh_tilt_deg{std::numeric_limits<double>::quiet_NaN()};
   double true_shank_tilt_deg{std::numeric_limits<double>::quiet_NaN()};
+  bool restart{false};  ///< the estimator restarts at this row (Trial::restarts)
 };
 
 /// Row-by-row reader of a CSV trial; memory does not grow with the file.
@@ -125,6 +126,9 @@ struct Trial {
   std::vector<double> fes;                 ///< empty when absent; 0/1 per sample
   std::vector<double> true_knee_deg, true_knee_vel_dps, true_thigh_tilt_deg, true_shank_tilt_deg;  ///< empty when absent
   std::optional<double> thigh_previous_null_dps, shank_previous_null_dps;  ///< from `<stem>.nulls.csv`
+  /// Rows, ascending, at which the estimator restarts (reset() before the row's update): an .lcmlog's
+  /// publisher restart after a timeout, where the live bridge re-initialises (REINIT). Empty for a CSV.
+  std::vector<std::size_t> restarts;
   InputStats stats;
 
   std::size_t size() const noexcept { return t_s.size(); }

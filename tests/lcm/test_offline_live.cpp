@@ -1,0 +1,215 @@
+// SPDX-License-Identifier: MIT
+// Offline equals live (issue 17, item 4): a session recorded off a live memq:// bus as lcm-logger
+// records it (every raw message with its host receive time), with a publisher restart after a
+// silence longer than --timeout-s and undecodable messages on the raw channels, gives through
+// `gyrogonio estimate session.lcmlog` the KNEE messages the live bridge published, sample for sample.
+#include "bridge/lcm_bridge.hpp"
+#include "bridge/lcm_url.hpp"
+
+#include <gyrogonio/methods.hpp>
+#include <lcm/eventlog.h>
+
+#include <catch2/catch_test_macros.hpp>
+
+#include <cmath>
+#include <cstdint>
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <string>
+#include <vector>
+
+using namespace gyrogonio;
+using namespace gyrogonio::bridge;
+namespace fs = std::filesystem;
+
+namespace {
+
+constexpr std::int64_t kT0 = 1'700'000'000'000'000;  // a whole second, µs
+constexpr std::int64_t kPeriod = 10'000;             // 100 Hz
+
+/// A leg still for 1 s, then swinging, with gyro offsets on both clusters.
+std::pair<ClusterSample<double>, ClusterSample<double>> motion(std::int64_t k) {
+  const double t = static_cast<double>(k) / 100.0;
+  const double moving = t > 1.0 ? 1.0 : 0.0;
+  const double w = 2.0 * M_PI * 0.8;
+  const double th = 10.0 + moving * 20.0 * std::sin(w * (t - 1.0));
+  const double sh = th + 30.0 + moving * 25.0 * std::sin(w * (t - 1.0) - 0.7);
+  const double dth = moving * 20.0 * w * std::cos(w * (t - 1.0));
+  const double dsh = dth + moving * 25.0 * w * std::cos(w * (t - 1.0) - 0.7);
+  auto cl = [](double tilt_deg, double rate_dps, double offset) {
+    const double r = tilt_deg * M_PI / 180.0;
+    return ClusterSample<double>{std::cos(r), -std::sin(r), rate_dps + offset};
+  };
+  return {cl(th, dth, 0.7), cl(sh, dsh, -0.4)};
+}
+
+/// What lcm-logger does: every message on the subscribed channels, stamped with its receive time.
+struct Logger {
+  lcm_eventlog_t* log;
+  std::int64_t n{0};
+  static void on(const lcm_recv_buf_t* rb, const char* channel, void* u) {
+    auto* self = static_cast<Logger*>(u);
+    lcm_eventlog_event_t e{};
+    e.eventnum = self->n++;
+    e.timestamp = rb->recv_utime;
+    e.channellen = static_cast<std::int32_t>(std::char_traits<char>::length(channel));
+    e.datalen = static_cast<std::int32_t>(rb->data_size);
+    e.channel = const_cast<char*>(channel);
+    e.data = rb->data;
+    lcm_eventlog_write_event(self->log, &e);
+  }
+};
+
+std::vector<std::string> split(const std::string& line) {
+  std::vector<std::string> f;
+  std::stringstream ss(line);
+  std::string x;
+  while (std::getline(ss, x, ',')) f.push_back(x);
+  return f;
+}
+
+}  // namespace
+
+TEST_CASE("estimate on a recorded session equals the live bridge, restart and malformed messages included",
+          "[lcm][offline-live]") {
+  const fs::path dir = fs::path(GYROGONIO_BINARY_DIR) / "offline-live";
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  const fs::path log_path = dir / "session.lcmlog";
+  const Channels ch = Channels::from_prefix("OFFLIVE");
+
+  std::vector<gyrogonio_lcm::knee_t> knees;
+  std::vector<gyrogonio_lcm::knee_event_t> events;
+  std::vector<std::pair<std::int64_t, std::int64_t>> published;  // (k, seq) of each raw pair
+  std::int64_t malformed_live = 0;
+  {
+    LcmHandle bus("memq://");
+    Logger logger{lcm_eventlog_create(log_path.c_str(), "w")};
+    REQUIRE(logger.log != nullptr);
+    auto* ls = lcm_subscribe(bus.get(), "OFFLIVE_RAW.*", &Logger::on, &logger);
+    lcm_subscription_set_queue_capacity(ls, 100000);
+    auto* ks = lcm_subscribe(
+        bus.get(), ch.knee.c_str(),
+        [](const lcm_recv_buf_t* rb, const char*, void* u) {
+          gyrogonio_lcm::knee_t k;
+          if (k.decode(rb->data, 0, static_cast<int>(rb->data_size)) >= 0)
+            static_cast<std::vector<gyrogonio_lcm::knee_t>*>(u)->push_back(k);
+        },
+        &knees);
+    lcm_subscription_set_queue_capacity(ks, 100000);
+    auto* es = lcm_subscribe(
+        bus.get(), ch.event.c_str(),
+        [](const lcm_recv_buf_t* rb, const char*, void* u) {
+          gyrogonio_lcm::knee_event_t e;
+          if (e.decode(rb->data, 0, static_cast<int>(rb->data_size)) >= 0)
+            static_cast<std::vector<gyrogonio_lcm::knee_event_t>*>(u)->push_back(e);
+        },
+        &events);
+    lcm_subscription_set_queue_capacity(es, 100000);
+    // The bridge's defaults (timeout 0.5 s of host time), as `estimate` assumes them.
+    LcmBridge<AnyKneeEstimator<double>> bridge(bus.get(), bus.get(), ch, "F",
+                                               AnyKneeEstimator<double>(Method::F, KneeParams{}, 100.0),
+                                               BridgeParams{}, ClockMode::kWall);
+    auto drain = [&] {
+      while (bridge.step(0) > 0) {
+      }
+    };
+    auto publish = [&](const std::string& channel, const std::vector<std::uint8_t>& b) {
+      REQUIRE(lcm_publish(bus.get(), channel.c_str(), b.data(), static_cast<unsigned>(b.size())) == 0);
+      drain();
+    };
+    auto cluster_msg = [](std::int64_t k, std::int64_t seq, const ClusterSample<double>& s) {
+      gyrogonio_lcm::raw_cluster_t m{};
+      m.utime = kT0 + k * kPeriod;
+      m.seq = seq;
+      m.ax_g = s.ax_g;
+      m.ay_g = s.ay_g;
+      m.gz_dps = s.gz_dps;
+      std::vector<std::uint8_t> b(static_cast<std::size_t>(m.getEncodedSize()));
+      m.encode(b.data(), 0, static_cast<int>(b.size()));
+      return b;
+    };
+    auto pair = [&](std::int64_t k, std::int64_t seq) {
+      const auto [th, sh] = motion(k);
+      publish(ch.raw_thigh, cluster_msg(k, seq, th));
+      publish(ch.raw_shank, cluster_msg(k, seq, sh));
+      published.emplace_back(k, seq);
+    };
+    for (std::int64_t k = 0; k < 300; ++k) {
+      pair(k, 1000 + k);
+      if (k == 150) publish(ch.raw_thigh, {0xde, 0xad, 0xbe, 0xef, 0x01});  // garbage on a raw channel
+    }
+    {
+      gyrogonio_lcm::raw_pair_t wrong{};  // the wrong type on a cluster channel
+      std::vector<std::uint8_t> b(static_cast<std::size_t>(wrong.getEncodedSize()));
+      wrong.encode(b.data(), 0, static_cast<int>(b.size()));
+      publish(ch.raw_shank, b);
+    }
+    // The publisher stops for 0.8 s of host time (> the 0.5 s timeout) and restarts its counter.
+    const std::int64_t until = wall_utime_us() + 800'000;
+    while (wall_utime_us() < until) bridge.step(20);
+    for (std::int64_t k = 380; k < 700; ++k) {
+      pair(k, k - 380);
+      if (k == 500) publish(ch.raw_thigh, {0x00, 0x01});
+    }
+    drain();
+    malformed_live = bridge.counters().malformed;
+    lcm_unsubscribe(bus.get(), ls);
+    lcm_eventlog_destroy(logger.log);
+  }
+  int reinits = 0;
+  for (const auto& e : events) reinits += e.type == gyrogonio_lcm::knee_event_t::REINIT;
+  REQUIRE(reinits == 1);
+  REQUIRE(malformed_live == 3);
+  REQUIRE(knees.size() == published.size());
+
+  const fs::path out = dir / "offline.csv", err = dir / "stderr.txt";
+  const std::string cmd = std::string("'") + GYROGONIO_EXE + "' estimate '" + log_path.string() +
+                          "' -m F --sample-rate-hz 100 -o '" + out.string() + "' 2> '" + err.string() + "'";
+  REQUIRE(std::system(cmd.c_str()) == 0);
+  std::ifstream es(err);
+  const std::string warnings((std::istreambuf_iterator<char>(es)), std::istreambuf_iterator<char>());
+  INFO(warnings);
+  CHECK(warnings.find("3 raw message(s) did not decode") != std::string::npos);
+  CHECK(warnings.find("1 publisher restart(s)") != std::string::npos);
+
+  std::ifstream in(out);
+  std::string line;
+  REQUIRE(std::getline(in, line));
+  REQUIRE(line.starts_with("t_s,knee_deg,knee_vel_dps,thigh_tilt_deg,shank_tilt_deg"));
+  const std::int64_t origin = knees.front().utime - knees.front().utime % 1'000'000;
+  std::size_t i = 0, restart_row = 0;
+  double worst = 0.0;
+  while (std::getline(in, line)) {
+    REQUIRE(i < knees.size());
+    const auto f = split(line);
+    REQUIRE(f.size() == 10);
+    const auto& k = knees[i];
+    CHECK(std::abs(std::stod(f[0]) - static_cast<double>(k.utime - origin) / 1e6) < 1e-9);
+    const double live[8] = {k.knee_deg, k.knee_vel_dps, k.thigh_tilt_deg, k.shank_tilt_deg,
+                            k.thigh_rate_dps, k.shank_rate_dps, k.thigh_null_dps, k.shank_null_dps};
+    for (int c = 0; c < 8; ++c) worst = std::max(worst, std::abs(std::stod(f[static_cast<std::size_t>(c) + 1]) - live[c]));
+    CHECK(std::stoll(f[9]) == k.flags);
+    if (k.utime == kT0 + 380 * kPeriod) restart_row = i;
+    ++i;
+  }
+  CHECK(i == knees.size());
+  // Every value as `estimate` prints it (6 decimals) from the same double.
+  CHECK(worst <= 5e-7);
+  // The restart matters here: the live bridge re-initialised (initialising again at the restart), and
+  // the library run straight through, as `estimate` treated the restart before, differs by degrees.
+  REQUIRE(restart_row == 300);
+  CHECK((knees[restart_row].flags & kInitialising) != 0);
+  AnyKneeEstimator<double> straight(Method::F, KneeParams{}, 100.0);
+  double differs = 0.0;
+  for (std::size_t j = 0; j < published.size(); ++j) {
+    const auto [th, sh] = motion(published[j].first);
+    const auto o = straight.update(static_cast<double>(published[j].first * kPeriod) / 1e6, th, sh);
+    differs = std::max(differs, std::abs(o.knee_deg - knees[j].knee_deg));
+  }
+  CHECK(differs > 1.0);
+  fs::remove_all(dir);
+}
