@@ -46,6 +46,12 @@ if(TARGET gyrogonio AND EXISTS ${_lcm_trial})
   target_compile_options(test_offline_live PRIVATE ${GYROGONIO_LCM_COMPILE_OPTIONS})
   target_compile_definitions(test_offline_live PRIVATE GYROGONIO_EXE="$<TARGET_FILE:gyrogonio>")
   add_dependencies(test_offline_live gyrogonio)
+  # The bridge's diagnostics on file:// logs: rate warning, --sample-rate-hz 0, per-period counters,
+  # re-synchronisation, a wrong --prefix (exit 3), --help's methods, estimate's input options.
+  add_test(NAME lcm_bridge_diagnostics
+           COMMAND ${GYROGONIO_LCM_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/diagnostics.py $<TARGET_FILE:gyrogonio>
+                   ${CMAKE_CURRENT_BINARY_DIR}/diagnostics)
+  set_tests_properties(lcm_bridge_diagnostics PROPERTIES ENVIRONMENT "PYTHONPATH=${GYROGONIO_LCM_GEN_DIR}" TIMEOUT 120)
   # Real bus (udpm) inside a private network namespace; SKIPPED (77) where none can be made.
   add_test(NAME lcm_udpm_netns
            COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/udpm_netns.sh $<TARGET_FILE:gyrogonio> ${GYROGONIO_LCM_PYTHON}

@@ -11,6 +11,7 @@
 #include <algorithm>
 
 #include <cstdint>
+#include <cmath>
 #include <vector>
 
 using namespace gyrogonio;
@@ -327,4 +328,64 @@ TEST_CASE("BridgeParams rejects bad values naming them", "[bridge]") {
   p = BridgeParams{};
   p.rate_hz = -1;
   REQUIRE_THROWS_AS(p.validate(), std::invalid_argument);
+}
+
+TEST_CASE("BridgeCore: a sequence jump the time cannot hold is a re-synchronisation, not drops", "[bridge][diag]") {
+  // Rule: more than 2 × (sample periods elapsed) + 16 skipped numbers is implausible.
+  auto run = [](std::int64_t jump) {
+    Core core(EchoEstimator{}, params());
+    Recorder r;
+    for (int k = 0; k < 10; ++k) core.on_sample(Cluster::kThigh, sample(k), 0, r);
+    RawSample s = sample(20);  // 10 periods later, seq 9 + 1 + jump
+    s.seq = 10 + jump;
+    core.on_sample(Cluster::kThigh, s, 0, r);
+    return core.health(Cluster::kThigh);
+  };
+  SECTION("36 skipped over 11 periods: plausible (2 x 11 + 16 = 38), drops") {
+    const auto h = run(36);
+    CHECK(h.dropped == 36);
+    CHECK(h.resyncs == 0);
+  }
+  SECTION("39 skipped over 11 periods: a re-synchronisation") {
+    const auto h = run(39);
+    CHECK(h.dropped == 0);
+    CHECK(h.resyncs == 1);
+  }
+  SECTION("10^15 skipped: one re-synchronisation") {
+    const auto h = run(1'000'000'000'000'000);
+    CHECK(h.dropped == 0);
+    CHECK(h.resyncs == 1);
+  }
+}
+
+TEST_CASE("BridgeCore: per-period counters and the rate warning", "[bridge][diag]") {
+  BridgeParams p = params();
+  p.status_period_s = 1.0;
+  Core core(EchoEstimator{}, p);
+  Recorder r;
+  // 3 s at 100 Hz, samples 120..124 lost; host time = sample time. Then 2 s at 200 Hz (twice nominal).
+  std::int64_t k = 0;
+  auto both = [&](std::int64_t u, std::int64_t seq) {
+    core.on_sample(Cluster::kThigh, RawSample{u, seq, {1, 0, 0}}, u, r);
+    core.on_sample(Cluster::kShank, RawSample{u, seq, {1, 0, 0}}, u, r);
+    core.poll(u, r);
+  };
+  for (; k < 300; ++k)
+    if (k < 120 || k >= 125) both(kT0 + k * kPeriod, k);
+  for (std::int64_t j = 0; j < 400; ++j) both(kT0 + 300 * kPeriod + j * kPeriod / 2, 300 + j);
+  REQUIRE(r.statuses.size() >= 4);
+  std::int64_t drops = 0, received = 0;
+  for (const auto& st : r.statuses) {
+    drops += st.thigh.dropped_period;
+    received += st.thigh.received_period;
+    CHECK(st.nominal_rate_hz == 100.0);
+  }
+  CHECK(drops == 5);
+  CHECK(received == r.statuses.back().thigh.received);
+  CHECK(r.statuses[1].thigh.dropped_period == 5);  // the second second: samples 100..199
+  CHECK(r.statuses[0].thigh.dropped_period == 0);
+  CHECK(!r.statuses[1].rate_warning);              // 95 Hz: within 10 %
+  CHECK(r.statuses[3].rate_warning);               // 200 Hz
+  CHECK(r.statuses[3].thigh.rate_off);
+  CHECK(std::abs(r.statuses[3].thigh.rate_hz - 200.0) < 1.0);
 }

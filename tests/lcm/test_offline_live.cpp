@@ -7,16 +7,19 @@
 #include "bridge/lcm_url.hpp"
 
 #include <gyrogonio/methods.hpp>
+#include <gyrogonio_lcm/knee2_t.hpp>
 #include <lcm/eventlog.h>
 
 #include <catch2/catch_test_macros.hpp>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdint>
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <map>
 #include <sstream>
 #include <string>
 #include <vector>
@@ -50,6 +53,7 @@ std::pair<ClusterSample<double>, ClusterSample<double>> motion(std::int64_t k) {
 struct Logger {
   lcm_eventlog_t* log;
   std::int64_t n{0};
+  std::map<std::pair<std::string, std::int64_t>, std::int64_t> recv;  ///< (channel, utime) -> receive time
   static void on(const lcm_recv_buf_t* rb, const char* channel, void* u) {
     auto* self = static_cast<Logger*>(u);
     lcm_eventlog_event_t e{};
@@ -60,6 +64,8 @@ struct Logger {
     e.channel = const_cast<char*>(channel);
     e.data = rb->data;
     lcm_eventlog_write_event(self->log, &e);
+    gyrogonio_lcm::raw_cluster_t m;
+    if (m.decode(rb->data, 0, static_cast<int>(rb->data_size)) >= 0) self->recv[{channel, m.utime}] = rb->recv_utime;
   }
 };
 
@@ -82,12 +88,14 @@ TEST_CASE("estimate on a recorded session equals the live bridge, restart and ma
   const Channels ch = Channels::from_prefix("OFFLIVE");
 
   std::vector<gyrogonio_lcm::knee_t> knees;
+  std::vector<gyrogonio_lcm::knee2_t> knees2;
+  std::map<std::pair<std::string, std::int64_t>, std::int64_t> recv;
   std::vector<gyrogonio_lcm::knee_event_t> events;
   std::vector<std::pair<std::int64_t, std::int64_t>> published;  // (k, seq) of each raw pair
   std::int64_t malformed_live = 0;
   {
     LcmHandle bus("memq://");
-    Logger logger{lcm_eventlog_create(log_path.c_str(), "w")};
+    Logger logger{lcm_eventlog_create(log_path.c_str(), "w"), 0, {}};
     REQUIRE(logger.log != nullptr);
     auto* ls = lcm_subscribe(bus.get(), "OFFLIVE_RAW.*", &Logger::on, &logger);
     lcm_subscription_set_queue_capacity(ls, 100000);
@@ -100,6 +108,15 @@ TEST_CASE("estimate on a recorded session equals the live bridge, restart and ma
         },
         &knees);
     lcm_subscription_set_queue_capacity(ks, 100000);
+    auto* k2 = lcm_subscribe(
+        bus.get(), ch.knee2.c_str(),
+        [](const lcm_recv_buf_t* rb, const char*, void* u) {
+          gyrogonio_lcm::knee2_t k;
+          if (k.decode(rb->data, 0, static_cast<int>(rb->data_size)) >= 0)
+            static_cast<std::vector<gyrogonio_lcm::knee2_t>*>(u)->push_back(k);
+        },
+        &knees2);
+    lcm_subscription_set_queue_capacity(k2, 100000);
     auto* es = lcm_subscribe(
         bus.get(), ch.event.c_str(),
         [](const lcm_recv_buf_t* rb, const char*, void* u) {
@@ -158,6 +175,7 @@ TEST_CASE("estimate on a recorded session equals the live bridge, restart and ma
     drain();
     malformed_live = bridge.counters().malformed;
     lcm_unsubscribe(bus.get(), ls);
+    recv = logger.recv;
     lcm_eventlog_destroy(logger.log);
   }
   int reinits = 0;
@@ -211,5 +229,20 @@ TEST_CASE("estimate on a recorded session equals the live bridge, restart and ma
     differs = std::max(differs, std::abs(o.knee_deg - knees[j].knee_deg));
   }
   CHECK(differs > 1.0);
+
+  // KNEE2 (issue 17, item 6): beside every KNEE, with the host receive times of its raw pair (the
+  // ones lcm-logger recorded) and a publish time not before them.
+  REQUIRE(knees2.size() == knees.size());
+  for (std::size_t j = 0; j < knees.size(); ++j) {
+    const auto& a = knees[j];
+    const auto& b = knees2[j];
+    CHECK(b.seq == a.seq);
+    CHECK(b.utime == a.utime);
+    CHECK(b.knee_deg == a.knee_deg);
+    CHECK(b.flags == a.flags);
+    CHECK(b.thigh_recv_utime == recv.at({ch.raw_thigh, a.utime}));
+    CHECK(b.shank_recv_utime == recv.at({ch.raw_shank, a.utime}));
+    CHECK(b.publish_utime >= std::max(b.thigh_recv_utime, b.shank_recv_utime));
+  }
   fs::remove_all(dir);
 }

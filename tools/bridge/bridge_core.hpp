@@ -8,7 +8,9 @@
 ///
 /// Handling rules (documented in docs/lcm.md, "Bridge rules"):
 ///  - seq: a 64-wide window behind the newest seq of each stream. A jump forward counts the
-///    skipped numbers as `dropped`; a seq already in the window is a `duplicate` (discarded); an
+///    skipped numbers as `dropped`, unless it skips more numbers than the time since the newest
+///    sample allows (more than 2 × the sample periods elapsed + 16): that is a re-synchronisation of
+///    the sender's counter (`resyncs`), not a loss; a seq already in the window is a `duplicate` (discarded); an
 ///    older seq not yet seen fills its gap (dropped − 1) and is then paired if still in time
 ///    (`reordered`) or discarded (`late`); a seq older than the window with a newer utime is a
 ///    sensor restart (the window restarts, nothing counted).
@@ -43,6 +45,7 @@ struct RawSample {
   std::int64_t utime_us{};  ///< sensor time stamp, µs
   std::int64_t seq{};       ///< per-stream sequence number
   ClusterSample<double> sample{};
+  std::int64_t recv_us{};   ///< host receive time (set by BridgeCore from on_sample's now_us)
 };
 
 /// Values match knee_event_t's constants.
@@ -69,7 +72,15 @@ struct ClusterHealth {
   double last_seen_age_s{-1.0};    ///< host time since the last message (-1: never)
   bool timed_out{false};
   std::int64_t received{0}, dropped{0}, duplicates{0}, reordered{0}, late{0}, unpaired{0};
+  std::int64_t resyncs{0};         ///< implausible sequence jumps (not counted as drops)
+  /// The same counts over the last status period (set in each Status).
+  std::int64_t received_period{0}, dropped_period{0}, resyncs_period{0};
+  bool rate_off{false};            ///< rate_hz differs from the nominal rate by more than kRateTolerance
 };
+
+/// A cluster whose measured rate differs from the nominal one by more than this fraction is
+/// reported (Status::rate_warning): the estimator's windows are sized for the nominal rate.
+inline constexpr double kRateTolerance = 0.10;
 
 struct Status {
   std::int64_t utime_us{};  ///< host time of the report
@@ -78,11 +89,14 @@ struct Status {
   std::int64_t estimates{0};
   std::int64_t reinits{0};
   ClusterHealth thigh{}, shank{};
+  double nominal_rate_hz{0.0};  ///< BridgeParams::rate_hz
+  bool rate_warning{false};     ///< thigh.rate_off || shank.rate_off
 };
 
 /// One estimate as the transport publishes it (knee_t without the method name).
 struct Estimate {
   std::int64_t utime_us{};
+  std::int64_t thigh_recv_us{}, shank_recv_us{};  ///< host receive times of the pair's samples
   std::int64_t seq{};
   double knee_deg{}, knee_vel_dps{};
   double thigh_tilt_deg{}, thigh_rate_dps{}, shank_tilt_deg{}, shank_rate_dps{};
@@ -232,8 +246,8 @@ class BridgeCore {
   template <class Sink>
   void on_pair(std::int64_t utime_us, std::int64_t seq, const ClusterSample<double>& thigh,
                const ClusterSample<double>& shank, std::int64_t now_us, Sink& sink) noexcept {
-    accept(Cluster::kThigh, RawSample{utime_us, seq, thigh}, now_us, sink);
-    accept(Cluster::kShank, RawSample{utime_us, seq, shank}, now_us, sink);
+    accept(Cluster::kThigh, RawSample{utime_us, seq, thigh, now_us}, now_us, sink);
+    accept(Cluster::kShank, RawSample{utime_us, seq, shank, now_us}, now_us, sink);
     pair(sink);
   }
 
@@ -268,18 +282,39 @@ class BridgeCore {
     const double dt_s = status_sent_ ? static_cast<double>(detail::sat_sub(now_us, last_status_us_)) * 1e-6
                         : heard_     ? static_cast<double>(detail::sat_sub(now_us, first_host_us_)) * 1e-6
                                      : 0.0;
+    // A report less than half a period after the last one (the one made at stop, or at the end of a
+    // file:// log) keeps the last rates: a few samples over a few microseconds say nothing.
+    const bool measure = !status_sent_ || dt_s >= 0.5 * p_.status_period_s;
     auto fill = [&](Stream& s, ClusterHealth& h) {
+      if (measure) {
+        s.h.rate_hz = dt_s > 0 ? static_cast<double>(s.accepted_in_period) / dt_s : 0.0;
+        s.accepted_in_period = 0;
+        // Judged on a stream heard throughout the period and not timed out: not on the first period
+        // it was heard in, which it may have joined part-way.
+        s.h.rate_off = s.measured_once && !s.h.timed_out && dt_s > 0 &&
+                       std::abs(s.h.rate_hz - p_.rate_hz) > kRateTolerance * p_.rate_hz;
+        s.measured_once = s.heard;
+      }
       h = s.h;
       h.last_seen_age_s = s.heard ? static_cast<double>(detail::sat_sub(now_us, s.last_host_us)) * 1e-6 : -1.0;
-      h.rate_hz = dt_s > 0 ? static_cast<double>(s.accepted_in_period) / dt_s : 0.0;
-      s.accepted_in_period = 0;
+      h.received_period = h.received - s.received_mark;
+      h.dropped_period = h.dropped - s.dropped_mark;
+      h.resyncs_period = h.resyncs - s.resyncs_mark;
+      s.received_mark = h.received;
+      s.dropped_mark = h.dropped;
+      s.resyncs_mark = h.resyncs;
     };
     fill(streams_[0], st.thigh);
     fill(streams_[1], st.shank);
     st.estimates = estimates_;
     st.reinits = reinits_;
-    st.estimate_rate_hz = dt_s > 0 ? static_cast<double>(estimates_in_period_) / dt_s : 0.0;
-    estimates_in_period_ = 0;
+    if (measure) {
+      estimate_rate_hz_ = dt_s > 0 ? static_cast<double>(estimates_in_period_) / dt_s : 0.0;
+      estimates_in_period_ = 0;
+    }
+    st.estimate_rate_hz = estimate_rate_hz_;
+    st.nominal_rate_hz = p_.rate_hz;
+    st.rate_warning = st.thigh.rate_off || st.shank.rate_off;
     st.state = state();
     last_status_us_ = now_us;
     status_sent_ = true;
@@ -323,6 +358,8 @@ class BridgeCore {
     std::int64_t last_consumed_utime{0};
     bool any_consumed{false};
     std::int64_t accepted_in_period{0};
+    bool measured_once{false};  ///< a status period ended after it was first heard
+    std::int64_t received_mark{0}, dropped_mark{0}, resyncs_mark{0};  ///< totals at the last status
   };
 
   static std::size_t index(Cluster c) noexcept { return static_cast<std::size_t>(c); }
@@ -331,7 +368,9 @@ class BridgeCore {
   }
 
   template <class Sink>
-  void accept(Cluster c, const RawSample& s, std::int64_t now_us, Sink& sink) noexcept {
+  void accept(Cluster c, const RawSample& in, std::int64_t now_us, Sink& sink) noexcept {
+    RawSample s = in;
+    s.recv_us = now_us;
     Stream& st = streams_[index(c)];
     ++st.h.received;
     st.last_host_us = now_us;
@@ -350,7 +389,11 @@ class BridgeCore {
     bool out_of_order = false;
     switch (st.seq.check(s.seq, gap)) {
       case detail::SeqWindow::Verdict::kNew:
-        st.h.dropped = detail::sat_add(st.h.dropped, gap);
+        if (gap > 0 && st.has_newest && implausible_jump(gap, detail::sat_sub(s.utime_us, st.newest_utime))) {
+          ++st.h.resyncs;  // the sender's counter jumped: not a loss
+        } else {
+          st.h.dropped = detail::sat_add(st.h.dropped, gap);
+        }
         break;
       case detail::SeqWindow::Verdict::kDuplicate:
         ++st.h.duplicates;
@@ -377,6 +420,13 @@ class BridgeCore {
     st.has_newest = true;
     st.h.utime_us = st.newest_utime;
     ++st.accepted_in_period;
+  }
+
+  /// More skipped sequence numbers than the time since the newest sample can hold: 2 × the sample
+  /// periods elapsed + 16 (jitter, a burst), at the nominal rate.
+  bool implausible_jump(std::int64_t gap, std::int64_t du_us) const noexcept {
+    const double periods = static_cast<double>(du_us) * 1e-6 * p_.rate_hz;
+    return static_cast<double>(gap) > 2.0 * std::max(periods, 0.0) + 16.0;
   }
 
   void consume(Stream& st) noexcept {
@@ -428,6 +478,8 @@ class BridgeCore {
     const auto o = est_.update(t_s, th.sample, sh.sample);
     Estimate e;
     e.utime_us = th.utime_us;
+    e.thigh_recv_us = th.recv_us;
+    e.shank_recv_us = sh.recv_us;
     e.seq = estimates_;
     e.knee_deg = static_cast<double>(o.knee_deg);
     e.knee_vel_dps = static_cast<double>(o.knee_vel_dps);
@@ -469,6 +521,7 @@ class BridgeCore {
   bool heard_{false}, status_sent_{false};
   std::int64_t first_host_us_{0}, next_status_us_{0}, last_status_us_{0};
   std::int64_t estimates_{0}, estimates_in_period_{0}, reinits_{0};
+  double estimate_rate_hz_{0.0};
   std::uint32_t last_flags_{0}, prev_thigh_flags_{0}, prev_shank_flags_{0};
   bool need_reinit_{false};
   bool origin_set_{false};

@@ -11,6 +11,8 @@ inline constexpr std::string_view kDefaultPrefix = "GYROGONIO";
 struct Channels {
   std::string raw_thigh, raw_shank, raw_pair;  ///< inputs: raw_cluster_t, raw_cluster_t, raw_pair_t
   std::string knee, event, status;             ///< outputs: knee_t, knee_event_t, bridge_status_t
+  std::string status2;                         ///< output: bridge_status2_t (STATUS with diagnostics)
+  std::string knee2;                           ///< output: knee2_t (the estimate with host receive times)
 
   /// True when `prefix` is UPPER_SNAKE: [A-Z0-9_]+ starting with a letter. LCM subscriptions are
   /// regular expressions, so this also keeps the names literal.
@@ -22,7 +24,8 @@ struct Channels {
   }
   static Channels from_prefix(std::string_view prefix) {
     const std::string p(prefix);
-    return Channels{p + "_RAW_THIGH", p + "_RAW_SHANK", p + "_RAW", p + "_KNEE", p + "_EVENT", p + "_STATUS"};
+    return Channels{p + "_RAW_THIGH", p + "_RAW_SHANK", p + "_RAW", p + "_KNEE", p + "_EVENT", p + "_STATUS",
+                    p + "_STATUS2", p + "_KNEE2"};
   }
 };
 

@@ -40,7 +40,8 @@ inline void add_estimator_options(CLI::App* app, EstimatorOptions& o) {
   cli::add_method_options(app, o.params);
   if (auto* r = app->get_option_no_throw("--sample-rate-hz"))
     r->description("Nominal rate of the raw streams, Hz: sizes the windows and the pairing tolerances "
-                   "(dt itself is per sample)");
+                   "(dt itself is per sample); 0: measured from the first 100 sample intervals (STATUS2 "
+                   "warns when the measured rate differs by more than 10 %)");
 }
 
 /// Builds the estimator; a bad method or parameter is a usage error naming it.
@@ -48,7 +49,7 @@ inline AnyKneeEstimator<double> make_estimator(const EstimatorOptions& o) {
   const double rate = o.rate_hz();
   if (!(rate > 0.0 && rate <= 1e6))
     throw cli::Error{cli::kUsage, fmt::format("--sample-rate-hz {} is out of range: the bridge needs the "
-                                              "streams' nominal rate, 0 < rate <= 1e6", rate)};
+                                              "streams' nominal rate, 0 < rate <= 1e6 (or 0: measure it)", rate)};
   const Method m = cli::parse_methods({o.method}).front();
   const KneeParams kp = o.params.knee_params(std::nullopt, std::nullopt, rate);
   const AccelOnlyParams acc{o.accel_cutoff_hz, o.accel_order};

@@ -6,8 +6,11 @@
 /// after the first messages, this code allocates nothing per message.
 #include "bridge/bridge_core.hpp"
 #include "bridge/channels.hpp"
+#include "bridge/input_map.hpp"
 
+#include <gyrogonio_lcm/bridge_status2_t.hpp>
 #include <gyrogonio_lcm/bridge_status_t.hpp>
+#include <gyrogonio_lcm/knee2_t.hpp>
 #include <gyrogonio_lcm/knee_event_t.hpp>
 #include <gyrogonio_lcm/knee_t.hpp>
 #include <gyrogonio_lcm/raw_cluster_t.hpp>
@@ -17,6 +20,7 @@
 #include <array>
 #include <chrono>
 #include <cstdint>
+#include <cstdio>
 #include <stdexcept>
 #include <string>
 #include <utility>
@@ -59,6 +63,11 @@ class LcmBridge {
     if (in_ == nullptr || out_ == nullptr) throw std::invalid_argument("LcmBridge: null lcm_t");
     knee_.method = std::move(method);
     status_.method = knee_.method;
+    status2_.method = knee_.method;
+    knee2_.method = knee_.method;
+    status2_.prefix = ch_.knee.substr(0, ch_.knee.size() - 5);  // "<PREFIX>_KNEE"
+    status2_.warning.reserve(kWarningCapacity);  // assigned in place later: no allocation per status
+    warning_.reserve(kWarningCapacity);
     subs_[0] = lcm_subscribe(in_, ch_.raw_thigh.c_str(), &LcmBridge::on_thigh, this);
     subs_[1] = lcm_subscribe(in_, ch_.raw_shank.c_str(), &LcmBridge::on_shank, this);
     subs_[2] = lcm_subscribe(in_, ch_.raw_pair.c_str(), &LcmBridge::on_pair, this);
@@ -84,6 +93,15 @@ class LcmBridge {
     return r;
   }
 
+  /// Hands over a message received elsewhere (bridge --sample-rate-hz 0 holds the first messages
+  /// back while it measures the rate): dispatched by channel as if this bridge had received it.
+  void handle(const std::string& channel, const lcm_recv_buf_t* rb) {
+    if (channel == ch_.raw_thigh) on_cluster(Cluster::kThigh, rb);
+    else if (channel == ch_.raw_shank) on_cluster(Cluster::kShank, rb);
+    else if (channel == ch_.raw_pair) on_pair(rb, nullptr, this);
+    poll();
+  }
+
   /// Timeouts and status at the bridge's clock.
   void poll() { core_.poll(now(), sink_); }
   /// Publishes a status now (used when stopping).
@@ -93,7 +111,12 @@ class LcmBridge {
   Core& core() noexcept { return core_; }
   /// What STATUS reports in state_loaded (bridge --state).
   void set_state_loaded(bool loaded) noexcept { status_.state_loaded = loaded ? 1 : 0; }
+  /// Units, calibration, axis maps and tilt offsets of the raw samples (estimate's input options).
+  void set_input_map(const InputMap& m) { map_ = m; }
   const TransportCounters& counters() const noexcept { return counters_; }
+  /// The last status published and its warnings in words ("" when none), as in STATUS2.
+  const Status& last_status() const noexcept { return last_status_; }
+  const std::string& warning() const noexcept { return warning_; }
   const Channels& channels() const noexcept { return ch_; }
 
  private:
@@ -126,9 +149,15 @@ class LcmBridge {
       return;
     }
     const auto& m = self->pair_msg_;
-    self->core_.on_pair(m.utime, m.seq, ClusterSample<double>{m.thigh_ax_g, m.thigh_ay_g, m.thigh_gz_dps},
-                        ClusterSample<double>{m.shank_ax_g, m.shank_ay_g, m.shank_gz_dps}, self->arrival(rb, m.utime),
-                        self->sink_);
+    const bool cal = self->map_.calibrated();
+    const auto th = InputMap::source(cal, m.has_raw, &m.raw_counts[0], m.thigh_ax_g, m.thigh_ay_g, m.thigh_gz_dps);
+    const auto sh = InputMap::source(cal, m.has_raw, &m.raw_counts[3], m.shank_ax_g, m.shank_ay_g, m.shank_gz_dps);
+    if (!th || !sh) {
+      ++self->counters_.malformed;  // --calibration needs the raw counts
+      return;
+    }
+    self->core_.on_pair(m.utime, m.seq, self->map_.apply(Cluster::kThigh, *th), self->map_.apply(Cluster::kShank, *sh),
+                        self->arrival(rb, m.utime), self->sink_);
   }
   void on_cluster(Cluster c, const lcm_recv_buf_t* rb) {
     if (cluster_msg_.decode(rb->data, 0, static_cast<int>(rb->data_size)) < 0) {
@@ -136,8 +165,12 @@ class LcmBridge {
       return;
     }
     const auto& m = cluster_msg_;
-    core_.on_sample(c, RawSample{m.utime, m.seq, ClusterSample<double>{m.ax_g, m.ay_g, m.gz_dps}}, arrival(rb, m.utime),
-                    sink_);
+    const auto src = InputMap::source(map_.calibrated(), m.has_raw, m.raw_counts, m.ax_g, m.ay_g, m.gz_dps);
+    if (!src) {
+      ++counters_.malformed;  // --calibration needs the raw counts
+      return;
+    }
+    core_.on_sample(c, RawSample{m.utime, m.seq, map_.apply(c, *src)}, arrival(rb, m.utime), sink_);
   }
 
   template <class Msg>
@@ -162,6 +195,21 @@ class LcmBridge {
     knee_.shank_null_dps = e.shank_null_dps;
     knee_.flags = static_cast<std::int64_t>(e.flags);
     send(ch_.knee, knee_);
+    knee2_.utime = e.utime_us;
+    knee2_.thigh_recv_utime = e.thigh_recv_us;
+    knee2_.shank_recv_utime = e.shank_recv_us;
+    knee2_.publish_utime = now();
+    knee2_.seq = e.seq;
+    knee2_.knee_deg = e.knee_deg;
+    knee2_.knee_vel_dps = e.knee_vel_dps;
+    knee2_.thigh_tilt_deg = e.thigh_tilt_deg;
+    knee2_.thigh_rate_dps = e.thigh_rate_dps;
+    knee2_.shank_tilt_deg = e.shank_tilt_deg;
+    knee2_.shank_rate_dps = e.shank_rate_dps;
+    knee2_.thigh_null_dps = e.thigh_null_dps;
+    knee2_.shank_null_dps = e.shank_null_dps;
+    knee2_.flags = knee_.flags;
+    send(ch_.knee2, knee2_);
   }
   void send_event(const Event& e) noexcept {
     event_.utime = e.utime_us;
@@ -182,7 +230,52 @@ class LcmBridge {
     m.late = h.late;
     m.unpaired = h.unpaired;
   }
+  static void fill2(gyrogonio_lcm::cluster_health2_t& m, const ClusterHealth& h) noexcept {
+    m.utime = h.utime_us;
+    m.rate_hz = h.rate_hz;
+    m.last_seen_age_s = h.last_seen_age_s;
+    m.timed_out = h.timed_out;
+    m.received = h.received;
+    m.dropped = h.dropped;
+    m.duplicates = h.duplicates;
+    m.reordered = h.reordered;
+    m.late = h.late;
+    m.unpaired = h.unpaired;
+    m.resyncs = h.resyncs;
+    m.received_period = h.received_period;
+    m.dropped_period = h.dropped_period;
+    m.resyncs_period = h.resyncs_period;
+  }
+  /// The warnings in words, into warning_ (capacity reserved: no allocation).
+  void describe_warnings(const Status& s) noexcept {
+    warning_.clear();
+    if (!s.rate_warning) return;
+    char b[kWarningCapacity];
+    const ClusterHealth& m = s.thigh.rate_off ? s.thigh : s.shank;
+    const int n = std::snprintf(b, sizeof b,
+                                "measured rate %.1f Hz (thigh %.1f Hz, shank %.1f Hz) differs from the nominal %g Hz by "
+                                "more than 10 %%: the windows are sized for %g Hz; give --sample-rate-hz %.0f (or 0 to "
+                                "take the measured rate)",
+                                m.rate_hz, s.thigh.rate_hz, s.shank.rate_hz, s.nominal_rate_hz, s.nominal_rate_hz, m.rate_hz);
+    if (n > 0) warning_.assign(b, static_cast<std::size_t>(std::min(n, static_cast<int>(sizeof b) - 1)));
+  }
   void send_status(const Status& s) noexcept {
+    last_status_ = s;
+    describe_warnings(s);
+    status2_.utime = s.utime_us;
+    status2_.state = static_cast<std::int8_t>(s.state);
+    status2_.nominal_rate_hz = s.nominal_rate_hz;
+    status2_.estimate_rate_hz = s.estimate_rate_hz;
+    status2_.estimates = s.estimates;
+    status2_.reinits = s.reinits;
+    status2_.malformed = counters_.malformed;
+    status2_.malformed_period = counters_.malformed - malformed_mark_;
+    malformed_mark_ = counters_.malformed;
+    fill2(status2_.thigh, s.thigh);
+    fill2(status2_.shank, s.shank);
+    status2_.state_loaded = status_.state_loaded;
+    status2_.warnings = s.rate_warning ? gyrogonio_lcm::bridge_status2_t::WARN_RATE : 0;
+    status2_.warning.assign(warning_.data(), warning_.size());
     status_.utime = s.utime_us;
     status_.state = static_cast<std::int8_t>(s.state);
     status_.estimate_rate_hz = s.estimate_rate_hz;
@@ -192,6 +285,7 @@ class LcmBridge {
     fill(status_.thigh, s.thigh);
     fill(status_.shank, s.shank);
     send(ch_.status, status_);
+    send(ch_.status2, status2_);
   }
 
   lcm_t* in_;
@@ -200,6 +294,7 @@ class LcmBridge {
   Core core_;
   ClockMode clock_;
   Sink sink_{this};
+  InputMap map_{};
   std::array<lcm_subscription_t*, 3> subs_{};
   std::int64_t log_now_us_{0};
   bool log_started_{false};
@@ -207,8 +302,14 @@ class LcmBridge {
   gyrogonio_lcm::raw_cluster_t cluster_msg_{};
   gyrogonio_lcm::raw_pair_t pair_msg_{};
   gyrogonio_lcm::knee_t knee_{};
+  gyrogonio_lcm::knee2_t knee2_{};
   gyrogonio_lcm::knee_event_t event_{};
   gyrogonio_lcm::bridge_status_t status_{};
+  gyrogonio_lcm::bridge_status2_t status2_{};
+  static constexpr std::size_t kWarningCapacity = 320;
+  std::string warning_;
+  Status last_status_{};
+  std::int64_t malformed_mark_{0};
   std::array<std::uint8_t, 2048> buf_{};
 };
 

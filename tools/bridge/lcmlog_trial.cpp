@@ -5,11 +5,13 @@
 //
 // Reads raw_cluster_t on <P>_RAW_THIGH / <P>_RAW_SHANK and raw_pair_t on <P>_RAW for a single
 // prefix <P> (found in the log; several prefixes are an error). t_s counts from the whole second
-// at or before the first paired utime. The samples are already in cluster axes, g and deg/s:
-// --axes and tilt offsets apply; unit, column-map and calibration options do not. As in the live
+// at or before the first paired utime. The input options apply as in the live bridge
+// (bridge/input_map.hpp: units, --calibration on the raw counts, axis maps, tilt offsets); a column
+// map does not (a log has no columns). As in the live
 // bridge, undecodable raw messages are skipped and counted, and a cluster that times out (by the
 // logged receive times) and resumes restarts the estimator (io::Trial::restarts).
 #include "bridge/bridge_core.hpp"
+#include "bridge/input_map.hpp"
 #include "io/errors.hpp"
 #include "io/lcmlog.hpp"
 #include "io/trial.hpp"
@@ -24,6 +26,7 @@
 #include <cmath>
 #include <cstdint>
 #include <limits>
+#include <optional>
 #include <set>
 #include <string>
 #include <string_view>
@@ -31,8 +34,6 @@
 
 namespace gyrogonio::bridge {
 namespace {
-
-constexpr double kRadPerDeg = 0.017453292519943295;
 
 /// Not an estimator: records each pair BridgeCore forms, in order, and where BridgeCore restarted
 /// the estimator (a cluster that timed out and resumed: the live bridge's REINIT).
@@ -65,17 +66,6 @@ bool ends_with(std::string_view s, std::string_view suffix, std::string_view& pr
   return true;
 }
 
-ClusterSample<double> to_segment(const ClusterSample<double>& s, const AxisMap& axes, double offset_deg) {
-  ClusterSample<double> o = axes.apply(s);
-  if (offset_deg != 0.0) {  // the cluster reads the segment tilt plus the offset: rotate back
-    const double c = std::cos(offset_deg * kRadPerDeg), sn = std::sin(offset_deg * kRadPerDeg);
-    const double ax = o.ax_g, ay = o.ay_g;
-    o.ax_g = ax * c - ay * sn;
-    o.ay_g = ay * c + ax * sn;
-  }
-  return o;
-}
-
 std::string where(const std::string& path, std::uint64_t offset) {
   return fmt::format("{}:byte {}", path, offset);
 }
@@ -87,11 +77,10 @@ std::string describe_damage(const io::LcmLogDamage& d) {
 }
 
 io::Trial load_lcmlog_trial(const std::string& path, const io::TrialOptions& opts) {
-  if (!opts.column_map.empty() || opts.calibration || opts.accel_unit != io::AccelUnit::kG ||
-      opts.gyro_unit != io::GyroUnit::kDps)
-    throw io::InputError(path, 1, 1,
-                         "an .lcmlog holds raw_cluster_t/raw_pair_t messages in g and deg/s: column maps, "
-                         "unit options and calibration files do not apply");
+  if (!opts.column_map.empty())
+    throw io::InputError(path, 1, 1, "an .lcmlog holds raw_cluster_t/raw_pair_t messages, not columns: --map does not apply");
+  const InputMap map(opts);
+  const bool cal = map.calibrated();
   // The log is read by io::LcmLogReader, never by liblcm (which trusts the declared lengths).
   // Pass 1: which prefix, and the sample rate (from the first 1000 thigh or pair utimes), which
   // sets the pairing tolerances as in the bridge.
@@ -153,19 +142,26 @@ io::Trial load_lcmlog_trial(const std::string& path, const io::TrialOptions& opt
     core.poll(ev.timestamp, sink);
     const int n = static_cast<int>(ev.data.size());
     if (ev.channel == ch_thigh || ev.channel == ch_shank) {
-      if (cm.decode(ev.data.data(), 0, n) < 0) {
+      const auto src = cm.decode(ev.data.data(), 0, n) < 0
+                           ? std::nullopt
+                           : InputMap::source(cal, cm.has_raw, cm.raw_counts, cm.ax_g, cm.ay_g, cm.gz_dps);
+      if (!src) {  // undecodable, or no raw counts to calibrate
         if (malformed++ == 0) first_malformed = ev.offset;
         continue;
       }
       const Cluster c = ev.channel == ch_thigh ? Cluster::kThigh : Cluster::kShank;
-      core.on_sample(c, RawSample{cm.utime, cm.seq, {cm.ax_g, cm.ay_g, cm.gz_dps}}, ev.timestamp, sink);
+      core.on_sample(c, RawSample{cm.utime, cm.seq, *src}, ev.timestamp, sink);
     } else if (ev.channel == ch_pair) {
-      if (pm.decode(ev.data.data(), 0, n) < 0) {
+      const bool ok = pm.decode(ev.data.data(), 0, n) >= 0;
+      const auto th = ok ? InputMap::source(cal, pm.has_raw, &pm.raw_counts[0], pm.thigh_ax_g, pm.thigh_ay_g, pm.thigh_gz_dps)
+                         : std::nullopt;
+      const auto sh = ok ? InputMap::source(cal, pm.has_raw, &pm.raw_counts[3], pm.shank_ax_g, pm.shank_ay_g, pm.shank_gz_dps)
+                         : std::nullopt;
+      if (!th || !sh) {
         if (malformed++ == 0) first_malformed = ev.offset;
         continue;
       }
-      core.on_pair(pm.utime, pm.seq, {pm.thigh_ax_g, pm.thigh_ay_g, pm.thigh_gz_dps},
-                   {pm.shank_ax_g, pm.shank_ay_g, pm.shank_gz_dps}, ev.timestamp, sink);
+      core.on_pair(pm.utime, pm.seq, *th, *sh, ev.timestamp, sink);
     }
   }
   if (trial.t_s.empty())
@@ -179,8 +175,9 @@ io::Trial load_lcmlog_trial(const std::string& path, const io::TrialOptions& opt
   // counted (the bridge's STATUS.malformed).
   if (malformed > 0)
     st.notes.push_back(fmt::format("{}: {} raw message(s) did not decode as their channel's type (wrong type on the "
-                                   "channel?), first here: skipped, as the bridge skips them",
-                                   where(path, first_malformed), malformed));
+                                   "channel?){}, first here: skipped, as the bridge skips them",
+                                   where(path, first_malformed), malformed,
+                                   cal ? " or carried no raw counts for --calibration" : ""));
   if (!trial.restarts.empty())
     st.notes.push_back(fmt::format("{}: {} publisher restart(s) after a silence of --timeout-s (0.5 s of receive time): "
                                    "the estimator restarts there, as the live bridge re-initialises (REINIT), first at "
@@ -200,8 +197,8 @@ io::Trial load_lcmlog_trial(const std::string& path, const io::TrialOptions& opt
   }
   st.rows = trial.t_s.size();
   for (std::size_t i = 0; i < trial.t_s.size(); ++i) {
-    trial.thigh[i] = to_segment(trial.thigh[i], opts.thigh_axes, opts.thigh_tilt_offset_deg);
-    trial.shank[i] = to_segment(trial.shank[i], opts.shank_axes, opts.shank_tilt_offset_deg);
+    trial.thigh[i] = map.apply(Cluster::kThigh, trial.thigh[i]);
+    trial.shank[i] = map.apply(Cluster::kShank, trial.shank[i]);
     for (const auto* s : {&trial.thigh[i], &trial.shank[i]}) {
       const double v[3] = {s->ax_g, s->ay_g, s->gz_dps};
       if (std::isfinite(s->ax_g) && std::isfinite(s->ay_g) && std::hypot(s->ax_g, s->ay_g) < kMinPlausibleAccelNormG &&
