@@ -196,6 +196,12 @@ def main():
     check(ls and rs and ls[-1].prefix == "LEFT" and rs[-1].prefix == "RIGHT" and ls[-1].thigh.dropped == 0
           and rs[-1].thigh.dropped == 3 and "LEFT_STATUS" in r["by"] and "RIGHT_STATUS" in r["by"],
           "multi: a STATUS and STATUS2 per prefix, each with its own counts")
+    ini = os.path.join(work, "multi.ini")
+    with open(ini, "w", encoding="utf-8") as f:
+        f.write('[bridge]\nprefix = ["LEFT", "RIGHT"]\n')
+    rc = bridge(g, work, "bothcfg", both, ["--config", ini])
+    check(rc["rc"] == 0 and rc["by"].get("LEFT_KNEE") == r["by"].get("LEFT_KNEE")
+          and rc["by"].get("RIGHT_KNEE") == r["by"].get("RIGHT_KNEE"), "multi: a prefix list in --config does the same")
     r2 = bridge(g, work, "dup", both, ["--prefix", "LEFT", "--prefix", "LEFT"])
     check(r2["rc"] == 2, "multi: a prefix given twice is a usage error")
 
