@@ -10,6 +10,19 @@ target_link_libraries(test_bridge_core PRIVATE gyrogonio_bridge)
 gyrogonio_add_test(test_bridge_memq test_bridge_memq.cpp alloc_counter.cpp)
 target_link_libraries(test_bridge_memq PRIVATE gyrogonio_bridge)
 target_compile_options(test_bridge_memq PRIVATE ${GYROGONIO_LCM_COMPILE_OPTIONS})
+target_compile_definitions(test_bridge_memq PRIVATE GYROGONIO_FINGERPRINTS="${CMAKE_CURRENT_SOURCE_DIR}/fingerprints.txt")
+
+# The generated Python types keep the pinned wire fingerprints (the C++ ones: test_bridge_memq).
+add_test(NAME lcm_fingerprints_python
+         COMMAND ${GYROGONIO_LCM_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/fingerprints.py ${CMAKE_CURRENT_SOURCE_DIR}/fingerprints.txt)
+set_tests_properties(lcm_fingerprints_python PROPERTIES ENVIRONMENT "PYTHONPATH=${GYROGONIO_LCM_GEN_DIR}" TIMEOUT 30)
+
+# The lcm-spy type jar (built when a JDK is found) holds every type.
+if(GYROGONIO_LCM_JAR)
+  add_test(NAME lcm_spy_jar
+           COMMAND ${CMAKE_COMMAND} -DJAR_TOOL=${Java_JAR_EXECUTABLE} -DJAR=${GYROGONIO_LCM_JAR}
+                   -DTYPES_DIR=${PROJECT_SOURCE_DIR}/lcmtypes -P ${CMAKE_CURRENT_SOURCE_DIR}/check_jar.cmake)
+endif()
 
 # End-to-end tests through the real binary. They need `gyrogonio estimate` (tools/cli) and a
 # shipped trial (data/).
@@ -26,6 +39,19 @@ if(TARGET gyrogonio AND EXISTS ${_lcm_trial})
                            ENVIRONMENT "PYTHONPATH=${GYROGONIO_LCM_GEN_DIR};LCM_DEFAULT_URL=memq://" TIMEOUT 60)
     endforeach()
   endforeach()
+  # Offline equals live: a session logged off memq:// (restart, malformed messages) through
+  # `gyrogonio estimate session.lcmlog` gives the live bridge's KNEE messages.
+  gyrogonio_add_test(test_offline_live test_offline_live.cpp)
+  target_link_libraries(test_offline_live PRIVATE gyrogonio_bridge)
+  target_compile_options(test_offline_live PRIVATE ${GYROGONIO_LCM_COMPILE_OPTIONS})
+  target_compile_definitions(test_offline_live PRIVATE GYROGONIO_EXE="$<TARGET_FILE:gyrogonio>")
+  add_dependencies(test_offline_live gyrogonio)
+  # The bridge's diagnostics on file:// logs: rate warning, --sample-rate-hz 0, per-period counters,
+  # re-synchronisation, a wrong --prefix (exit 3), --help's methods, estimate's input options.
+  add_test(NAME lcm_bridge_diagnostics
+           COMMAND ${GYROGONIO_LCM_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/diagnostics.py $<TARGET_FILE:gyrogonio>
+                   ${CMAKE_CURRENT_BINARY_DIR}/diagnostics)
+  set_tests_properties(lcm_bridge_diagnostics PROPERTIES ENVIRONMENT "PYTHONPATH=${GYROGONIO_LCM_GEN_DIR}" TIMEOUT 120)
   # Real bus (udpm) inside a private network namespace; SKIPPED (77) where none can be made.
   add_test(NAME lcm_udpm_netns
            COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/udpm_netns.sh $<TARGET_FILE:gyrogonio> ${GYROGONIO_LCM_PYTHON}

@@ -9,6 +9,7 @@
 
 #include <fmt/format.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdint>
 #include <filesystem>
@@ -94,6 +95,7 @@ void run_estimate(const EstimateOptions& o, std::vector<std::string>* warnings =
     r.t_s = loaded->t_s[loaded_i];
     r.thigh = loaded->thigh[loaded_i];
     r.shank = loaded->shank[loaded_i];
+    r.restart = std::binary_search(loaded->restarts.begin(), loaded->restarts.end(), loaded_i);
     ++loaded_i;
     return true;
   };
@@ -142,6 +144,7 @@ void run_estimate(const EstimateOptions& o, std::vector<std::string>* warnings =
 
   EstimateSink out(o.output, format, conv, trial_stem(o.input));
   auto emit = [&](const io::TrialRow& r) {
+    if (r.restart) est.reset();  // where the live bridge re-initialised (an .lcmlog's publisher restart)
     const KneeOutput<double> k = est.update(r.t_s, r.thigh, r.shank);
     seen_flags |= k.flags;
     out.row(k);
