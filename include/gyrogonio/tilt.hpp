@@ -110,4 +110,75 @@ struct AxisMap {
   }
 };
 
+/// The 6-axis form of AxisMap: each segment axis x, y, z is one of the sensor's axes with a sign,
+/// the same for the accelerometer and the gyro (a 6-axis board has one set of axes), so "x=-ay"
+/// and "x=-gy" say the same. A planar map such as "x=-ay,y=ax,z=-gz" reads the same way; terms left
+/// out keep their own axis. The map must be a rotation (a signed permutation of determinant +1):
+/// a reflection would turn the gyro's sense against the accelerometer's.
+struct AxisMap3 {
+  int src[3]{0, 1, 2};         ///< sensor axis (0 x, 1 y, 2 z) of segment axis x, y, z
+  double sign[3]{1.0, 1.0, 1.0};
+
+  /// Parses "x=ay,y=-az,z=-ax" (any order; ax/gx, ay/gy, az/gz name the same sensor axis).
+  static AxisMap3 parse(std::string_view text) {
+    AxisMap3 m;
+    auto trim = [](std::string_view s) {
+      while (!s.empty() && (s.front() == ' ' || s.front() == '\t')) s.remove_prefix(1);
+      while (!s.empty() && (s.back() == ' ' || s.back() == '\t')) s.remove_suffix(1);
+      return s;
+    };
+    auto fail = [&](std::initializer_list<std::string_view> why) {
+      std::string msg = "axis map '";
+      msg.append(text).append("' (6-axis): ");
+      for (std::string_view w : why) msg.append(w);
+      msg.append(" (expected e.g. x=ay,y=-az,z=-ax: each of x, y, z from one of ax, ay, az or gx, gy, gz)");
+      throw std::invalid_argument(msg);
+    };
+    std::string_view rest = text;
+    while (!rest.empty()) {
+      const auto comma = rest.find(',');
+      const std::string_view term = trim(rest.substr(0, comma));
+      rest = comma == std::string_view::npos ? std::string_view{} : rest.substr(comma + 1);
+      const auto eq = term.find('=');
+      if (eq == std::string_view::npos) fail({"term '", term, "' has no '='"});
+      const std::string_view lhs = trim(term.substr(0, eq));
+      std::string_view rhs = trim(term.substr(eq + 1));
+      double sg = 1.0;
+      if (!rhs.empty() && (rhs.front() == '-' || rhs.front() == '+')) {
+        sg = rhs.front() == '-' ? -1.0 : 1.0;
+        rhs.remove_prefix(1);
+      }
+      int out = -1;
+      if (lhs == "x") out = 0;
+      else if (lhs == "y") out = 1;
+      else if (lhs == "z") out = 2;
+      else fail({"unknown axis '", lhs, "'"});
+      if (rhs.size() != 2 || (rhs[0] != 'a' && rhs[0] != 'g') || rhs[1] < 'x' || rhs[1] > 'z') {
+        fail({"'", lhs, "' must come from ax, ay, az, gx, gy or gz, not '", rhs, "'"});
+      }
+      m.src[out] = rhs[1] - 'x';
+      m.sign[out] = sg;
+    }
+    if (m.src[0] == m.src[1] || m.src[0] == m.src[2] || m.src[1] == m.src[2]) {
+      fail({"two segment axes come from the same sensor axis"});
+    }
+    // The determinant of a signed permutation: the signs' product times the permutation's parity.
+    const bool even = (m.src[0] == 0 && m.src[1] == 1) || (m.src[0] == 1 && m.src[1] == 2) ||
+                      (m.src[0] == 2 && m.src[1] == 0);
+    if (m.sign[0] * m.sign[1] * m.sign[2] * (even ? 1.0 : -1.0) < 0.0) {
+      fail({"a reflection, not a rotation: flip the sign of one axis"});
+    }
+    return m;
+  }
+
+  /// v in the sensor's axes → the segment's.
+  template <class Scalar>
+  void apply(Scalar& x, Scalar& y, Scalar& z) const noexcept {
+    const Scalar in[3] = {x, y, z};
+    x = static_cast<Scalar>(sign[0] * in[src[0]]);
+    y = static_cast<Scalar>(sign[1] * in[src[1]]);
+    z = static_cast<Scalar>(sign[2] * in[src[2]]);
+  }
+};
+
 }  // namespace gyrogonio

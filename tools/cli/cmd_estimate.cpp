@@ -52,6 +52,27 @@ void write_row(fmt::memory_buffer& b, Convention conv, const KneeOutput<double>&
   fmt::format_to(std::back_inserter(b), ",{}\n", o.flags);
 }
 
+/// A 6-axis file (cli/six_axis.hpp): whole trial, the 6-axis knee for robust, hinge-plane projections for the rest.
+void run_estimate_on_six_axis(const EstimateOptions& o, io::TrialStream& stream, const io::TrialOptions& topts,
+                              Method method, Convention conv) {
+  if (!o.state_in.empty() || !o.state_out.empty()) {
+    throw Error{kUsage, "--state-in/--state-out are for planar trials (a 6-axis knee has no saved state yet)"};
+  }
+  if (!std::isnan(o.thigh_null_dps) || !std::isnan(o.shank_null_dps)) {
+    throw Error{kUsage, "--thigh-null-dps/--shank-null-dps are for planar trials (a 6-axis knee finds its gyro bias "
+                        "on three axes)"};
+  }
+  SixAxisEstimate e;
+  e.input = o.input;
+  e.output = o.output;
+  e.method = method;
+  e.convention = conv;
+  e.params = &o.params;
+  e.accel_cutoff_hz = o.accel_cutoff_hz;
+  e.accel_order = o.accel_order;
+  run_estimate_six_axis(stream, topts, e);
+}
+
 }  // namespace
 
 void run_estimate(const EstimateOptions& o) {
@@ -89,6 +110,7 @@ void run_estimate(const EstimateOptions& o) {
     loaded = std::make_unique<io::Trial>(io::load_trial(o.input, topts));
   } else {
     stream = std::make_unique<io::TrialStream>(o.input, topts);
+    if (stream->six_axis()) return run_estimate_on_six_axis(o, *stream, topts, method, conv);
   }
   auto next = [&](io::TrialRow& r) {
     if (stream) return stream->next(r);
@@ -207,6 +229,7 @@ void setup_estimate(CLI::App& app) {
       ->capture_default_str()->group("Method parameters (Williamson & Andrews 2001; the same for thigh and shank)");
   add_input_options(sub, o->in);
   add_method_options(sub, o->params);
+  add_six_axis_options(sub, o->params.six);
   add_config_option(sub, o->config);
   sub->add_option("--state-in", o->state_in,
                   "Start from this state (JSON, docs/state.md; refused when made with another method, rate or "

@@ -81,7 +81,8 @@ void run_eval(const EvalOptions& o) {
   if (o.no_batch) {
     parallel_for(paths.size(), o.jobs, !o.no_progress, [&](std::size_t i) {
       try {
-        const io::Trial t = io::load_trial(paths[i], topts);
+        io::Trial t = io::load_trial(paths[i], topts);
+        prepare_six_axis_trial(t, s.params);
         results[i] = evaluate_trial(t, s);
         results[i].warnings = io::describe(t.stats, topts);
       } catch (...) {
@@ -100,6 +101,7 @@ void run_eval(const EvalOptions& o) {
       for (std::size_t i = b; i < e; ++i) {
         try {
           trials.push_back(io::load_trial(paths[i], topts));
+          prepare_six_axis_trial(trials.back(), s.params);
           at.push_back(i);
         } catch (...) {
           errors[i - b] = std::current_exception();
@@ -207,6 +209,7 @@ void setup_eval(CLI::App& app) {
       ->check(CLI::IsMember({"backward", "central"}))->capture_default_str();
   add_input_options(sub, o->in);
   add_method_options(sub, o->params);
+  add_six_axis_options(sub, o->params.six, false);  // --output-lead-s is the one of --segment below
   add_config_option(sub, o->config);
   auto* methods_opt = sub->get_option("--methods");
   sub->add_flag("--segment", o->segment,
@@ -216,11 +219,13 @@ void setup_eval(CLI::App& app) {
                 "and over all rows")
       ->group("Single segment (docs/six-axis.md)");
   sub->add_option("--output-lead-s", o->output_lead_s,
-                  "--segment: carry the inclination output this far ahead (the sensor's delay; BROAD's IMU: 0.004)")
+                  "--segment and 6-axis knee files: carry the inclination output this far ahead (the sensor's delay; "
+                  "BROAD's IMU: 0.004)")
       ->capture_default_str()->group("Single segment (docs/six-axis.md)");
   sub->callback([sub, o, methods_opt] {
     apply_config(sub, o->config);
     o->in.max_gap_s = o->params.seg.max_gap_s;
+    o->params.six.incl.output_lead_s = o->output_lead_s;
     if (o->segment) {
       SegmentEvalOptions so;
       so.trials = o->trials;

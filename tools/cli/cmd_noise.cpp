@@ -106,7 +106,8 @@ void run_noise(const NoiseOptions& o) {
   });
   std::vector<NoiseResult> res(paths.size());
   parallel_for(paths.size(), o.jobs, true, [&](std::size_t i) {
-    const io::Trial t = io::load_trial(paths[i], topts);
+    io::Trial t = io::load_trial(paths[i], topts);
+    prepare_six_axis_trial(t, o.params);  // 6-axis: the hinge-plane projections
     if (t.size() < 16) throw io::InputError(t.path, 1, 1, "too few samples for the residual analysis (need 16)");
     NoiseResult& r = res[i];
     r.warnings = io::describe(t.stats, topts);
@@ -197,6 +198,7 @@ void setup_noise(CLI::App& app) {
   sub->add_option("-j,--jobs", o->jobs, "Trials processed in parallel (0 = all cores)")->capture_default_str();
   add_input_options(sub, o->in);
   add_method_options(sub, o->params);
+  add_six_axis_options(sub, o->params.six);
   add_config_option(sub, o->config);
   sub->callback([sub, o] {
     apply_config(sub, o->config);

@@ -245,7 +245,8 @@ void run_report(const ReportOptions& o) {
   std::vector<TrialResult> results(paths.size());
   std::vector<std::string> figures(paths.size());
   parallel_for(paths.size(), o.jobs, true, [&](std::size_t i) {
-    const io::Trial t = io::load_trial(paths[i], topts);
+    io::Trial t = io::load_trial(paths[i], topts);
+    prepare_six_axis_trial(t, s.params);  // 6-axis: the hinge-plane projections
     results[i] = evaluate_trial(t, s);
     results[i].warnings = io::describe(t.stats, topts);
     if (static_cast<int>(i) >= o.max_plots) return;
@@ -337,6 +338,7 @@ void setup_report(CLI::App& app) {
   sub->add_option("-j,--jobs", o->jobs, "Trials processed in parallel (0 = all cores)")->capture_default_str();
   add_input_options(sub, o->in);
   add_method_options(sub, o->params);
+  add_six_axis_options(sub, o->params.six);
   add_config_option(sub, o->config);
   sub->callback([sub, o] {
     apply_config(sub, o->config);

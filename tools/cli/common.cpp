@@ -69,11 +69,27 @@ io::TrialOptions InputOptions::to_trial_options(bool require_reference) const {
     t.column_map = io::parse_column_map(map);
     t.accel_unit = io::parse_accel_unit(accel_unit);
     t.gyro_unit = io::parse_gyro_unit(gyro_unit);
-    t.thigh_axes = AxisMap::parse(thigh_axes);
-    t.shank_axes = AxisMap::parse(shank_axes);
   } catch (const std::invalid_argument& e) {
     throw Error{kUsage, e.what()};
   }
+  // Each map is read both ways, planar and 6-axis; one that is neither is a usage error now, one
+  // that suits only one kind of file is refused when a file of the other kind is read (trial.cpp).
+  auto maps = [](const std::string& text, const char* flag, AxisMap& planar, AxisMap3& six, std::string& planar_error,
+                 std::string& six_error) {
+    try {
+      planar = AxisMap::parse(text);
+    } catch (const std::invalid_argument& e) {
+      planar_error = fmt::format("{} {}", flag, e.what());
+    }
+    try {
+      six = AxisMap3::parse(text);
+    } catch (const std::invalid_argument& e) {
+      six_error = fmt::format("{} {}", flag, e.what());
+    }
+    if (!planar_error.empty() && !six_error.empty()) throw Error{kUsage, planar_error.substr(std::string(flag).size() + 1)};
+  };
+  maps(thigh_axes, "--thigh-axes", t.thigh_axes, t.thigh_axes3, t.thigh_axes_error, t.thigh_axes3_error);
+  maps(shank_axes, "--shank-axes", t.shank_axes, t.shank_axes3, t.shank_axes_error, t.shank_axes3_error);
   if (!std::isfinite(thigh_tilt_offset_deg) || !std::isfinite(shank_tilt_offset_deg) ||
       std::abs(thigh_tilt_offset_deg) > 180.0 || std::abs(shank_tilt_offset_deg) > 180.0) {
     throw Error{kUsage, "--thigh-tilt-offset-deg and --shank-tilt-offset-deg must be within [-180, 180]"};
@@ -103,7 +119,8 @@ void add_input_options(CLI::App* app, InputOptions& o) {
   app->add_option("--gyro-unit", o.gyro_unit, "Unit of the gyroscope columns")
       ->check(CLI::IsMember({"dps", "rads"}))->capture_default_str()->group(g);
   app->add_option("--thigh-axes", o.thigh_axes,
-                  "Thigh cluster mounting: segment axes from sensor axes with sign, e.g. x=-ay,y=ax,z=-gz")
+                  "Thigh cluster mounting: segment axes from sensor axes with sign, e.g. x=-ay,y=ax,z=-gz; on a 6-axis "
+                  "file each of x, y, z from ax/ay/az (= gx/gy/gz), a rotation, e.g. x=ay,y=-az,z=-ax")
       ->capture_default_str()->group(g);
   app->add_option("--shank-axes", o.shank_axes, "Shank cluster mounting, as --thigh-axes")->capture_default_str()->group(g);
   app->add_option("--thigh-tilt-offset-deg", o.thigh_tilt_offset_deg,

@@ -6,6 +6,7 @@
 #include "gyrogonio/registry.hpp"
 #include "io/guard.hpp"
 #include "io/trial.hpp"
+#include "cli/six_axis.hpp"
 
 #include <gyrogonio/knee.hpp>
 #include <gyrogonio/methods.hpp>
@@ -54,6 +55,8 @@ struct MethodOptions {
   std::string robust_chain{"hip"};
   /// RobustParams validated at `rate_hz` (Error{kUsage} naming the parameter when out of range).
   RobustParams robust_params(double rate_hz) const;
+
+  SixAxisOptions six{};  ///< 6-axis knee files (cli/six_axis.hpp; its options are added by the commands that read them)
 };
 void add_method_options(CLI::App* app, MethodOptions& o);
 

@@ -53,6 +53,22 @@ Series run_method(const io::Trial& t, Method m, const KneeParams& p, double rate
   return s;
 }
 
+/// -m robust on a 6-axis trial: the 6-axis knee about the axes its planar columns were projected on.
+Series six_axis_series(const io::Trial& t, const MethodOptions& p, double rate_hz) {
+  HingeChoice h;
+  h.thigh = t.thigh_hinge_axis;
+  h.shank = t.shank_hinge_axis;
+  h.stated = true;
+  const auto rows = six_axis_knee_rows(t, p, rate_hz, p.six.hinge_online ? nullptr : &h);
+  Series s;
+  for (const auto& r : rows) {
+    s.knee_deg.push_back(r.knee_deg);
+    s.knee_vel_dps.push_back(r.knee_vel_dps);
+    s.flags.push_back(r.flags);
+  }
+  return s;
+}
+
 double trial_rate(const io::Trial& t, const MethodOptions& p) {
   if (p.sample_rate_hz > 0.0) return p.sample_rate_hz;
   const double r = t.sample_rate_hz();
@@ -140,6 +156,7 @@ Evaluation begin_evaluation(const io::Trial& t, const EvalSettings& s) {
 
 /// Method m (not Acc) on the scalar path.
 Series run_scalar(const Evaluation& e, Method m, const EvalSettings& s) {
+  if (m == Method::Robust && e.t->six_axis()) return six_axis_series(*e.t, s.params, e.rate);
   return run_method(*e.t, m, e.kp, e.rate, {}, m == Method::Robust ? s.params.robust_params(e.rate) : RobustParams{});
 }
 

@@ -65,6 +65,8 @@ struct Series {
 };
 Series run_method(const io::Trial& t, Method m, const KneeParams& p, double rate_hz, const AccelOnlyParams& acc = {},
                   const RobustParams& robust = {});
+/// -m robust on a 6-axis trial (prepare_six_axis_trial done): the 6-axis knee, six_axis.hpp.
+Series six_axis_series(const io::Trial& t, const MethodOptions& p, double rate_hz);
 
 /// The nominal rate for a trial under these settings (option, else 1 / median dt).
 double trial_rate(const io::Trial& t, const MethodOptions& p);

@@ -10,7 +10,7 @@ namespace gyrogonio::io {
 
 namespace {
 constexpr const char* kClusterNames[] = {"thigh", "shank"};
-constexpr const char* kAxisNames[] = {"ax", "ay", "gz"};
+constexpr const char* kAxisNames[] = {"ax", "ay", "gz", "az", "gx", "gy"};
 }  // namespace
 
 Calibration read_calibration(const std::string& path) {
@@ -26,7 +26,7 @@ Calibration read_calibration(const std::string& path) {
     col[k] = static_cast<std::size_t>(i);
   }
   Calibration cal;
-  bool seen[2][3] = {};
+  bool seen[2][kAxisCount] = {};
   std::vector<std::string_view> f;
   while (csv.next(f)) {
     const auto cl = f[col[0]];
@@ -35,11 +35,11 @@ Calibration read_calibration(const std::string& path) {
     for (int i = 0; i < 2; ++i) {
       if (cl == kClusterNames[i]) ci = i;
     }
-    for (int i = 0; i < 3; ++i) {
+    for (int i = 0; i < kAxisCount; ++i) {
       if (ax == kAxisNames[i]) ai = i;
     }
     if (ci < 0) csv.fail(csv.column(col[0]), "expected cluster 'thigh' or 'shank', found '" + std::string(cl) + "'");
-    if (ai < 0) csv.fail(csv.column(col[1]), "expected axis 'ax', 'ay' or 'gz', found '" + std::string(ax) + "'");
+    if (ai < 0) csv.fail(csv.column(col[1]), "expected axis 'ax', 'ay', 'gz' (or for 6-axis 'az', 'gx', 'gy'), found '" + std::string(ax) + "'");
     bool& s = seen[ci][ai];
     if (s) csv.fail(1, fmt::format("{} {} appears twice", kClusterNames[ci], kAxisNames[ai]));
     s = true;
@@ -58,8 +58,10 @@ Calibration read_calibration(const std::string& path) {
 std::string format_calibration(const Calibration& c) {
   std::string s = "cluster,axis,offset,scale\n";
   for (std::size_t ci = 0; ci < 2; ++ci) {
-    for (std::size_t ai = 0; ai < 3; ++ai) {
+    for (std::size_t ai = 0; ai < static_cast<std::size_t>(kAxisCount); ++ai) {
       const auto& a = c.axes[ci][ai];
+      // The 6-axis extras only when set: a planar calibration's file stays as it was.
+      if (ai >= 3 && a.offset == 0.0 && a.scale == 1.0) continue;
       s += fmt::format("{},{},{},{}\n", kClusterNames[ci], kAxisNames[ai], a.offset, a.scale);
     }
   }

@@ -6,7 +6,8 @@
 ///     cluster,axis,offset,scale
 ///     thigh,ax,2047.5,612.25
 ///     ...
-/// Axes absent from the file keep offset 0, scale 1.
+/// Axes absent from the file keep offset 0, scale 1. A 6-axis trial's extra columns have the axes
+/// az (g), gx and gy (deg/s), read by apply6().
 #include <gyrogonio/calibration.hpp>
 #include <gyrogonio/sample.hpp>
 #include <gyrogonio/tilt.hpp>
@@ -17,11 +18,12 @@
 namespace gyrogonio::io {
 
 enum class Cluster : int { kThigh = 0, kShank = 1 };
-enum class Axis : int { kAx = 0, kAy = 1, kGz = 2 };
+enum class Axis : int { kAx = 0, kAy = 1, kGz = 2, kAz = 3, kGx = 4, kGy = 5 };
+inline constexpr int kAxisCount = 6;
 
 struct Calibration {
   /// [cluster][axis]; AxisCalibration's "scale" is raw units per g (or per deg/s for gz).
-  std::array<std::array<AxisCalibration, 3>, 2> axes{};
+  std::array<std::array<AxisCalibration, kAxisCount>, 2> axes{};
 
   AxisCalibration& at(Cluster c, Axis a) { return axes[static_cast<std::size_t>(c)][static_cast<std::size_t>(a)]; }
   const AxisCalibration& at(Cluster c, Axis a) const {
@@ -29,6 +31,11 @@ struct Calibration {
   }
   ClusterSample<double> apply(Cluster c, const ClusterSample<double>& raw) const noexcept {
     return {at(c, Axis::kAx).apply(raw.ax_g), at(c, Axis::kAy).apply(raw.ay_g), at(c, Axis::kGz).apply(raw.gz_dps)};
+  }
+  /// A 6-axis sample in place: v = {ax, ay, az, gx, gy, gz}.
+  void apply6(Cluster c, double (&v)[6]) const noexcept {
+    constexpr Axis order[6] = {Axis::kAx, Axis::kAy, Axis::kAz, Axis::kGx, Axis::kGy, Axis::kGz};
+    for (int k = 0; k < 6; ++k) v[k] = at(c, order[k]).apply(v[k]);
   }
 };
 

@@ -109,6 +109,32 @@ TrialStream::TrialStream(const std::string& path, const TrialOptions& opts) : op
       }
     }
   }
+  // A 6-axis file has all six extra columns; some of them only is a file that cannot be read either way.
+  int extra = 0;
+  std::string missing;
+  for (int c = kFirstSixAxisColumn; c < kColumnCount; ++c) {
+    if (index_[c] >= 0) {
+      ++extra;
+    } else {
+      missing += (missing.empty() ? "" : ", ") + std::string(kColumnNames[c]);
+    }
+  }
+  if (extra != 0 && extra != kColumnCount - kFirstSixAxisColumn) {
+    throw InputError(path, 1, 1,
+                     fmt::format("a 6-axis file needs the six extra columns thigh_az_g, thigh_gx_dps, thigh_gy_dps, "
+                                 "shank_az_g, shank_gx_dps, shank_gy_dps (all or none; without them the file is "
+                                 "planar); missing: {}",
+                                 missing));
+  }
+  six_axis_ = extra != 0;
+  // An axis map that suits only the other kind of file.
+  const std::string& map_error = six_axis_ ? (!opts_.thigh_axes3_error.empty() ? opts_.thigh_axes3_error
+                                                                                : opts_.shank_axes3_error)
+                                           : (!opts_.thigh_axes_error.empty() ? opts_.thigh_axes_error
+                                                                               : opts_.shank_axes_error);
+  if (!map_error.empty()) {
+    throw std::invalid_argument(fmt::format("{}: {} file: {}", path, six_axis_ ? "a 6-axis" : "a planar", map_error));
+  }
   const double offs[2] = {opts_.thigh_tilt_offset_deg, opts_.shank_tilt_offset_deg};
   for (int k = 0; k < 2; ++k) {
     rot_c_[k] = std::cos(offs[k] * kRadPerDeg);
@@ -129,6 +155,58 @@ ClusterSample<double> TrialStream::convert(int cluster, double ax, double ay, do
   }
   s = (cluster == 0 ? opts_.thigh_axes : opts_.shank_axes).apply(s);
   return s;
+}
+
+ImuSample<double> TrialStream::convert6(int cluster, const double* raw) {
+  double v[6] = {raw[0], raw[1], raw[2], raw[3], raw[4], raw[5]};
+  if (opts_.calibration) {
+    opts_.calibration->apply6(static_cast<Cluster>(cluster), v);
+  } else {
+    if (opts_.accel_unit == AccelUnit::kMps2) {
+      for (int k = 0; k < 3; ++k) v[k] /= kStandardGravity;
+    }
+    if (opts_.gyro_unit == GyroUnit::kRads) {
+      for (int k = 3; k < 6; ++k) v[k] *= kDegPerRad;
+    }
+  }
+  const AxisMap3& m = cluster == 0 ? opts_.thigh_axes3 : opts_.shank_axes3;
+  m.apply(v[0], v[1], v[2]);
+  m.apply(v[3], v[4], v[5]);
+  // Static tilt offset: the board turned by −offset about z, specific force and rate alike.
+  if (rot_s_[cluster] != 0.0) {
+    const double c = rot_c_[cluster], s = rot_s_[cluster];
+    for (int k : {0, 3}) {
+      const double x = v[k], y = v[k + 1];
+      v[k] = x * c - y * s;
+      v[k + 1] = y * c + x * s;
+    }
+  }
+  return {v[0], v[1], v[2], v[3], v[4], v[5]};
+}
+
+void TrialStream::check_ranges6(const ImuSample<double>& s, int cluster) {
+  const double v[6] = {s.ax_g, s.ay_g, s.az_g, s.gx_dps, s.gy_dps, s.gz_dps};
+  const int cols[2][6] = {{kThighAx, kThighAy, kThighAz, kThighGx, kThighGy, kThighGz},
+                          {kShankAx, kShankAy, kShankAz, kShankGx, kShankGy, kShankGz}};
+  auto where = [&](int k) {
+    return fmt::format("{}:{}:{}", csv_.path(), csv_.line(),
+                       csv_.column(static_cast<std::size_t>(index_[cols[cluster][k]])));
+  };
+  const double norm = std::sqrt(v[0] * v[0] + v[1] * v[1] + v[2] * v[2]);
+  if (std::isfinite(norm) && norm < kMinPlausibleAccelNormG) {
+    if (stats_.no_direction++ == 0) stats_.first_no_direction = where(0);
+  }
+  for (int k = 0; k < 6; ++k) {
+    if (!std::isfinite(v[k])) continue;
+    const double range = k < 3 ? opts_.accel_range_g : opts_.gyro_range_dps;
+    const double absurd = k < 3 ? 50.0 : 20000.0;
+    if (std::abs(v[k]) >= range) {
+      if (stats_.out_of_range++ == 0) stats_.first_out_of_range = where(k);
+    }
+    if (std::abs(v[k]) > absurd) {
+      if (stats_.implausible++ == 0) stats_.first_implausible = where(k);
+    }
+  }
 }
 
 void TrialStream::check_ranges(const ClusterSample<double>& s, int first_col) {
@@ -170,7 +248,7 @@ bool TrialStream::next(TrialRow& row) {
       std::string shown(fields_[i].substr(0, 40));
       csv_.fail(csv_.column(i), fmt::format("{}: expected a number, found '{}'", kColumnNames[c], shown));
     }
-    if (c >= kThighAx && c <= kShankGz && !std::isfinite(v[c])) {
+    if (((c >= kThighAx && c <= kShankGz) || c >= kFirstSixAxisColumn) && !std::isfinite(v[c])) {
       if (stats_.nonfinite++ == 0) stats_.first_nonfinite = fmt::format("{}:{}:{}", csv_.path(), csv_.line(), csv_.column(i));
     }
   }
@@ -191,6 +269,24 @@ bool TrialStream::next(TrialRow& row) {
   first_ = false;
   last_t_ = v[kT];
   row.t_s = v[kT];
+  if (six_axis_) {
+    const double t6[6] = {v[kThighAx], v[kThighAy], v[kThighAz], v[kThighGx], v[kThighGy], v[kThighGz]};
+    const double s6[6] = {v[kShankAx], v[kShankAy], v[kShankAz], v[kShankGx], v[kShankGy], v[kShankGz]};
+    row.thigh6 = convert6(0, t6);
+    row.shank6 = convert6(1, s6);
+    check_ranges6(row.thigh6, 0);
+    check_ranges6(row.shank6, 1);
+    row.thigh = {row.thigh6.ax_g, row.thigh6.ay_g, row.thigh6.gz_dps};
+    row.shank = {row.shank6.ax_g, row.shank6.ay_g, row.shank6.gz_dps};
+    row.ref_knee_deg = v[kRefKnee];
+    row.fes = v[kFes];
+    row.true_knee_deg = v[kTrueKnee];
+    row.true_knee_vel_dps = v[kTrueKneeVel];
+    row.true_thigh_tilt_deg = v[kTrueThighTilt];
+    row.true_shank_tilt_deg = v[kTrueShankTilt];
+    ++stats_.rows;
+    return true;
+  }
   row.thigh = convert(0, v[kThighAx], v[kThighAy], v[kThighGz]);
   row.shank = convert(1, v[kShankAx], v[kShankAy], v[kShankGz]);
   check_ranges(row.thigh, kThighAx);
@@ -278,6 +374,11 @@ std::pair<std::optional<double>, std::optional<double>> read_previous_day_nulls(
 
 Trial load_csv_trial(const std::string& path, const TrialOptions& opts) {
   TrialStream s(path, opts);
+  return load_rest(s);
+}
+
+Trial load_rest(TrialStream& s) {
+  const std::string path = s.path();
   Trial tr;
   tr.path = path;
   TrialRow r;
@@ -286,6 +387,10 @@ Trial load_csv_trial(const std::string& path, const TrialOptions& opts) {
     tr.t_s.push_back(r.t_s);
     tr.thigh.push_back(r.thigh);
     tr.shank.push_back(r.shank);
+    if (s.six_axis()) {
+      tr.thigh6.push_back(r.thigh6);
+      tr.shank6.push_back(r.shank6);
+    }
     if (ref) tr.ref_knee_deg.push_back(r.ref_knee_deg);
     if (fes) tr.fes.push_back(r.fes);
     if (truth) {

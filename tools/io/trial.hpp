@@ -6,9 +6,11 @@
 #include "io/calibration.hpp"
 #include "io/csv.hpp"
 
+#include <gyrogonio/inclination.hpp>
 #include <gyrogonio/sample.hpp>
 #include <gyrogonio/tilt.hpp>
 
+#include <array>
 #include <functional>
 #include <limits>
 #include <optional>
@@ -23,15 +25,19 @@ enum class AccelUnit { kG, kMps2 };
 enum class GyroUnit { kDps, kRads };
 inline constexpr double kStandardGravity = 9.80665;  ///< m/s² per g
 
-/// Canonical column names, in this order: t_s, the six sensor columns, then the optional ones.
+/// Canonical column names, in this order: t_s, the six sensor columns, the optional ones, then the
+/// extra axes of a 6-axis file (a file with all six of them is 6-axis, docs/conventions.md).
 enum Column : int {
   kT = 0, kThighAx, kThighAy, kThighGz, kShankAx, kShankAy, kShankGz,
-  kRefKnee, kFes, kTrueKnee, kTrueKneeVel, kTrueThighTilt, kTrueShankTilt, kColumnCount
+  kRefKnee, kFes, kTrueKnee, kTrueKneeVel, kTrueThighTilt, kTrueShankTilt,
+  kThighAz, kThighGx, kThighGy, kShankAz, kShankGx, kShankGy, kColumnCount
 };
 inline constexpr int kRequiredColumns = 7;
+inline constexpr int kFirstSixAxisColumn = kThighAz;
 inline constexpr const char* kColumnNames[kColumnCount] = {
     "t_s", "thigh_ax_g", "thigh_ay_g", "thigh_gz_dps", "shank_ax_g", "shank_ay_g", "shank_gz_dps",
-    "ref_knee_deg", "fes", "true_knee_deg", "true_knee_vel_dps", "true_thigh_tilt_deg", "true_shank_tilt_deg"};
+    "ref_knee_deg", "fes", "true_knee_deg", "true_knee_vel_dps", "true_thigh_tilt_deg", "true_shank_tilt_deg",
+    "thigh_az_g", "thigh_gx_dps", "thigh_gy_dps", "shank_az_g", "shank_gx_dps", "shank_gy_dps"};
 
 /// How to read a trial. Everything here is configuration of the input, never of the estimator.
 struct TrialOptions {
@@ -41,6 +47,12 @@ struct TrialOptions {
   GyroUnit gyro_unit{GyroUnit::kDps};
   AxisMap thigh_axes{};             ///< sensor axes → segment axes (`x=-ay,y=ax,z=-gz`)
   AxisMap shank_axes{};
+  /// The same maps read for a 6-axis file (tilt.hpp AxisMap3). A map string can be valid for one
+  /// kind of file only ("x=ay,y=-az,z=-ax" is 6-axis, "x=-ay,y=ax,z=-gz" a planar reflection): the
+  /// reason it is not is kept and reported when a file of that kind is read.
+  AxisMap3 thigh_axes3{}, shank_axes3{};
+  std::string thigh_axes_error, shank_axes_error;    ///< planar map unusable: why (empty: fine)
+  std::string thigh_axes3_error, shank_axes3_error;  ///< 6-axis map unusable: why
   double thigh_tilt_offset_deg{0};  ///< mounting angle: the cluster reads the segment tilt plus this
   double shank_tilt_offset_deg{0};
   std::optional<Calibration> calibration;  ///< raw → g and deg/s; replaces the unit options
@@ -80,7 +92,8 @@ std::vector<std::string> describe(const InputStats&, const TrialOptions&);
 /// One converted row.
 struct TrialRow {
   double t_s{};
-  ClusterSample<double> thigh{}, shank{};
+  ClusterSample<double> thigh{}, shank{};   ///< planar columns (of a 6-axis file: its ax, ay, gz)
+  ImuSample<double> thigh6{}, shank6{};     ///< 6-axis files only: all six axes, converted alike
   double ref_knee_deg{std::numeric_limits<double>::quiet_NaN()};  ///< NaN when absent
   double fes{std::numeric_limits<double>::quiet_NaN()};
   double true_knee_deg{std::numeric_limits<double>::quiet_NaN()};
@@ -98,6 +111,8 @@ class TrialStream {
   /// False at the end of the file; throws InputError at the first bad row.
   bool next(TrialRow& row);
   bool has(Column c) const noexcept { return index_[c] >= 0; }
+  /// The file has the six axes of both clusters (thigh_az_g ... shank_gy_dps).
+  bool six_axis() const noexcept { return six_axis_; }
   const InputStats& stats() const noexcept { return stats_; }
   const std::string& path() const noexcept { return csv_.path(); }
   std::size_t line() const noexcept { return csv_.line(); }
@@ -105,6 +120,8 @@ class TrialStream {
  private:
   ClusterSample<double> convert(int cluster, double ax, double ay, double gz);
   void check_ranges(const ClusterSample<double>& s, int first_col);
+  void check_ranges6(const ImuSample<double>& s, int cluster);
+  ImuSample<double> convert6(int cluster, const double* v);
 
   TrialOptions opts_;
   CsvReader csv_;
@@ -114,6 +131,7 @@ class TrialStream {
   bool first_{true};
   InputStats stats_;
   double rot_c_[2]{1, 1}, rot_s_[2]{0, 0};
+  bool six_axis_{false};
 };
 
 /// A whole trial in memory.
@@ -121,15 +139,21 @@ struct Trial {
   std::string path;
   std::vector<double> t_s;
   std::vector<ClusterSample<double>> thigh, shank;
+  std::vector<ImuSample<double>> thigh6, shank6;  ///< 6-axis trials only (empty for planar ones)
   std::vector<double> ref_knee_deg;        ///< empty when the trial has no reference
   std::vector<double> fes;                 ///< empty when absent; 0/1 per sample
   std::vector<double> true_knee_deg, true_knee_vel_dps, true_thigh_tilt_deg, true_shank_tilt_deg;  ///< empty when absent
   std::optional<double> thigh_previous_null_dps, shank_previous_null_dps;  ///< from `<stem>.nulls.csv`
+  /// A 6-axis trial whose planar columns were replaced by the projections onto the hinge planes
+  /// (tools/cli/six_axis.hpp): the axes used, in each board's axes.
+  bool projected{false};
+  std::array<double, 3> thigh_hinge_axis{0.0, 0.0, 1.0}, shank_hinge_axis{0.0, 0.0, 1.0};
   InputStats stats;
 
   std::size_t size() const noexcept { return t_s.size(); }
   bool has_reference() const noexcept { return !ref_knee_deg.empty(); }
   bool has_truth() const noexcept { return !true_knee_deg.empty(); }
+  bool six_axis() const noexcept { return !thigh6.empty(); }
   /// 1 / median(dt): the nominal rate the estimators' windows are sized for.
   double sample_rate_hz() const;
 };
@@ -159,6 +183,8 @@ bool has_custom_loader(const std::string& path);
 
 /// The CSV loader itself (what load_trial uses for ".csv").
 Trial load_csv_trial(const std::string& path, const TrialOptions& opts);
+/// The rest of an open stream as a trial (with its `.nulls.csv` sidecar), as load_csv_trial.
+Trial load_rest(TrialStream& s);
 
 /// `<stem>.nulls.csv` beside a trial, rows `segment,previous_day_null_dps` (methods A and D):
 /// {thigh, shank}; nullopt for a segment the file does not list or when there is no file.

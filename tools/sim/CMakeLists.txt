@@ -2,7 +2,8 @@
 # Also included from tests/sim when the tools are not built.
 find_package(fmt 9 CONFIG REQUIRED)
 add_library(gyrogonio_sim STATIC
-  ${CMAKE_CURRENT_LIST_DIR}/motion.cpp ${CMAKE_CURRENT_LIST_DIR}/sensors.cpp ${CMAKE_CURRENT_LIST_DIR}/config.cpp)
+  ${CMAKE_CURRENT_LIST_DIR}/motion.cpp ${CMAKE_CURRENT_LIST_DIR}/sensors.cpp ${CMAKE_CURRENT_LIST_DIR}/config.cpp
+  ${CMAKE_CURRENT_LIST_DIR}/sim6.cpp)
 target_include_directories(gyrogonio_sim PUBLIC ${CMAKE_CURRENT_LIST_DIR})
 target_compile_features(gyrogonio_sim PUBLIC cxx_std_20)
 target_link_libraries(gyrogonio_sim PUBLIC fmt::fmt PRIVATE gyrogonio_warnings)

@@ -47,6 +47,8 @@ void add_trial_options(CLI::App& app, SimulateOptions& o) {
             opt->check(CLI::IsMember({"able", "paraplegic"}));
           } else if (p.flag == "--fes") {
             opt->check(CLI::IsMember({"off", "stand", "on"}));
+          } else if (p.flag == "--imu") {
+            opt->check(CLI::IsMember({"planar", "6axis"}));
           }
         },
         p.ref);
@@ -93,6 +95,21 @@ gs::Trial run_one(const gs::SimConfig& c) {
 
 void write_trial(const gs::SimConfig& c, const fs::path& path, const std::string& manifest = {}) {
   guard_outputs(path, nulls_path(path), manifest);
+  if (c.imu == "6axis") {
+    gs::Trial6 t6;
+    try {
+      t6 = gs::simulate6(c);
+    } catch (const std::invalid_argument& e) {
+      throw Error{kUsage, e.what()};
+    }
+    if (path.has_parent_path()) {
+      std::error_code ec;
+      fs::create_directories(path.parent_path(), ec);
+    }
+    write_file(path, gs::trial6_csv(t6));
+    write_file(nulls_path(path), gs::nulls6_csv(t6));
+    return;
+  }
   const gs::Trial t = run_one(c);
   if (path.has_parent_path()) {
     std::error_code ec;
@@ -195,6 +212,13 @@ void setup_simulate(CLI::App& app) {
   set->excludes(man);
   sub->callback([sub, opts] {
     SimulateOptions o = *opts;
+    // A 6-axis board is a modern MEMS IMU: its full scales and converters unless given.
+    if (o.config.imu == "6axis") {
+      if (sub->count("--gyro-range-dps") == 0) o.config.gyro_range_dps = 2000.0;
+      if (sub->count("--accel-range-g") == 0) o.config.accel_range_g = 16.0;
+      if (sub->count("--gyro-adc-bits") == 0) o.config.gyro_adc_bits = 16;
+      if (sub->count("--accel-adc-bits") == 0) o.config.accel_adc_bits = 16;
+    }
     if (o.ideal) {
       gs::SimConfig clean = gs::ideal(o.config);
       for (const auto& p : gs::param_table()) {

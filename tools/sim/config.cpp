@@ -84,6 +84,14 @@ void SimConfig::validate() const {
           "0 (off) or below half the internal rate (rate_hz * oversample / 2); useful below rate_hz / 2");
   require(jitter_s <= 0.2 / rate_hz, "--jitter-s", jitter_s, "<= 0.2 / rate_hz s");
   require(drop_prob <= 0.5, "--drop-prob", drop_prob, "in [0, 0.5]");
+  if (!one_of(imu, {"planar", "6axis"}))
+    throw std::invalid_argument(fmt::format("--imu: '{}' must be planar or 6axis", imu));
+  if (!one_of(mounting, {"aligned", "random"})) parse_mounting_deg(mounting);
+  if (!one_of(errors_frame, {"board", "segment"}))
+    throw std::invalid_argument(fmt::format("--errors-frame: '{}' must be board or segment", errors_frame));
+  require(hip_abduction_deg >= 0.0 && hip_abduction_deg <= 45.0, "--hip-abduction-deg", hip_abduction_deg, "in [0, 45] deg");
+  require(hip_rotation_deg >= 0.0 && hip_rotation_deg <= 45.0, "--hip-rotation-deg", hip_rotation_deg, "in [0, 45] deg");
+  require(knee_laxity_deg >= 0.0 && knee_laxity_deg <= 20.0, "--knee-laxity-deg", knee_laxity_deg, "in [0, 20] deg");
 }
 
 const std::vector<ParamInfo>& param_table() {
@@ -97,6 +105,12 @@ const std::vector<ParamInfo>& param_table() {
       {"--profile", "Trial", "movement style of sit/stand: able | paraplegic (FES-driven quick knee extension, locked knee)", false, S{[](SimConfig& c) -> std::string& { return c.profile; }}},
       {"--fes", "Trial", "stimulation: off | stand (from 0.5 s before each rise until mid sit-down; whole quiet-standing/walking) | on (whole trial)", false, S{[](SimConfig& c) -> std::string& { return c.fes; }}},
 
+      {"--imu", "Trial", "sensors: planar (2-axis accelerometer + one gyro per cluster, the paper's) | 6axis (3-axis accelerometer + 3-axis gyro per cluster, 3-D motion, any mounting; docs/six-axis.md)", false, S{[](SimConfig& c) -> std::string& { return c.imu; }}},
+      {"--mounting", "Trial", "6axis: board orientation on each segment: aligned | random (uniform from the seed, board z on the lateral side) | TX,TY,TZ,SX,SY,SZ (thigh then shank board: rotations about the segment's x, y, z, deg)", false, S{[](SimConfig& c) -> std::string& { return c.mounting; }}},
+      {"--errors-frame", "Trial", "6axis: the axes the per-axis sensor errors (null, drift, noise, scale, offset) act on: board (physical) | segment (the same errors at any mounting: for comparing mountings)", false, S{[](SimConfig& c) -> std::string& { return c.errors_frame; }}},
+      {"--hip-abduction-deg", "Motion", "6axis: hip ab/adduction amplitude while moving, deg", false, D{[](SimConfig& c) -> double& { return c.hip_abduction_deg; }}},
+      {"--hip-rotation-deg", "Motion", "6axis: thigh rotation about its long axis while moving, deg", false, D{[](SimConfig& c) -> double& { return c.hip_rotation_deg; }}},
+      {"--knee-laxity-deg", "Motion", "6axis: shank ab/adduction relative to the thigh while moving (0: an exact hinge), deg", false, D{[](SimConfig& c) -> double& { return c.knee_laxity_deg; }}},
       {"--sweep-deg", "Motion", "sweep: range of the single-segment sweep, deg", false, D{[](SimConfig& c) -> double& { return c.sweep_deg; }}},
       {"--sweep-s", "Motion", "sweep: duration of the sweep, s", false, D{[](SimConfig& c) -> double& { return c.sweep_s; }}},
       {"--still-s", "Motion", "sweep/model: still time before, between and after moves, s", false, D{[](SimConfig& c) -> double& { return c.still_s; }}},
@@ -198,6 +212,9 @@ std::string command_line(const SimConfig& c0, std::string_view output) {
   std::string s = "gyrogonio simulate";
   for (const auto& p : param_table()) {
     if (p.flag == "--start-s" && c.start_s == 0.0) continue;  // the default: older command lines stay as they were
+    const bool six = p.flag == "--imu" || p.flag == "--mounting" || p.flag == "--errors-frame" || p.flag == "--hip-abduction-deg" ||
+                     p.flag == "--hip-rotation-deg" || p.flag == "--knee-laxity-deg";
+    if (six && c.imu == "planar") continue;  // likewise: planar command lines do not name the 6-axis options
     s += ' ';
     s += p.flag;
     s += ' ';

@@ -189,6 +189,14 @@ struct SimConfig {
   double jitter_s{0.0};
   double drop_prob{0.0};
 
+  // 6-axis IMUs (`--imu 6axis`, sim6.cpp; ignored by the planar default)
+  std::string imu{"planar"};        ///< planar | 6axis
+  std::string mounting{"aligned"};  ///< aligned | random (from the seed) | TX,TY,TZ,SX,SY,SZ (degrees)
+  double hip_abduction_deg{6.0};    ///< hip ab/adduction amplitude while moving
+  double hip_rotation_deg{8.0};     ///< thigh rotation about its long axis while moving
+  double knee_laxity_deg{0.0};      ///< shank ab/adduction relative to the thigh (0: an exact hinge)
+  std::string errors_frame{"board"};  ///< board | segment: the axes the per-axis sensor errors act on
+
   // electrogoniometer
   double gonio_noise_deg{0.3};
   double gonio_nonlinearity_deg{2.0};
@@ -253,6 +261,32 @@ struct SetEntry {
 };
 /// "paper": the paper's protocol plus the harder scenarios; "shipped": the data/ subset.
 std::vector<SetEntry> scenario_set(std::string_view name);
+
+// --- 6-axis IMUs (sim6.cpp) ------------------------------------------------------------------
+
+struct Row6 {
+  double t_s;
+  std::array<std::array<double, 6>, 2> imu;  ///< thigh, shank: ax ay az (g), gx gy gz (deg/s), board axes
+  double ref_knee_deg, true_knee_deg, true_knee_vel_dps, true_thigh_tilt_deg, true_shank_tilt_deg;
+  std::array<std::array<double, 4>, 2> quat;   ///< board → world (x up, y forward, z lateral), w x y z
+  std::array<std::array<double, 3>, 2> up;     ///< world up in board axes
+  std::array<std::array<double, 3>, 2> hinge;  ///< the knee's hinge axis in board axes
+};
+
+struct Trial6 {
+  std::vector<Row6> rows;
+  double thigh_previous_day_null_dps{0}, shank_previous_day_null_dps{0};  ///< along the true hinge axis
+};
+
+/// The scenario's motion in 3-D read by two 6-axis boards at `--mounting`.
+Trial6 simulate6(const SimConfig& c);
+std::string trial6_csv(const Trial6& t);
+std::string nulls6_csv(const Trial6& t);
+/// `--mounting TX,TY,TZ,SX,SY,SZ`: per board, rotations about the segment's x, y, z (degrees,
+/// applied z first: M = Rx·Ry·Rz, board → segment). std::invalid_argument when malformed.
+std::array<std::array<double, 3>, 2> parse_mounting_deg(std::string_view text);
+/// The two boards' mountings (board → segment, row-major 3×3) for c.mounting.
+std::array<std::array<double, 9>, 2> mounting_matrices(const SimConfig& c);
 
 // --- anti-alias filter (also used by the tests) ----------------------------------------------
 
