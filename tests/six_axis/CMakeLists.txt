@@ -16,3 +16,13 @@ if(TARGET gyrogonio)
                    ${PROJECT_SOURCE_DIR}/../shared/real-data ${CMAKE_CURRENT_BINARY_DIR}/segment_cli)
   set_tests_properties(six_axis_segment_cli PROPERTIES SKIP_RETURN_CODE 77)
 endif()
+
+# 6-axis knee files through estimate/eval: simulated mountings against aligned boards (20 seeds), the
+# input options on the extra columns, bad input, and a knee built from a real BROAD IMU (tests/six_axis/knee_cli.py).
+find_package(Python3 COMPONENTS Interpreter)
+if(TARGET gyrogonio AND Python3_FOUND)
+  add_test(NAME six_axis_knee_cli
+           COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/knee_cli.py $<TARGET_FILE:gyrogonio>
+                   ${PROJECT_SOURCE_DIR}/../shared/real-data ${CMAKE_CURRENT_BINARY_DIR}/knee_cli)
+  set_tests_properties(six_axis_knee_cli PROPERTIES TIMEOUT 900)
+endif()
