@@ -43,5 +43,5 @@ endif()
 if(TARGET gyrogonio)
   add_test(NAME readme_outputs
            COMMAND python3 ${CMAKE_CURRENT_SOURCE_DIR}/readme/check_readme.py $<TARGET_FILE:gyrogonio>
-                   ${PROJECT_SOURCE_DIR} README.md)
+                   ${PROJECT_SOURCE_DIR} README.md docs/six-axis.md)
 endif()

@@ -26,6 +26,7 @@ import numpy as _np
 from . import _gyrogonio
 
 __all__ = ["estimate", "KneeEstimator", "simulate", "evaluate", "methods", "options", "INPUT_COLUMNS", "OUTPUT_COLUMNS",
+           "SIX_AXIS_COLUMNS",
            "__version__"]
 __version__ = "0.1.0"
 
@@ -75,6 +76,10 @@ def _option_values(kw: Mapping[str, Any]) -> dict[str, Any]:
     return out
 
 
+#: The extra columns of a 6-axis knee trial (docs/conventions.md); estimate() refuses such trials.
+SIX_AXIS_COLUMNS = ("thigh_az_g", "thigh_gx_dps", "thigh_gy_dps", "shank_az_g", "shank_gx_dps", "shank_gy_dps")
+
+
 def estimate(data: Mapping[str, Any], method: str = "F", **options: Any) -> dict[str, _np.ndarray]:
     """Knee angle and angular velocity of one trial, sample by sample: ``gyrogonio estimate`` in Python.
 
@@ -93,6 +98,12 @@ def estimate(data: Mapping[str, Any], method: str = "F", **options: Any) -> dict
     Raises ValueError with the library's message for a bad parameter, an unknown option or method, or a
     missing column.
     """
+    six = [c for c in SIX_AXIS_COLUMNS if c in data]
+    if six:
+        # The planar columns of a 6-axis trial alone would give the planar estimate without a word.
+        raise ValueError(
+            "a 6-axis trial (" + ", ".join(six) + "): estimate() reads planar trials only; run "
+            "`gyrogonio estimate FILE` (docs/six-axis.md), or evaluate() with the file's path")
     cols = [_column(data, c) for c in INPUT_COLUMNS]
     return _gyrogonio.estimate(method, _option_values(options), *cols)
 

@@ -8,6 +8,7 @@ import numpy.typing as npt
 __version__: str
 INPUT_COLUMNS: tuple[str, ...]
 OUTPUT_COLUMNS: tuple[str, ...]
+SIX_AXIS_COLUMNS: tuple[str, ...]
 
 def methods() -> list[tuple[str, str, str]]: ...
 def options() -> dict[str, str]: ...

@@ -441,7 +441,10 @@ std::pair<std::string, std::string> evaluate(const nb::list& trials, const std::
   s.velocity_diff = velocity_diff == "central" ? VelocityDiff::kCentral : VelocityDiff::kBackward;
   const cli::PAdjust padj = cli::parse_p_adjust(p_adjust);
   std::vector<io::Trial> loaded;
-  for (const auto& item : trials) loaded.push_back(make_trial(item));
+  for (const auto& item : trials) {
+    loaded.push_back(make_trial(item));
+    cli::prepare_six_axis_trial(loaded.back(), s.params);  // a 6-axis file: as `gyrogonio eval` reads it
+  }
   std::vector<cli::TrialResult> results(loaded.size());
   std::vector<std::exception_ptr> errors(loaded.size());
   {
@@ -504,10 +507,11 @@ NB_MODULE(_gyrogonio, m) {
         sim::set_param(c, "--scenario", scenario);
         sim::set_param(c, "--seed", std::to_string(seed));
         for (const auto& [k, v] : options) sim::set_param(c, k, v);
+        sim::apply_imu_defaults(c, [&](std::string_view flag) { return options.count(std::string(flag)) > 0; });
         std::string csv;
         {
           nb::gil_scoped_release release;
-          csv = sim::trial_csv(sim::simulate(c));
+          csv = c.imu == "6axis" ? sim::trial6_csv(sim::simulate6(c)) : sim::trial_csv(sim::simulate(c));
         }
         return csv;
       },

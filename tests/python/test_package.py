@@ -203,7 +203,9 @@ def test_option_names_are_the_cli_long_options():
     assert py <= cli, sorted(py - cli)
     # What the command line has beyond them is about files, columns and units, not the estimator.
     input_only = {"help", "output", "method", "map", "accel_unit", "gyro_unit", "thigh_axes", "shank_axes",
-                  "thigh_tilt_offset_deg", "shank_tilt_offset_deg", "calibration", "config"}
+                  "thigh_tilt_offset_deg", "shank_tilt_offset_deg", "calibration", "config",
+                  # 6-axis knee files only (docs/six-axis.md), which estimate() refuses
+                  "hinge_online", "tau_acc_s", "bias_motion_tau_s", "output_lead_s", "align_window_s"}
     missing = {o for o in cli - py if o not in input_only and not o.startswith(("delimiter", "units", "time",
                                                                                  "repeated", "state", "format",
                                                                                  "jobs", "thigh_hinge",
@@ -294,6 +296,28 @@ def test_evaluate_equals_cli():
         assert "thigh_ax_g" in str(e)
     else:
         raise AssertionError("no ValueError for a trial without its columns")
+
+
+
+def test_six_axis_trials():
+    # A 6-axis knee trial: evaluate() reads it as `gyrogonio eval` does; estimate() refuses it instead of
+    # reading its planar columns alone.
+    with tempfile.TemporaryDirectory() as d:
+        path = str(Path(d) / "walk6.csv")
+        subprocess.run([BIN, "simulate", "--imu", "6axis", "--scenario", "walking", "--seed", "2", "--duration-s",
+                        "20", "--mounting", "random", "-o", path], check=True)
+        r = subprocess.run([BIN, "eval", path, "--methods", "F,robust", "--cutoffs", "none", "--robust-align",
+                            "--format", "json"], capture_output=True, text=True, check=True)
+        got = gyrogonio.evaluate([path], methods=["F", "robust"], cutoffs=["none"], robust_align=True)
+        assert got["json"] == __import__("json").loads(r.stdout)
+        import pandas as pd
+        trial = pd.read_csv(path)
+        try:
+            gyrogonio.estimate(trial, method="robust")
+        except ValueError as e:
+            assert "6-axis" in str(e) and "thigh_az_g" in str(e)
+        else:
+            raise AssertionError("estimate() read a 6-axis trial")
 
 
 for name, fn in list(globals().items()):

@@ -23,6 +23,7 @@ find_package(Python3 COMPONENTS Interpreter)
 if(TARGET gyrogonio AND Python3_FOUND)
   add_test(NAME six_axis_knee_cli
            COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/knee_cli.py $<TARGET_FILE:gyrogonio>
-                   ${PROJECT_SOURCE_DIR}/../shared/real-data ${CMAKE_CURRENT_BINARY_DIR}/knee_cli)
+                   ${PROJECT_SOURCE_DIR}/../shared/real-data ${CMAKE_CURRENT_BINARY_DIR}/knee_cli
+                   ${PROJECT_SOURCE_DIR}/docs/six-axis.md)
   set_tests_properties(six_axis_knee_cli PROPERTIES TIMEOUT 900)
 endif()

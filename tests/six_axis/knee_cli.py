@@ -77,6 +77,7 @@ AXES = re.compile(r"thigh \(([-0-9.]+), ([-0-9.]+), ([-0-9.]+)\), shank \(([-0-9
 # --- 1. simulated mountings -------------------------------------------------------------------
 worst = {"robust": 0.0, "F": 0.0}
 worst_early = 0.0
+figures = {}
 worst_axis = worst_truth = worst_board = 0.0
 for seed in range(1, 21):
     files = {}
@@ -131,9 +132,23 @@ for seed in range(1, 21):
              "--thigh-hinge-axis", "0,0,1", "--shank-hinge-axis", "0,0,1", "-o", o])
         c = rms(read(o)["knee_deg"], out["aligned", "robust"], keep)
         check(c > 3.0, f"control: the mounted boards read with z as the hinge are {c:.2f} deg off")
+figures.update(robust=worst["robust"], F=worst["F"], axis=worst_axis, truth=worst_truth, early=worst_early,
+               board=worst_board)
 print(f"simulated, 20 random mountings: worst RMS vs aligned boards robust {worst['robust']:.4f} deg, "
       f"F {worst['F']:.4f} deg (robust at 5-15 s {worst_early:.3f} deg); worst hinge axis error {worst_axis:.3f} deg; aligned boards vs truth (robust) "
       f"worst {worst_truth:.3f} deg; errors in board axes (seeds 1-5) worst {worst_board:.3f} deg")
+
+# the projection of a sagittal board in planar motion is the planar data: method F as on a planar trial
+for imu, extra in (("planar", []), ("6axis", ["--hip-abduction-deg", 0, "--hip-rotation-deg", 0])):
+    run(["simulate", "--imu", imu, "--scenario", "walking", "--seed", 3, "--duration-s", 30, "--ideal", *extra,
+         "-o", WORK / f"eq_{imu}.csv"])
+    run(["estimate", WORK / f"eq_{imu}.csv", "-m", "F", "-o", WORK / f"eq_{imu}.out.csv"])
+kp, k6 = read(WORK / "eq_planar.out.csv")["knee_deg"], read(WORK / "eq_6axis.out.csv")["knee_deg"]
+eq = max(abs(a - b) for a, b in zip(kp, k6))
+f_truth = rms(k6, read(WORK / "eq_6axis.csv")["true_knee_deg"], [t >= 5.0 for t in read(WORK / "eq_6axis.csv")["t_s"]])
+check(len(kp) == len(k6) and eq < 0.01, f"method F: a 6-axis sagittal walk gives the planar knee within {eq:.2g} deg "
+                                        f"({f_truth:.2f} deg RMS from the truth, t >= 5 s)")
+figures["F_planar"] = f_truth
 
 # --- 2. end to end ---------------------------------------------------------------------------
 f = WORK / "sim_1_random.csv"
@@ -308,6 +323,7 @@ else:
             math.radians(30)) for r, u in zip(rows, up)]
         e = rms(knees["mounted"], kappa, keep)
         d = rms(knees["mounted"], knees["aligned"], keep)
+        figures["broad" + trial[:2]] = e
         check(e < bar, f"BROAD {trial[:2]}: real IMU knee, mounted shank board: {e:.3f} deg RMS from the known "
                        f"flexion (bar {bar}), {sum(keep)} rows")
         check(d < 0.2, f"BROAD {trial[:2]}: mounted against aligned shank board {d:.4f} deg RMS")
@@ -319,6 +335,12 @@ else:
         run(["estimate", WORK / f"broad_{trial[:2]}_planar.csv", "-m", "robust", "--robust-align", "-o", o])
         c = rms(read(o)["knee_deg"], kappa, keep)
         check(c > 3 * e, f"BROAD {trial[:2]}: control, the planar method on the same boards {c:.2f} deg")
+
+# docs/six-axis.md shows these figures (two decimals): they cannot drift from what is measured here
+if len(sys.argv) > 4:
+    doc = Path(sys.argv[4]).read_text()
+    for name, v in figures.items():
+        check(f"{v:.2f}°" in doc, f"docs/six-axis.md shows {name} = {v:.2f}°")
 
 if failures:
     print(f"{len(failures)} check(s) failed")

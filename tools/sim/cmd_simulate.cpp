@@ -148,6 +148,7 @@ void run_from_manifest(const std::string& manifest, const fs::path& dir) {
     } catch (const CLI::ParseError& e) {
       throw Error{kInputData, fmt::format("{}:{}: {}", manifest, lineno, e.what())};
     }
+    gs::apply_imu_defaults(o.config, [&](std::string_view flag) { return app.count(std::string(flag)) > 0; });
     if (o.output.empty() || fs::path(o.output).is_absolute() || o.output.find("..") != std::string::npos)
       throw Error{kInputData, fmt::format("{}:{}: -o must name a file inside the output directory", manifest, lineno)};
     write_trial(o.config, dir / o.output, manifest);
@@ -213,12 +214,7 @@ void setup_simulate(CLI::App& app) {
   sub->callback([sub, opts] {
     SimulateOptions o = *opts;
     // A 6-axis board is a modern MEMS IMU: its full scales and converters unless given.
-    if (o.config.imu == "6axis") {
-      if (sub->count("--gyro-range-dps") == 0) o.config.gyro_range_dps = 2000.0;
-      if (sub->count("--accel-range-g") == 0) o.config.accel_range_g = 16.0;
-      if (sub->count("--gyro-adc-bits") == 0) o.config.gyro_adc_bits = 16;
-      if (sub->count("--accel-adc-bits") == 0) o.config.accel_adc_bits = 16;
-    }
+    gs::apply_imu_defaults(o.config, [&](std::string_view flag) { return sub->count(std::string(flag)) > 0; });
     if (o.ideal) {
       gs::SimConfig clean = gs::ideal(o.config);
       for (const auto& p : gs::param_table()) {

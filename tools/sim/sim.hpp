@@ -285,6 +285,9 @@ std::string nulls6_csv(const Trial6& t);
 /// `--mounting TX,TY,TZ,SX,SY,SZ`: per board, rotations about the segment's x, y, z (degrees,
 /// applied z first: M = Rx·Ry·Rz, board → segment). std::invalid_argument when malformed.
 std::array<std::array<double, 3>, 2> parse_mounting_deg(std::string_view text);
+/// `--imu 6axis`: the full scales and converters of a modern MEMS IMU (±2000 °/s, ±16 g, 16 bits)
+/// for each of --gyro-range-dps, --accel-range-g, --gyro-adc-bits, --accel-adc-bits not `given`.
+void apply_imu_defaults(SimConfig& c, const std::function<bool(std::string_view flag)>& given);
 /// The two boards' mountings (board → segment, row-major 3×3) for c.mounting.
 std::array<std::array<double, 9>, 2> mounting_matrices(const SimConfig& c);
 

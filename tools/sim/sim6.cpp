@@ -207,6 +207,14 @@ std::array<std::array<double, 3>, 2> parse_mounting_deg(std::string_view text) {
   return v;
 }
 
+void apply_imu_defaults(SimConfig& c, const std::function<bool(std::string_view flag)>& given) {
+  if (c.imu != "6axis") return;
+  if (!given("--gyro-range-dps")) c.gyro_range_dps = 2000.0;
+  if (!given("--accel-range-g")) c.accel_range_g = 16.0;
+  if (!given("--gyro-adc-bits")) c.gyro_adc_bits = 16;
+  if (!given("--accel-adc-bits")) c.accel_adc_bits = 16;
+}
+
 std::array<std::array<double, 9>, 2> mounting_matrices(const SimConfig& c) {
   std::array<std::array<double, 9>, 2> out{};
   for (std::uint32_t s = 0; s < 2; ++s) {
