@@ -285,7 +285,7 @@ else:
     n = math.sqrt(0.3 ** 2 + 0.9 ** 2 + 0.3 ** 2)
     j = [0.3 / n, 0.9 / n, 0.3 / n]              # the hinge, in the thigh (real) board's axes
     mount = euler(40, -25, 70)                    # the shank board's mounting
-    for trial, bar in (("10_undisturbed_slow_translation_A", 1.0), ("21_undisturbed_fast_combined", 2.0)):
+    for trial, bar in (("10_undisturbed_slow_translation_A", 0.4), ("21_undisturbed_fast_combined", 0.4)):
         with gzip.open(REAL / "broad-6axis" / f"{trial}.csv.gz", "rt") as fh:
             rows = list(csv.DictReader(fh))
         t = [float(r["t_s"]) for r in rows]
