@@ -138,6 +138,38 @@ print(f"simulated, 20 random mountings: worst RMS vs aligned boards robust {wors
       f"F {worst['F']:.4f} deg (robust at 5-15 s {worst_early:.3f} deg); worst hinge axis error {worst_axis:.3f} deg; aligned boards vs truth (robust) "
       f"worst {worst_truth:.3f} deg; errors in board axes (seeds 1-5) worst {worst_board:.3f} deg")
 
+# The simulator's truth columns agree with each other and with its sensors (independently of the
+# estimators): up = Rᵀ·x_world from the quaternion; the gyro = the body rate of the quaternions
+# (2·vec(q_k* ⊗ q_k+1)/dt); at the standing start the accelerometer reads up. Sensor errors off (--ideal).
+def qmul(a, b):
+    return [a[0] * b[0] - a[1] * b[1] - a[2] * b[2] - a[3] * b[3], a[0] * b[1] + a[1] * b[0] + a[2] * b[3] - a[3] * b[2],
+            a[0] * b[2] - a[1] * b[3] + a[2] * b[0] + a[3] * b[1], a[0] * b[3] + a[1] * b[2] - a[2] * b[1] + a[3] * b[0]]
+
+
+run(["simulate", "--imu", "6axis", "--scenario", "walking", "--seed", 1, "--duration-s", 20, "--mounting", "random",
+     "--ideal", "-o", WORK / "ideal_random.csv"])
+sim1 = read(WORK / "ideal_random.csv")
+worst_up = worst_rate = worst_rest = 0.0
+for seg in ("thigh", "shank"):
+    q = [[sim1[f"true_{seg}_q{c}"][i] for c in "wxyz"] for i in range(len(sim1["t_s"]))]
+    for i in range(0, len(q) - 1):
+        w, x, y, z = q[i]
+        up = [1 - 2 * (y * y + z * z), 2 * (x * y - w * z), 2 * (x * z + w * y)]  # first row of R: Rᵀ·(1, 0, 0)
+        worst_up = max(worst_up, angle(up, [sim1[f"true_{seg}_up_{c}"][i] for c in "xyz"]))
+        d = qmul([q[i][0], -q[i][1], -q[i][2], -q[i][3]], q[i + 1])
+        if d[0] < 0:
+            d = [-v for v in d]
+        dt = sim1["t_s"][i + 1] - sim1["t_s"][i]
+        rate = [math.degrees(2 * v / dt) for v in d[1:]]
+        gyro = [(sim1[f"{seg}_g{c}_dps"][i] + sim1[f"{seg}_g{c}_dps"][i + 1]) / 2 for c in "xyz"]
+        worst_rate = max(worst_rate, max(abs(a - b) for a, b in zip(rate, gyro)))
+    for i in range(0, 100):  # the first second: standing
+        worst_rest = max(worst_rest, max(abs(sim1[f"{seg}_a{c}_g"][i] - sim1[f"true_{seg}_up_{c}"][i]) for c in "xyz"))
+check(worst_up < 1e-4, f"simulator: true up = the quaternion's R^T x_world within {worst_up:.2g} deg")
+check(worst_rate < 0.5, f"simulator: gyro = the quaternions' body rate within {worst_rate:.3f} deg/s (the "
+                         f"interval's mean rate against its finite rotation)")
+check(worst_rest < 0.005, f"simulator: standing, the accelerometer reads the true up within {worst_rest:.4f} g")
+
 # the projection of a sagittal board in planar motion is the planar data: method F as on a planar trial
 for imu, extra in (("planar", []), ("6axis", ["--hip-abduction-deg", 0, "--hip-rotation-deg", 0])):
     run(["simulate", "--imu", imu, "--scenario", "walking", "--seed", 3, "--duration-s", 30, "--ideal", *extra,
