@@ -456,7 +456,8 @@ void run_report(const ReportOptions& o) {
   std::vector<std::vector<std::string>> warnings(paths.size());
   std::vector<std::string> figures(paths.size());
   parallel_for(paths.size(), o.jobs, true, [&](std::size_t i) {
-    const io::Trial t = io::load_trial(paths[i], topts);
+    io::Trial t = io::load_trial(paths[i], topts);
+    prepare_six_axis_trial(t, s.params);  // 6-axis: the hinge-plane projections
     has_ref[i] = t.has_reference() ? 1 : 0;
     if (t.has_reference()) results[i] = evaluate_trial(t, s);
     warnings[i] = io::describe(t.stats, topts);
@@ -573,6 +574,7 @@ void setup_report(CLI::App& app) {
   sub->add_option("-j,--jobs", o->jobs, "Trials processed in parallel (0 = all cores)")->capture_default_str();
   add_input_options(sub, o->in);
   add_method_options(sub, o->params);
+  add_six_axis_options(sub, o->params.six);
   add_config_option(sub, o->config);
   sub->callback([sub, o] {
     apply_config(sub, o->config);

@@ -51,6 +51,8 @@ void add_trial_options(CLI::App& app, SimulateOptions& o) {
             opt->check(CLI::IsMember({"able", "paraplegic"}));
           } else if (p.flag == "--fes") {
             opt->check(CLI::IsMember({"off", "stand", "on"}));
+          } else if (p.flag == "--imu") {
+            opt->check(CLI::IsMember({"planar", "6axis"}));
           }
         },
         p.ref);
@@ -97,6 +99,21 @@ gs::Trial run_one(const gs::SimConfig& c) {
 
 void write_trial(const gs::SimConfig& c, const fs::path& path, const std::string& manifest = {}) {
   guard_outputs(path, nulls_path(path), manifest);
+  if (c.imu == "6axis") {
+    gs::Trial6 t6;
+    try {
+      t6 = gs::simulate6(c);
+    } catch (const std::invalid_argument& e) {
+      throw Error{kUsage, e.what()};
+    }
+    if (path.has_parent_path()) {
+      std::error_code ec;
+      fs::create_directories(path.parent_path(), ec);
+    }
+    write_file(path, gs::trial6_csv(t6));
+    write_file(nulls_path(path), gs::nulls6_csv(t6));
+    return;
+  }
   const gs::Trial t = run_one(c);
   if (path.has_parent_path()) {
     std::error_code ec;
@@ -135,6 +152,7 @@ void run_from_manifest(const std::string& manifest, const fs::path& dir) {
     } catch (const CLI::ParseError& e) {
       throw Error{kInputData, fmt::format("{}:{}: {}", manifest, lineno, e.what())};
     }
+    gs::apply_imu_defaults(o.config, [&](std::string_view flag) { return app.count(std::string(flag)) > 0; });
     if (o.output.empty() || fs::path(o.output).is_absolute() || o.output.find("..") != std::string::npos)
       throw Error{kInputData, fmt::format("{}:{}: -o must name a file inside the output directory", manifest, lineno)};
     write_trial(o.config, dir / o.output, manifest);
@@ -223,6 +241,8 @@ void setup_simulate(CLI::App& app) {
         std::visit([&](const auto& ref) { ref(o.config) = ref(model); }, p.ref);
       }
     }
+    // A 6-axis board is a modern MEMS IMU: its full scales and converters unless given.
+    gs::apply_imu_defaults(o.config, [&](std::string_view flag) { return sub->count(std::string(flag)) > 0; });
     if (o.ideal) {
       gs::SimConfig clean = gs::ideal(o.config);
       for (const auto& p : gs::param_table()) {
