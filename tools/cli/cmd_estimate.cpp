@@ -214,7 +214,8 @@ void run_estimate_trials(const EstimateOptions& o) {
 
 void setup_estimate(CLI::App& app) {
   auto o = std::make_shared<EstimateOptions>();
-  auto* sub = app.add_subcommand("estimate", "Per-sample knee angle and angular velocity of one trial (CSV out)");
+  auto* sub = app.add_subcommand(
+      "estimate", "Per-sample knee angle and angular velocity of a trial (CSV or OpenSim .sto; many trials: -o DIR)");
   sub->add_option("trials", o->inputs,
                   "Trial CSV (canonical columns, or see --map); - reads standard input. Several trials, a "
                   "directory or a quoted glob: one output each in -o DIR")
