@@ -125,7 +125,7 @@ std::map<std::string, Sub> table() {
                            stdin_redirect(f) + stdout_redirect(f);
                   }};
   // simulate reads only its manifest; its outputs are checked against it (and each other) below.
-  t["simulate"] = {{"--from-manifest"}, {"--output", "--out"}, {}, nullptr};
+  t["simulate"] = {{"--from-manifest"}, {"--output", "--out"}, {"--mounting"}, nullptr};
   return t;
 }
 

@@ -65,11 +65,31 @@ TEST_CASE("a manifest command line records every parameter", "[sim][repro]") {
   c.start_s = 1.5;  // --start-s is written only when set: the manifests made before it stay as they were
   CHECK(gs::command_line(gs::SimConfig{}, "x.csv").find(" --start-s ") == std::string::npos);
   const std::string line = gs::command_line(c, "x.csv");
-  for (const auto& p : gs::param_table()) CHECK(line.find(" " + p.flag + " ") != std::string::npos);
+  // The 6-axis options are written for 6-axis trials only: planar manifests stay as they were.
+  const auto six_axis_only = [](const std::string& flag) {
+    return flag == "--imu" || flag == "--mounting" || flag == "--errors-frame" || flag == "--hip-abduction-deg" ||
+           flag == "--hip-rotation-deg" || flag == "--knee-laxity-deg";
+  };
+  for (const auto& p : gs::param_table()) {
+    CAPTURE(p.flag);
+    CHECK((line.find(" " + p.flag + " ") != std::string::npos) == !six_axis_only(p.flag));
+  }
   const auto [back, out] = parse_line(line);
   CHECK(out == "x.csv");
   CHECK(gs::command_line(back, out) == line);
   CHECK(gs::trial_csv(gs::simulate(back)) == gs::trial_csv(gs::simulate(c)));
+  // A 6-axis trial's line names every parameter and regenerates it.
+  gs::SimConfig c6 = c;
+  c6.imu = "6axis";
+  c6.mounting = "random";
+  c6.errors_frame = "segment";
+  c6.hip_abduction_deg = 4.5;
+  c6.duration_s = 10.0;
+  const std::string line6 = gs::command_line(c6, "y.csv");
+  for (const auto& p : gs::param_table()) CHECK(line6.find(" " + p.flag + " ") != std::string::npos);
+  const auto [back6, out6] = parse_line(line6);
+  CHECK(gs::command_line(back6, out6) == line6);
+  CHECK(gs::trial6_csv(gs::simulate6(back6)) == gs::trial6_csv(gs::simulate6(c6)));
 }
 
 TEST_CASE("data/ regenerates from its manifest byte for byte", "[sim][repro][data]") {

@@ -149,6 +149,9 @@ void project_to_hinge_planes(io::Trial& t, const HingeChoice& h, bool align, dou
     }
   }
   if (align && t.size() > 0) {
+    if (!(std::isfinite(align_window_s) && align_window_s > 0.0 && align_window_s <= 60.0)) {
+      throw Error{kUsage, fmt::format("--align-window-s = {} is out of range: 0 < value <= 60 s", align_window_s)};
+    }
     // Mean projected specific force over the pose, per cluster: its tilt minus the stated one.
     double tilt[2] = {0.0, 0.0};
     for (int c = 0; c < 2; ++c) {
@@ -158,6 +161,10 @@ void project_to_hinge_planes(io::Trial& t, const HingeChoice& h, bool align, dou
         if (!std::isfinite(s.ax_g) || !std::isfinite(s.ay_g)) continue;
         sa += s.ax_g;
         sb += s.ay_g;
+      }
+      if (!(sa * sa + sb * sb > 0.0)) {
+        throw io::InputError(t.path, 2, 1, "--robust-align: no usable accelerometer sample in the first "
+                                           "--align-window-s of the trial (the static pose)");
       }
       tilt[c] = std::atan2(-sb, sa) * kDegPerRad;
     }

@@ -49,6 +49,8 @@ void add_trial_options(CLI::App& app, SimulateOptions& o) {
             opt->check(CLI::IsMember({"off", "stand", "on"}));
           } else if (p.flag == "--imu") {
             opt->check(CLI::IsMember({"planar", "6axis"}));
+          } else if (p.flag == "--errors-frame") {
+            opt->check(CLI::IsMember({"board", "segment"}));
           }
         },
         p.ref);

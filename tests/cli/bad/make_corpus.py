@@ -111,3 +111,14 @@ case("bad_calibration", "cluster,axis,offset,scale\nthigh,ax,2048,0\n",
      "args: estimate {good} -o {out} --calibration {file}\nexit: 3\nstderr: bad_calibration.csv:2:15: expected a finite non-zero scale")
 case("bad_results", '{"trial":"x","samples":3,"rows":[}\n',
      "args: summarize {file} -o {out}\nexit: 3\nstderr: bad_results.jsonl:1:", ext="jsonl")
+# 6-axis knee trials (docs/conventions.md): some of the six extra columns only; a reflection as an axis map.
+six_header = ("t_s,thigh_ax_g,thigh_ay_g,thigh_az_g,thigh_gx_dps,thigh_gy_dps,thigh_gz_dps,"
+              "shank_ax_g,shank_ay_g,shank_az_g,shank_gx_dps,shank_gy_dps,shank_gz_dps")
+six_rows = "\n".join(fmt([k * 0.01, 1, 0, 0, 0.1, 0.2, 0.3, 1, 0, 0, 0.1, 0.2, -0.2]) for k in range(80)) + "\n"
+mixed_cols = [0, 1, 2, 3, 4, 6, 7, 8, 12]  # drops thigh_gy_dps, shank_az_g, shank_gx_dps, shank_gy_dps
+case("six_axis_mixed", ",".join(six_header.split(",")[i] for i in mixed_cols) + "\n" +
+     "\n".join(",".join(l.split(",")[i] for i in mixed_cols) for l in six_rows.splitlines()) + "\n",
+     "args: estimate {file} -o {out}\nexit: 3\nstderr: six_axis_mixed.csv:1:1: a 6-axis file needs\n"
+     "stderr: missing: thigh_gy_dps, shank_az_g, shank_gx_dps, shank_gy_dps")
+case("six_axis_reflection", six_header + "\n" + six_rows,
+     "args: estimate {file} -o {out} --thigh-axes x=-ay,y=ax,z=-gz\nexit: 2\nstderr: a reflection, not a rotation")
