@@ -106,10 +106,12 @@ std::map<std::string, Sub> table() {
                       return "fit-chain " + q(f["trial"]) + opt(f, "--config", "--config") +
                              opt(f, "--calibration", "--calibration") + " </dev/null" + stdout_redirect(f);
                     }};
-  t["bridge"] = {{"--lcm-url", "--config"}, {"--publish-url", "--state"}, {"--prefix", "--method"},
+  t["bridge"] = {{"--lcm-url", "--config", "--calibration"}, {"--publish-url", "--state"},
+                 {"--method", "--thigh-axes", "--shank-axes"},
                  [=](auto& f) {
                    return "bridge -q --lcm-url " + q("file://" + f["--lcm-url"] + "?speed=0") +
-                          opt(f, "--config", "--config") + opt(f, "--state", "--state") + " --publish-url " +
+                          opt(f, "--config", "--config") + opt(f, "--calibration", "--calibration") +
+                          opt(f, "--state", "--state") + " --publish-url " +
                           q("file://" + (f.count("--publish-url") ? f["--publish-url"] : f["--lcm-url"] + ".out") + "?mode=w") +
                           " </dev/null";
                  }};
@@ -231,7 +233,7 @@ TEST_CASE("class 3: every subcommand refuses every output that is one of its inp
       }
     }
   }
-  CHECK(refused == 219);  // docs/reliability.md quotes this count
+  CHECK(refused == 225);  // docs/reliability.md quotes this count
 
   // Two outputs that are one file.
   const Run two = sh("eval good.csv --methods F -o same.txt --results same.txt", d.path);
