@@ -29,4 +29,10 @@ if(Python3_FOUND)
            COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/state_split.py $<TARGET_FILE:gyrogonio>
                    ${PROJECT_SOURCE_DIR}/data ${CMAKE_CURRENT_BINARY_DIR}/state_split)
   set_tests_properties(estimate_state_split PROPERTIES TIMEOUT 900)
+  # A lab's own recording (issue 16): ;, CRLF, units row, m/s^2, rad/s, repeated time, empty cells, the
+  # thigh board turned 90 deg, 1 kHz; made from the simulator's output in the test, read with options only.
+  add_test(NAME lab_recording
+           COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/lab_recording.py $<TARGET_FILE:gyrogonio>
+                   ${CMAKE_CURRENT_BINARY_DIR}/lab_recording)
+  set_tests_properties(lab_recording PROPERTIES TIMEOUT 300)
 endif()

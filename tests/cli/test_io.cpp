@@ -7,6 +7,7 @@
 #include "io/calibration.hpp"
 #include "io/csv.hpp"
 #include "io/output.hpp"
+#include "io/plausibility.hpp"
 #include "io/trial.hpp"
 
 #include <catch2/catch_approx.hpp>
@@ -194,6 +195,163 @@ TEST_CASE("TrialStream converts units, maps columns and axes, applies tilt offse
   }
 }
 
+TEST_CASE("reading lab files: delimiter, units row, time unit, repeated time, named columns", "[io][trial]") {
+  TempDir d;
+  SECTION("the delimiter is the header's most frequent of , ; tab, or the one given") {
+    write_file(d / "semi.csv", "t_s;thigh_ax_g;thigh_ay_g;thigh_gz_dps;shank_ax_g;shank_ay_g;shank_gz_dps\r\n"
+                               "0;1;0;2;0.5;-0.5;3\r\n0.01;1;0;2;0.5;-0.5;3\r\n");
+    io::TrialStream s(d / "semi.csv", {});
+    io::TrialRow r;
+    REQUIRE(s.next(r));
+    CHECK(r.shank.gz_dps == 3.0);
+    write_file(d / "tab.csv", "t_s\tthigh_ax_g\tthigh_ay_g\tthigh_gz_dps\tshank_ax_g\tshank_ay_g\tshank_gz_dps\n"
+                              "0\t1\t\t2\t0.5\t-0.5\t3\n");
+    io::TrialStream t(d / "tab.csv", {});
+    REQUIRE(t.next(r));
+    CHECK(std::isnan(r.thigh.ay_g));  // an empty cell between two tabs, not a trimmed blank
+    CHECK(r.shank.ax_g == 0.5);
+    io::TrialOptions comma;
+    comma.delimiter = io::Delimiter::kComma;
+    CHECK_THROWS_WITH(io::TrialStream(d / "semi.csv", comma), ContainsSubstring("missing column 't_s'"));
+    // A quoted ; inside a comma-separated header does not count.
+    io::CsvReader q(d / "semi.csv", io::CsvOptions{io::Delimiter::kAuto, io::UnitsRow::kNone});
+    CHECK(q.delimiter() == ';');
+    write_file(d / "q.csv", "\"a;b;c\",d\n1,2\n");
+    CHECK(io::CsvReader(d / "q.csv", io::CsvOptions{io::Delimiter::kAuto, io::UnitsRow::kNone}).delimiter() == ',');
+    CHECK_THROWS_AS(io::parse_delimiter("|"), std::invalid_argument);
+  }
+  SECTION("a units row: detected when no cell is a number, or skipped when told") {
+    write_file(d / "u.csv", std::string(kHeader) + "\ns,g,g,deg/s,g,g,\n0,1,0,2,0.5,-0.5,3\n0.01,1,0,2,0.5,-0.5,3\n");
+    io::TrialStream s(d / "u.csv", {});
+    io::TrialRow r;
+    REQUIRE(s.next(r));
+    CHECK(r.t_s == 0.0);
+    CHECK(s.stats().units_row == d / "u.csv" + ":2");
+    CHECK(s.stats().units_row_text == "s,g,g,deg/s,g,g,");
+    // A data row with one bad cell is not a units row: it is an error at that cell.
+    write_file(d / "b.csv", std::string(kHeader) + "\n0,x,0,2,0.5,-0.5,3\n");
+    io::TrialStream b(d / "b.csv", {});
+    CHECK_THROWS_WITH(b.next(r), ContainsSubstring("b.csv:2:3: thigh_ax_g: expected a number, found 'x'"));
+    // Off (a plain CsvReader): the row is data.
+    io::TrialOptions none;
+    none.units_row = io::UnitsRow::kNone;
+    io::TrialStream n(d / "u.csv", none);
+    CHECK_THROWS_WITH(n.next(r), ContainsSubstring("u.csv:2:1: t_s: expected a number, found 's'; a units row"));
+    // Told: the row is skipped whatever it holds (here numbers: a row of scale factors).
+    write_file(d / "k.csv", std::string(kHeader) + "\n1,2,3,4,5,6,7\n0,1,0,2,0.5,-0.5,3\n");
+    io::TrialOptions skip;
+    skip.units_row = io::UnitsRow::kSkip;
+    io::TrialStream k(d / "k.csv", skip);
+    REQUIRE(k.next(r));
+    CHECK(r.t_s == 0.0);
+    REQUIRE_FALSE(k.next(r));
+  }
+  SECTION("--time-unit ms and us divide the time column") {
+    write_file(d / "ms.csv", std::string(kHeader) + "\n2999,1,0,0,1,0,0\n3000,1,0,0,1,0,0\n");
+    for (auto [unit, scale] : {std::pair{io::TimeUnit::kMs, 1e3}, std::pair{io::TimeUnit::kUs, 1e6}}) {
+      io::TrialOptions o;
+      o.time_unit = unit;
+      io::TrialStream s(d / "ms.csv", o);
+      io::TrialRow r;
+      REQUIRE(s.next(r));
+      CHECK(r.t_s == 2999.0 / scale);  // correctly rounded, as "2.999" would be read
+    }
+    io::TrialOptions o;
+    o.time_unit = io::TimeUnit::kMs;
+    io::TrialStream s(d / "ms.csv", o);
+    io::TrialRow r;
+    REQUIRE(s.next(r));
+    CHECK(r.t_s == 2.999);
+  }
+  SECTION("a repeated time stamp is dropped and counted; going back is an error either way") {
+    write_file(d / "r.csv", std::string(kHeader) + "\n0,1,0,0,1,0,0\n0.01,1,0,1,1,0,0\n0.010000,1,0,9,1,0,0\n"
+                                                  "0.01,1,0,9,1,0,0\n0.02,1,0,2,1,0,0\n");
+    io::TrialStream s(d / "r.csv", {});
+    io::TrialRow r;
+    std::vector<double> gz;
+    while (s.next(r)) gz.push_back(r.thigh.gz_dps);
+    CHECK(gz == std::vector<double>{0, 1, 2});  // the later rows of a repeated time go
+    CHECK(s.stats().repeated_time == 2);
+    CHECK(s.stats().first_repeated_time == d / "r.csv" + ":4:1");
+    const auto w = io::describe(s.stats(), {});
+    CHECK_THAT(w.at(0), ContainsSubstring("r.csv:4:1: 2 row(s) whose time repeats"));
+    io::TrialOptions e;
+    e.repeated_time = io::RepeatedTime::kError;
+    io::TrialStream x(d / "r.csv", e);
+    REQUIRE(x.next(r));
+    REQUIRE(x.next(r));
+    CHECK_THROWS_WITH(x.next(r), ContainsSubstring("r.csv:4:1: t_s: time must increase strictly"));
+    write_file(d / "back.csv", std::string(kHeader) + "\n0,1,0,0,1,0,0\n0.01,1,0,1,1,0,0\n0.005,1,0,9,1,0,0\n");
+    io::TrialStream b(d / "back.csv", {});
+    REQUIRE(b.next(r));
+    REQUIRE(b.next(r));
+    CHECK_THROWS_WITH(b.next(r), ContainsSubstring("back.csv:4:1: t_s: time must increase strictly"));
+  }
+  SECTION("warnings name the column, as the file calls it and as read") {
+    write_file(d / "n.csv", "time,A,B,C,D,E,F\n0,1,0,2,0.5,-0.5,3\n0.01,1,,2,0.5,-0.5,3\n");
+    io::TrialOptions o;
+    o.column_map = io::parse_column_map({"t_s=time", "thigh_ax_g=A", "thigh_ay_g=B", "thigh_gz_dps=C",
+                                         "shank_ax_g=D", "shank_ay_g=E", "shank_gz_dps=F"});
+    io::TrialStream s(d / "n.csv", o);
+    io::TrialRow r;
+    while (s.next(r)) {
+    }
+    const auto w = io::describe(s.stats(), o);
+    REQUIRE_FALSE(w.empty());
+    CHECK_THAT(w[0], ContainsSubstring("n.csv:3:8: 1 empty, NaN or Inf sensor value(s), first here in column 'B' (thigh_ay_g)"));
+  }
+}
+
+namespace {
+/// A standing (then sitting) subject, analytically: the thigh rotates from 0 to -90 deg in 1 s at
+/// constant rate, the shank stays vertical; 100 Hz, 6 s. Readings in g and deg/s, segment axes
+/// (conventions.md), then scaled or turned as a wrong option would.
+std::vector<std::string> check_samples(double accel_scale, double gyro_scale, double gyro_sign, double thigh_offset_deg,
+                                       double time_scale = 1.0) {
+  io::PlausibilityCheck c;
+  for (int i = 0; i <= 600; ++i) {
+    const double t = i * 0.01;
+    const double rate = t >= 2.0 && t < 3.0 ? -90.0 : 0.0;
+    const double tilt = t < 2.0 ? 0.0 : (t < 3.0 ? -90.0 * (t - 2.0) : -90.0);
+    const double a = (tilt + thigh_offset_deg) * std::numbers::pi / 180.0;
+    const ClusterSample<double> thigh{accel_scale * std::cos(a), -accel_scale * std::sin(a), gyro_sign * gyro_scale * rate};
+    const ClusterSample<double> shank{accel_scale, 0.0, 0.0};
+    c.add(t * time_scale, thigh, shank);
+  }
+  return c.findings("x.csv");
+}
+}  // namespace
+
+TEST_CASE("PlausibilityCheck: one warning per wrong unit or axis, none when right", "[io][plausibility]") {
+  CHECK(check_samples(1.0, 1.0, 1.0, 0.0).empty());
+  const auto mps2 = check_samples(kStandardGravity_mps2, 1.0, 1.0, 0.0);
+  REQUIRE(mps2.size() == 1);
+  CHECK_THAT(mps2[0], ContainsSubstring("--accel-unit mps2"));
+  const auto g_as_mps2 = check_samples(1.0 / kStandardGravity_mps2, 1.0, 1.0, 0.0);
+  REQUIRE(g_as_mps2.size() == 1);
+  CHECK_THAT(g_as_mps2[0], ContainsSubstring("--accel-unit g"));
+  const auto rads = check_samples(1.0, std::numbers::pi / 180.0, 1.0, 0.0);  // rad/s read as deg/s
+  REQUIRE(rads.size() == 1);
+  CHECK_THAT(rads[0], ContainsSubstring("--gyro-unit rads"));
+  CHECK_THAT(rads[0], ContainsSubstring("thigh"));
+  const auto dps = check_samples(1.0, 180.0 / std::numbers::pi, 1.0, 0.0);  // deg/s read as rad/s
+  REQUIRE(dps.size() == 1);
+  CHECK_THAT(dps[0], ContainsSubstring("--gyro-unit dps"));
+  const auto flipped = check_samples(1.0, 1.0, -1.0, 0.0);
+  REQUIRE(flipped.size() == 1);
+  CHECK_THAT(flipped[0], ContainsSubstring("--thigh-axes with z=-gz"));
+  const auto turned = check_samples(1.0, 1.0, 1.0, 90.0);  // the thigh board turned: +90 deg standing
+  REQUIRE(turned.size() == 1);
+  CHECK_THAT(turned[0], ContainsSubstring("thigh 90.0 deg"));
+  CHECK_THAT(turned[0], ContainsSubstring("--thigh-axes"));
+  const auto ms = check_samples(1.0, 1.0, 1.0, 0.0, 1000.0);  // 100 Hz in ms read as s (only the rate is judged)
+  REQUIRE_FALSE(ms.empty());
+  CHECK_THAT(ms[0], ContainsSubstring("--time-unit ms reads it as 100 Hz"));
+  // A trial too short to tell, or with no motion, says nothing about the gyro.
+  io::PlausibilityCheck empty;
+  CHECK(empty.findings("x").empty());
+}
+
 TEST_CASE("load_trial reads optional columns, the nulls sidecar, and dispatches on extension", "[io][trial]") {
   TempDir d;
   write_file(d / "x.csv", std::string(kHeader) + ",ref_knee_deg,fes\n0,1,0,0,1,0,0,5,1\n0.01,1,0,0,1,0,0,6,1\n");
@@ -297,7 +455,7 @@ TEST_CASE("results lines round-trip exactly", "[cli][results]") {
   CHECK_THROWS_AS(cli::read_json_lines(d / "bad.jsonl"), io::InputError);
 }
 
-TEST_CASE("append_fixed6 prints exactly what printf %.6f prints", "[cli][format]") {
+TEST_CASE("append_fixed6 prints exactly what printf %.6f prints, but never -0.000000", "[cli][format]") {
   std::mt19937_64 rng(7);
   std::vector<double> values = {0.0, -0.0, 1e-7, -1e-7, 4.9999995e-7, -4.9999995e-7, 5e-7, 0.5, 0.0000005,
                                 0.1234565, 2.5e-6, 1.0 / 3.0, 999999.9999995, 1e11, -1e11, 1e12, 3e15, -1e300,
@@ -320,11 +478,18 @@ TEST_CASE("append_fixed6 prints exactly what printf %.6f prints", "[cli][format]
     gyrogonio::cli::append_fixed6(b, v);
     char ref[512];
     std::snprintf(ref, sizeof ref, "%.6f", v);
-    if (std::string(b.data(), b.size()) != ref) {
+    // A negative value that rounds to zero is printed as zero (issue 16: `-0.000000` in outputs).
+    const std::string want = std::string(ref) == "-0.000000" ? "0.000000" : ref;
+    if (std::string(b.data(), b.size()) != want) {
       if (++bad < 5) UNSCOPED_INFO(fmt::format("{:a}: got {} expected {}", v, std::string(b.data(), b.size()), ref));
     }
   }
   CHECK(bad == 0);
+  for (double v : {-0.0, -1e-7, -4.9999995e-7, -1e-300}) {
+    fmt::memory_buffer b;
+    gyrogonio::cli::append_fixed6(b, v);
+    CHECK(std::string(b.data(), b.size()) == "0.000000");
+  }
 }
 
 TEST_CASE("a CSV file rejected at its header is closed again (no descriptor leak)", "[cli][io]") {

@@ -71,8 +71,9 @@ def cli_estimate(path, method, *extra):
 
 
 def fixed6(v):
+    # As the CLI prints: %.6f, except that a value rounding to zero is 0.000000, never -0.000000 (issue 16).
     s = "%.6f" % v
-    return s
+    return "0.000000" if s == "-0.000000" else s
 
 
 TRIALS = sorted(p for p in DATA.glob("*.csv") if not p.name.endswith(".nulls.csv"))

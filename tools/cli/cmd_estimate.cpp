@@ -1,6 +1,7 @@
 // gyrogonio estimate: per-sample knee angle, velocity, segment tilts, rates, nulls and flags.
 // Streams: rows are converted, estimated and written one at a time, so memory stays flat.
 #include "cli/common.hpp"
+#include "cli/results.hpp"
 #include "io/output.hpp"
 #include "io/state_json.hpp"
 
@@ -141,6 +142,8 @@ void run_estimate(const EstimateOptions& o) {
   }
   if (!state_text.empty()) io::state_from_json(state_text, o.state_in, est, spec);
   std::uint32_t seen_flags = 0;
+  const double first_t = probe.front().t_s;
+  double last_t = first_t;
 
   io::AtomicOutput out(o.output);
   fmt::memory_buffer buf;
@@ -151,6 +154,7 @@ void run_estimate(const EstimateOptions& o) {
   auto emit = [&](const io::TrialRow& r) {
     const KneeOutput<double> k = est.update(r.t_s, r.thigh, r.shank);
     seen_flags |= k.flags;
+    last_t = r.t_s;
     write_row(buf, conv, k);
     if (buf.size() >= kFlushBytes) {
       out.write({buf.data(), buf.size()});
@@ -186,6 +190,9 @@ void run_estimate(const EstimateOptions& o) {
   }
   const io::InputStats& st = stream ? stream->stats() : loaded->stats;
   for (const auto& w : io::describe(st, topts)) warn(w);
+  if (method != Method::Robust && method != Method::Acc && state_text.empty()) {
+    if (auto w = short_trial_warning(o.input, last_t - first_t, o.params.seg.init_window_s)) warn(*w);
+  }
 }
 
 void setup_estimate(CLI::App& app) {

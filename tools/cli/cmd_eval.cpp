@@ -84,6 +84,9 @@ void run_eval(const EvalOptions& o) {
         const io::Trial t = io::load_trial(paths[i], topts);
         results[i] = evaluate_trial(t, s);
         results[i].warnings = io::describe(t.stats, topts);
+        if (auto w = short_trial_warning(t.path, results[i].duration_s, o.params.seg.init_window_s)) {
+          results[i].warnings.push_back(*w);
+        }
       } catch (...) {
         trial_errors[i] = std::current_exception();
       }
@@ -114,6 +117,9 @@ void run_eval(const EvalOptions& o) {
         } else {
           results[at[k]] = std::move(group[k]);
           results[at[k]].warnings = io::describe(trials[k].stats, topts);
+          if (auto w = short_trial_warning(trials[k].path, results[at[k]].duration_s, o.params.seg.init_window_s)) {
+            results[at[k]].warnings.push_back(*w);
+          }
         }
       }
       for (std::size_t i = b; i < e; ++i) trial_errors[i] = errors[i - b];

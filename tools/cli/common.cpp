@@ -42,7 +42,7 @@ void append_fixed6(fmt::memory_buffer& b, double v) {
     const auto u = static_cast<std::uint64_t>(y - fl > 0.5 ? fl + 1.0 : fl);
     char tmp[40];
     char* p = tmp;
-    if (std::signbit(v)) *p++ = '-';
+    if (std::signbit(v) && u != 0) *p++ = '-';  // a value that rounds to zero prints 0.000000, never -0.000000
     p = std::to_chars(p, tmp + sizeof tmp, u / 1000000).ptr;
     *p++ = '.';
     std::uint64_t f = u % 1000000;
@@ -60,11 +60,40 @@ void append_fixed6(fmt::memory_buffer& b, double v) {
   }
   char tmp[400];
   const auto r = std::to_chars(tmp, tmp + sizeof tmp, v, std::chars_format::fixed, 6);
-  b.append(tmp, r.ptr);
+  const bool zero = std::all_of(tmp, r.ptr, [](char c) { return c == '-' || c == '0' || c == '.'; });
+  b.append(tmp + (zero && tmp[0] == '-' ? 1 : 0), r.ptr);
+}
+
+void ReadingOptions::apply(io::TrialOptions& t) const {
+  try {
+    t.delimiter = io::parse_delimiter(delimiter);
+    t.time_unit = io::parse_time_unit(time_unit);
+    t.repeated_time = io::parse_repeated_time(repeated_time);
+  } catch (const std::invalid_argument& e) {
+    throw Error{kUsage, e.what()};
+  }
+  t.units_row = units_row ? io::UnitsRow::kSkip : io::UnitsRow::kAuto;
+}
+
+void add_reading_options(CLI::App* app, ReadingOptions& o) {
+  const char* g = "Input";
+  app->add_option("--delimiter", o.delimiter,
+                  "Field separator: auto (the most frequent of , ; tab in the header line), ',', ';' or tab")
+      ->check(CLI::IsMember({"auto", ",", ";", "tab", "comma", "semicolon"}))->capture_default_str()->group(g);
+  app->add_flag("--units-row", o.units_row,
+                "The row under the header holds units (s, m/s^2, ...): skip it. Without this flag such a row is "
+                "still skipped, with a warning, when none of its cells is a number")
+      ->group(g);
+  app->add_option("--time-unit", o.time_unit, "Unit of the time column: s, ms or us")
+      ->check(CLI::IsMember({"s", "ms", "us"}))->capture_default_str()->group(g);
+  app->add_option("--repeated-time", o.repeated_time,
+                  "A row whose time equals the previous row's: drop it (one warning counts them) or error")
+      ->check(CLI::IsMember({"drop", "error"}))->capture_default_str()->group(g);
 }
 
 io::TrialOptions InputOptions::to_trial_options(bool require_reference) const {
   io::TrialOptions t;
+  reading.apply(t);
   try {
     t.column_map = io::parse_column_map(map);
     t.accel_unit = io::parse_accel_unit(accel_unit);
@@ -93,6 +122,7 @@ io::TrialOptions InputOptions::to_trial_options(bool require_reference) const {
 }
 
 void add_input_options(CLI::App* app, InputOptions& o) {
+  add_reading_options(app, o.reading);
   const char* g = "Input";
   app->add_option("--map", o.map,
                   "Read a canonical column from another header name: NAME=COLUMN, repeatable "
@@ -134,7 +164,7 @@ KneeParams MethodOptions::knee_params(std::optional<double> thigh_sidecar, std::
   try {
     p.validate(rate_hz);
   } catch (const std::invalid_argument& e) {
-    throw Error{kUsage, e.what()};
+    throw Error{kUsage, e.what() + (sample_rate_hz > 0.0 ? std::string() : io::time_unit_hint(rate_hz))};
   }
   return p;
 }
@@ -153,7 +183,7 @@ RobustParams MethodOptions::robust_params(double rate_hz) const {
   try {
     r.validate(rate_hz);
   } catch (const std::invalid_argument& e) {
-    throw Error{kUsage, e.what()};
+    throw Error{kUsage, e.what() + (sample_rate_hz > 0.0 ? std::string() : io::time_unit_hint(rate_hz))};
   }
   return r;
 }
@@ -323,22 +353,89 @@ void apply_config(CLI::App* app, const std::string& path) {
   } catch (const CLI::Error& e) {
     throw Error{kUsage, fmt::format("--config {}: {}", path, e.what())};
   }
+  // Top-level keys are shared by every subcommand, `[NAME]` sections belong to subcommand NAME; a section
+  // key wins over the same top-level key, the command line over both. A top-level key that only another
+  // subcommand has, and another subcommand's section, are ignored; a key no subcommand has is an error.
+  const CLI::App* root = app->get_parent() != nullptr ? app->get_parent() : app;
+  auto subcommand_named = [&](const std::string& n) -> const CLI::App* {
+    for (const CLI::App* sub : root->get_subcommands({})) {
+      if (sub->get_name() == n) return sub;
+    }
+    return nullptr;
+  };
+  auto option_of = [](const CLI::App* a, const std::string& name) -> const CLI::Option* {
+    const CLI::Option* o = a->get_option_no_throw("--" + name);
+    return o != nullptr && o->get_configurable() ? o : nullptr;
+  };
+  struct Value {
+    CLI::Option* opt{nullptr};
+    std::string key;
+    int scope{0};  // 0 top level, 1 this subcommand's section
+    std::vector<std::string> inputs;
+  };
+  std::vector<Value> values;
   for (const auto& item : items) {
-    if (!item.parents.empty() && !(item.parents.size() == 1 && item.parents[0] == app->get_name())) continue;
     if (item.name == "++" || item.name == "--") continue;  // section markers
+    int scope = 0;
+    if (!item.parents.empty()) {
+      if (item.parents.size() == 1 && item.parents[0] == app->get_name()) {
+        scope = 1;
+      } else if (item.parents.size() == 1 && subcommand_named(item.parents[0]) != nullptr) {
+        continue;  // another subcommand's section
+      } else {
+        std::string section;
+        for (const auto& p : item.parents) section += (section.empty() ? "" : ".") + p;
+        throw Error{kUsage, fmt::format("--config {}: [{}] is not a subcommand (sections are subcommand names, e.g. "
+                                        "[estimate], [eval])", path, section)};
+      }
+    }
     std::string name = item.name;
     std::replace(name.begin(), name.end(), '_', '-');
     CLI::Option* opt = app->get_option_no_throw("--" + name);
     if (opt == nullptr || !opt->get_configurable()) {
-      throw Error{kUsage, fmt::format("--config {}: unknown option '{}' for `gyrogonio {}`", path, item.name,
-                                      app->get_name())};
+      bool elsewhere = false;
+      for (const CLI::App* sub : root->get_subcommands({})) elsewhere = elsewhere || option_of(sub, name) != nullptr;
+      if (scope == 0 && elsewhere) continue;  // shared file, a key of another subcommand
+      throw Error{kUsage, fmt::format("--config {}: unknown option '{}' for `gyrogonio {}`{}", path, item.name,
+                                      app->get_name(), elsewhere ? " (another subcommand's: move it to its section)" : "")};
     }
-    if (opt->count() > 0) continue;  // given on the command line
+    auto same = std::find_if(values.begin(), values.end(), [&](const Value& v) { return v.opt == opt; });
+    if (same == values.end()) {
+      values.push_back({opt, item.name, scope, item.inputs});
+    } else if (scope > same->scope) {
+      *same = {opt, item.name, scope, item.inputs};  // the section's value replaces the top level's
+    } else if (scope == same->scope) {
+      same->inputs.insert(same->inputs.end(), item.inputs.begin(), item.inputs.end());  // a repeated key
+    }
+  }
+  for (auto& v : values) {
     try {
-      opt->add_result(item.inputs);
-      opt->run_callback();
+      if (v.opt->count() > 0) {
+        if (v.opt->get_name() != "--map") continue;  // given on the command line
+        // --map adds to the file's map: the file's terms for the names the command line does not map.
+        std::vector<std::string> given = v.opt->results();
+        auto mapped = [&](const std::string& term) {
+          const std::string n = term.substr(0, term.find('='));
+          return std::any_of(given.begin(), given.end(), [&](const std::string& g) { return g.substr(0, g.find('=')) == n; });
+        };
+        std::vector<std::string> merged;
+        for (const auto& term : v.inputs) {
+          if (!mapped(term)) merged.push_back(term);
+        }
+        merged.insert(merged.end(), given.begin(), given.end());
+        v.opt->clear();
+        v.opt->add_result(merged);
+      } else if (v.opt->get_items_expected_max() == 1 && v.inputs.size() > 1) {
+        // CLI11 splits an INI value at its commas: `thigh-axes = x=ay,y=-ax,z=gz` is one value.
+        std::string joined;
+        for (const auto& part : v.inputs) joined += (joined.empty() ? "" : ",") + part;
+        v.opt->add_result(joined);
+      } else {
+        v.opt->add_result(v.inputs);
+      }
+      v.opt->run_callback();
     } catch (const CLI::Error& e) {
-      throw Error{kUsage, fmt::format("--config {}: {}: {}", path, item.name, e.what())};
+      throw Error{kUsage, fmt::format("--config {}: {}: {}", path, v.key, e.what())};
     }
   }
 }

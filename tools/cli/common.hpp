@@ -19,8 +19,20 @@
 
 namespace gyrogonio::cli {
 
+/// How a CSV is read at the row and time level (every command that reads a CSV trial, `segment` too).
+struct ReadingOptions {
+  std::string delimiter{"auto"};
+  bool units_row{false};
+  std::string time_unit{"s"};
+  std::string repeated_time{"drop"};
+  /// Writes them into `t`; Error{kUsage} for a bad value.
+  void apply(io::TrialOptions& t) const;
+};
+void add_reading_options(CLI::App* app, ReadingOptions& o);
+
 /// Input options shared by every subcommand that reads trials.
 struct InputOptions {
+  ReadingOptions reading;
   std::vector<std::string> map;
   std::string accel_unit{"g"};
   std::string gyro_unit{"dps"};

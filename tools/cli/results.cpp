@@ -121,13 +121,15 @@ Evaluation begin_evaluation(const io::Trial& t, const EvalSettings& s) {
   e.t = &t;
   e.res.trial = t.path;
   e.res.samples = t.size();
-  e.res.rate_hz = trial_rate(t, s.params);
+  e.rate = trial_rate(t, s.params);
+  // Reported to 9 significant digits: 1 / median dt of a 100 Hz clock is 100.00000000000213, which is
+  // 100 Hz; the estimators are sized with the exact value.
+  e.res.rate_hz = std::stod(fmt::format("{:.9g}", e.rate));
   e.res.duration_s = t.size() > 1 ? t.t_s.back() - t.t_s.front() : 0.0;
   e.res.ref_cutoff_hz = s.ref_cutoff_hz;
   e.res.ref_order = s.ref_order;
   e.res.central_velocity = s.velocity_diff == VelocityDiff::kCentral;
   if (t.size() < 3) throw io::InputError(t.path, 1, 1, "too few samples to evaluate (need at least 3)");
-  e.rate = e.res.rate_hz;
   try {
     e.ref = process_reference(t.t_s, t.ref_knee_deg, s.ref_cutoff_hz, s.ref_order, s.velocity_diff);
   } catch (const std::invalid_argument& ex) {
@@ -536,6 +538,13 @@ std::vector<TrialResult> read_json_lines(const std::string& path) {
     out.push_back(std::move(r));
   }
   return out;
+}
+
+std::optional<std::string> short_trial_warning(const std::string& trial, double duration_s, double init_window_s) {
+  if (!(duration_s < init_window_s)) return std::nullopt;
+  return fmt::format("{}: the trial lasts {:.6g} s, less than the initialisation window (--init-window-s {:g}): "
+                     "every sample is initialising, nothing after it is scored or estimated",
+                     trial, duration_s, init_window_s);
 }
 
 }  // namespace gyrogonio::cli

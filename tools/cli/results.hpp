@@ -13,6 +13,7 @@
 #include <cstdint>
 #include <exception>
 #include <span>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -100,5 +101,9 @@ std::vector<TrialResult> read_json_lines(const std::string& path);
 std::string json_string(std::string_view s);
 /// A number, or null for NaN/Inf.
 std::string json_number(double v);
+
+/// The warning for a trial shorter than the initialisation window (every sample of it is initialising, so
+/// its RMS values score the initial estimate only), or nothing.
+std::optional<std::string> short_trial_warning(const std::string& trial, double duration_s, double init_window_s);
 
 }  // namespace gyrogonio::cli

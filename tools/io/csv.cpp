@@ -10,6 +10,7 @@
 #include <charconv>
 #include <cstring>
 #include <limits>
+#include <stdexcept>
 
 namespace gyrogonio::io {
 
@@ -20,6 +21,8 @@ void throw_io_error(const std::string& what, const std::string& path) {
 
 namespace {
 constexpr std::size_t kMaxLineBytes = std::size_t{64} << 20;
+
+std::string fmt_expected_after_quote(char d) { return std::string("expected '") + d + "' after a quoted field"; }
 
 bool iequals(std::string_view a, std::string_view b) noexcept {
   if (a.size() != b.size()) return false;
@@ -128,7 +131,28 @@ bool is_gzip_file(const std::string& path) {
 }
 }  // namespace
 
-CsvReader::CsvReader(std::string path, std::size_t buffer_bytes) : path_(std::move(path)) {
+Delimiter parse_delimiter(std::string_view s) {
+  if (s == "auto") return Delimiter::kAuto;
+  if (s == "," || s == "comma") return Delimiter::kComma;
+  if (s == ";" || s == "semicolon") return Delimiter::kSemicolon;
+  if (s == "tab" || s == "\\t" || s == "\t") return Delimiter::kTab;
+  throw std::invalid_argument("--delimiter '" + std::string(s) + "': expected auto, ',', ';' or tab");
+}
+
+char delimiter_char(Delimiter d) noexcept {
+  switch (d) {
+    case Delimiter::kComma: return ',';
+    case Delimiter::kSemicolon: return ';';
+    case Delimiter::kTab: return '\t';
+    case Delimiter::kAuto: break;
+  }
+  return 0;
+}
+
+CsvReader::CsvReader(std::string path, std::size_t buffer_bytes) : CsvReader(std::move(path), CsvOptions{}, buffer_bytes) {}
+
+CsvReader::CsvReader(std::string path, const CsvOptions& opts, std::size_t buffer_bytes)
+    : path_(std::move(path)), opts_(opts) {
   if (path_ == "-") {
     // zlib reads plain data through unchanged, so standard input may be compressed or not.
     const int fd = ::dup(0);
@@ -202,6 +226,17 @@ void CsvReader::read_header(std::size_t buffer_bytes) {
   if (line_ == 1 && line.size() >= 3 && std::memcmp(line.data(), "\xEF\xBB\xBF", 3) == 0) {
     line.remove_prefix(3);  // UTF-8 BOM
   }
+  delim_ = delimiter_char(opts_.delimiter);
+  if (delim_ == 0) {
+    // The separator of the header line: the most frequent of , ; tab outside quotes.
+    std::size_t n[3] = {0, 0, 0};
+    bool quoted = false;
+    for (const char c : line) {
+      if (c == '"') quoted = !quoted;
+      else if (!quoted) n[0] += c == ',', n[1] += c == ';', n[2] += c == '\t';
+    }
+    delim_ = n[1] > n[0] && n[1] >= n[2] ? ';' : (n[2] > n[0] && n[2] > n[1] ? '\t' : ',');
+  }
   std::vector<std::string_view> fields;
   split(line, fields, true);
   header_.reserve(fields.size());
@@ -209,6 +244,42 @@ void CsvReader::read_header(std::size_t buffer_bytes) {
     if (fields[i].empty()) fail(column(i), "empty column name in the header");
     header_.emplace_back(fields[i]);
   }
+  if (opts_.units_row != UnitsRow::kNone) detect_units_row();
+}
+
+void CsvReader::detect_units_row() {
+  std::string_view line;
+  for (;;) {
+    if (!read_line(line)) return;  // no data rows: the caller says so
+    if (line.find_first_not_of(" \t") != std::string_view::npos) break;
+  }
+  bool units = opts_.units_row == UnitsRow::kSkip;
+  if (!units) {
+    // A units row has text in some cell and a number in none; a data row has at least one number.
+    std::vector<std::string_view> fields;
+    const auto saved_rows = rows_;
+    try {
+      split(line, fields, false);
+    } catch (const InputError&) {
+      fields.clear();  // ragged: not a units row; next() reports it as a data row
+    }
+    rows_ = saved_rows;
+    bool any_text = false, any_number = false;
+    for (const auto f : fields) {
+      if (f.empty()) continue;
+      double v = 0;
+      if (parse_double(f, v)) any_number = true;
+      else any_text = true;
+    }
+    units = any_text && !any_number;
+  }
+  if (units) {
+    units_line_ = line_;
+    units_text_ = std::string(line.substr(0, 200));
+    return;
+  }
+  pending_.assign(line.data(), line.size());
+  has_pending_ = true;
 }
 
 CsvReader::~CsvReader() {
@@ -290,9 +361,10 @@ void CsvReader::split(std::string_view line, std::vector<std::string_view>& fiel
   std::size_t pos = 0;
   const std::size_t n = line.size();
   const std::size_t expected = is_header ? 0 : header_.size();
+  const char d = delim_;
   for (;;) {
     std::size_t s = pos;
-    while (s < n && (line[s] == ' ' || line[s] == '\t')) ++s;
+    while (s < n && (line[s] == ' ' || (line[s] == '\t' && d != '\t'))) ++s;
     if (s < n && line[s] == '"') {
       // Quoted field: up to the closing quote, "" is a quote.
       std::string value;
@@ -312,8 +384,11 @@ void CsvReader::split(std::string_view line, std::vector<std::string_view>& fiel
         value += line[q++];
       }
       if (!closed) fail(s + 1, "unterminated quoted field (quoted line breaks are not supported)");
-      while (q < n && (line[q] == ' ' || line[q] == '\t')) ++q;
-      if (q < n && line[q] != ',') fail(q + 1, "expected ',' after a quoted field");
+      while (q < n && (line[q] == ' ' || (line[q] == '\t' && d != '\t'))) ++q;
+      if (q < n && line[q] != d) {
+        fail(q + 1, d == '\t' ? std::string("expected a tab after a quoted field")
+                              : fmt_expected_after_quote(d));
+      }
       unquoted_.push_back(std::move(value));
       starts_.push_back(s);
       fields.emplace_back();  // patched below once unquoted_ stops reallocating
@@ -321,15 +396,15 @@ void CsvReader::split(std::string_view line, std::vector<std::string_view>& fiel
     } else {
       // Fields are short (a number): a plain scan beats a memchr call per field.
       std::size_t e = s;
-      while (e < n && line[e] != ',') ++e;
+      while (e < n && line[e] != d) ++e;
       std::size_t t = e;
-      while (t > s && (line[t - 1] == ' ' || line[t - 1] == '\t')) --t;
+      while (t > s && (line[t - 1] == ' ' || (line[t - 1] == '\t' && d != '\t'))) --t;
       starts_.push_back(s);
       fields.emplace_back(line.data() + s, t - s);
       pos = e;
     }
     if (pos >= n) break;
-    ++pos;  // the comma
+    ++pos;  // the delimiter
     if (is_header && fields.size() >= kMaxColumns) {
       fail(pos, "more than " + std::to_string(kMaxColumns) + " columns in the header: is this a trial?");
     }
@@ -351,6 +426,13 @@ void CsvReader::split(std::string_view line, std::vector<std::string_view>& fiel
 
 bool CsvReader::next(std::vector<std::string_view>& fields) {
   std::string_view line;
+  if (has_pending_) {
+    // The row detect_units_row() read ahead; line_ still counts it.
+    has_pending_ = false;
+    split(pending_, fields, false);
+    ++rows_;
+    return true;
+  }
   for (;;) {
     if (!read_line(line)) return false;
     if (line.find_first_not_of(" \t") != std::string_view::npos) break;

@@ -1,7 +1,8 @@
 #pragma once
 /// @file csv.hpp
 /// A streaming CSV reader: fixed-size buffer (memory stays flat however long the file), one header
-/// row, comma-separated fields, hand-written splitting and std::from_chars number parsing.
+/// row, comma-separated fields (or `;` or tab: CsvOptions, detected from the header line on request),
+/// hand-written splitting and std::from_chars number parsing.
 ///
 /// Accepted and handled silently: a UTF-8 byte-order mark, CRLF or LF line ends, a missing final
 /// newline, blank lines (skipped), spaces or tabs around fields, double-quoted fields without
@@ -23,11 +24,29 @@ namespace gyrogonio::io {
 /// More columns than any trial has; a header with more is not a trial (and would cost memory).
 inline constexpr std::size_t kMaxColumns = 100000;
 
+/// What separates the fields. kAuto takes the one of `,` `;` tab that occurs most often in the
+/// header line outside quotes (`,` on a tie or when none occurs).
+enum class Delimiter { kAuto, kComma, kSemicolon, kTab };
+/// "auto" | "," | ";" | "tab" (also "comma", "semicolon", "\t"); std::invalid_argument otherwise.
+Delimiter parse_delimiter(std::string_view s);
+char delimiter_char(Delimiter d) noexcept;  ///< ',' ';' '\t'; 0 for kAuto
+
+/// A row of units right under the header (`s;m/s^2;rad/s`, as lab software writes them).
+/// kNone: there is none (the row is data); kAuto: skipped when no cell of that row is a number and
+/// at least one is not empty (a data row always has a number); kSkip: that row is skipped whatever it holds.
+enum class UnitsRow { kNone, kAuto, kSkip };
+
+struct CsvOptions {
+  Delimiter delimiter{Delimiter::kComma};
+  UnitsRow units_row{UnitsRow::kNone};
+};
+
 class CsvReader {
  public:
   /// Opens `path` ("-" is standard input) and reads the header row. Throws IoError when the file
   /// cannot be opened and InputError when it is empty or the header is malformed.
   explicit CsvReader(std::string path, std::size_t buffer_bytes = std::size_t{1} << 20);
+  CsvReader(std::string path, const CsvOptions& opts, std::size_t buffer_bytes = std::size_t{1} << 20);
   ~CsvReader();
   CsvReader(const CsvReader&) = delete;
   CsvReader& operator=(const CsvReader&) = delete;
@@ -49,6 +68,11 @@ class CsvReader {
   std::size_t end_column() const noexcept { return row_length_ + 1; }
   /// Number of data rows returned so far.
   std::size_t rows() const noexcept { return rows_; }
+  /// The field separator in use (after detection).
+  char delimiter() const noexcept { return delim_; }
+  /// Line number of the units row that was skipped, 0 when none was; its text (at most 200 bytes).
+  std::size_t units_row_line() const noexcept { return units_line_; }
+  const std::string& units_row_text() const noexcept { return units_text_; }
 
   [[noreturn]] void fail(std::size_t column, const std::string& message) const;
 
@@ -56,8 +80,16 @@ class CsvReader {
   bool read_line(std::string_view& out);
   void split(std::string_view line, std::vector<std::string_view>& fields, bool is_header);
   void check_no_cr(std::string_view line) const;
+  void open();
+  void detect_units_row();
 
   std::string path_;
+  CsvOptions opts_;
+  char delim_{','};
+  std::size_t units_line_{0};
+  std::string units_text_;
+  std::string pending_;       ///< a row read ahead by detect_units_row() that turned out to be data
+  bool has_pending_{false};
   void read_header(std::size_t buffer_bytes);  ///< the constructor's work after opening the file
   std::size_t read_some(char* dst, std::size_t n);  ///< from the file or the gzip stream
   std::FILE* file_{nullptr};

@@ -46,11 +46,34 @@ GyroUnit parse_gyro_unit(std::string_view s) {
   throw std::invalid_argument("--gyro-unit '" + std::string(s) + "': expected dps or rads");
 }
 
+TimeUnit parse_time_unit(std::string_view s) {
+  if (s == "s") return TimeUnit::kS;
+  if (s == "ms") return TimeUnit::kMs;
+  if (s == "us") return TimeUnit::kUs;
+  throw std::invalid_argument("--time-unit '" + std::string(s) + "': expected s, ms or us");
+}
+
+RepeatedTime parse_repeated_time(std::string_view s) {
+  if (s == "drop") return RepeatedTime::kDrop;
+  if (s == "error") return RepeatedTime::kError;
+  throw std::invalid_argument("--repeated-time '" + std::string(s) + "': expected drop or error");
+}
+
 std::vector<std::string> describe(const InputStats& s, const TrialOptions& o) {
   std::vector<std::string> w;
+  auto in_column = [](const std::string& c) { return c.empty() ? std::string() : " in column " + c; };
+  if (!s.units_row.empty()) {
+    w.push_back(fmt::format("{}: skipped a units row under the header ('{}'){}", s.units_row, s.units_row_text,
+                            o.units_row == UnitsRow::kSkip ? "" : " (not a number in any column; --units-row says so)"));
+  }
+  if (s.repeated_time > 0) {
+    w.push_back(fmt::format("{}: {} row(s) whose time repeats the previous row's were dropped, first here "
+                            "(--repeated-time error refuses them)", s.first_repeated_time, s.repeated_time));
+  }
   if (s.nonfinite > 0) {
-    w.push_back(fmt::format("{}: {} empty, NaN or Inf sensor value(s), first here; those samples hold the "
-                            "previous tilt (flag bit 3)", s.first_nonfinite, s.nonfinite));
+    w.push_back(fmt::format("{}: {} empty, NaN or Inf sensor value(s), first here{}; those samples hold the "
+                            "previous tilt (flag bit 3)", s.first_nonfinite, s.nonfinite,
+                            in_column(s.first_nonfinite_column)));
   }
   if (s.gaps > 0) {
     w.push_back(fmt::format("{}: {} time gap(s) longer than {} s (longest {:.6g} s), first here; "
@@ -58,12 +81,14 @@ std::vector<std::string> describe(const InputStats& s, const TrialOptions& o) {
                             s.max_gap_s));
   }
   if (s.out_of_range > 0) {
-    w.push_back(fmt::format("{}: {} sensor value(s) at or beyond the sensor range, first here; flagged as "
-                            "saturated (bits 6-7)", s.first_out_of_range, s.out_of_range));
+    w.push_back(fmt::format("{}: {} sensor value(s) at or beyond the sensor range, first here{}; flagged as "
+                            "saturated (bits 6-7)", s.first_out_of_range, s.out_of_range,
+                            in_column(s.first_out_of_range_column)));
   }
   if (s.implausible > 0) {
-    w.push_back(fmt::format("{}: {} implausible sensor value(s) (|a| > 50 g or |gz| > 20000 deg/s), first here: "
-                            "check --accel-unit, --gyro-unit and --calibration", s.first_implausible, s.implausible));
+    w.push_back(fmt::format("{}: {} implausible sensor value(s) (|a| > 50 g or |gz| > 20000 deg/s), first here{}: "
+                            "check --accel-unit, --gyro-unit and --calibration", s.first_implausible, s.implausible,
+                            in_column(s.first_implausible_column)));
   }
   if (s.no_direction > 0) {
     w.push_back(fmt::format("{}: {} sample(s) where a cluster's accelerometer reads under {} g on both axes, first "
@@ -74,7 +99,12 @@ std::vector<std::string> describe(const InputStats& s, const TrialOptions& o) {
   return w;
 }
 
-TrialStream::TrialStream(const std::string& path, const TrialOptions& opts) : opts_(opts), csv_(path) {
+TrialStream::TrialStream(const std::string& path, const TrialOptions& opts)
+    : opts_(opts), csv_(path, CsvOptions{opts.delimiter, opts.units_row}) {
+  if (csv_.units_row_line() > 0) {
+    stats_.units_row = fmt::format("{}:{}", csv_.path(), csv_.units_row_line());
+    stats_.units_row_text = csv_.units_row_text();
+  }
   const auto& header = csv_.header();
   for (int c = 0; c < kColumnCount; ++c) {
     std::string want = kColumnNames[c];
@@ -144,48 +174,96 @@ void TrialStream::check_ranges(const ClusterSample<double>& s, int first_col) {
     if (!std::isfinite(v[k])) continue;
     const double range = k < 2 ? opts_.accel_range_g : opts_.gyro_range_dps;
     const double absurd = k < 2 ? 50.0 : 20000.0;
-    const auto col = csv_.column(static_cast<std::size_t>(index_[first_col + k]));
+    // The axis map may have taken this value from another file column: name the segment axis's source.
+    const auto field = static_cast<std::size_t>(index_[first_col + k]);
     if (std::abs(v[k]) >= range) {
-      if (stats_.out_of_range++ == 0) stats_.first_out_of_range = fmt::format("{}:{}:{}", csv_.path(), csv_.line(), col);
+      if (stats_.out_of_range++ == 0) {
+        stats_.first_out_of_range = where(field);
+        stats_.first_out_of_range_column = column_name(first_col + k);
+      }
     }
     if (std::abs(v[k]) > absurd) {
-      if (stats_.implausible++ == 0) stats_.first_implausible = fmt::format("{}:{}:{}", csv_.path(), csv_.line(), col);
+      if (stats_.implausible++ == 0) {
+        stats_.first_implausible = where(field);
+        stats_.first_implausible_column = column_name(first_col + k);
+      }
     }
   }
 }
 
+std::string TrialStream::where(std::size_t field) const {
+  return fmt::format("{}:{}:{}", csv_.path(), csv_.line(), csv_.column(field));
+}
+
+std::string TrialStream::column_name(int c) const {
+  const auto& h = csv_.header()[static_cast<std::size_t>(index_[c])];
+  return h == kColumnNames[c] ? fmt::format("'{}'", h) : fmt::format("'{}' ({})", h, kColumnNames[c]);
+}
+
 bool TrialStream::next(TrialRow& row) {
-  if (!csv_.next(fields_)) {
-    if (csv_.rows() == 0) {
-      throw InputError(csv_.path(), csv_.line() + 1, 1, "no data rows after the header");
-    }
-    return false;
-  }
   double v[kColumnCount];
+  for (;;) {
+    if (!csv_.next(fields_)) {
+      if (csv_.rows() == 0) {
+        throw InputError(csv_.path(), csv_.line() + 1, 1, "no data rows after the header");
+      }
+      if (!checked_) {
+        checked_ = true;
+        for (auto& f : check_.findings(csv_.path())) stats_.notes.push_back(std::move(f));
+      }
+      return false;
+    }
+    // The time first: a repeated time stamp drops the row before its cells are looked at.
+    const auto ti = static_cast<std::size_t>(index_[kT]);
+    const auto tcol = csv_.column(ti);
+    if (!parse_double(fields_[ti], v[kT])) {
+      std::string shown(fields_[ti].substr(0, 40));
+      const std::string named = csv_.header()[ti] == kColumnNames[kT] ? "" : " (column '" + csv_.header()[ti] + "')";
+      csv_.fail(tcol, fmt::format("t_s: expected a number, found '{}'{}{}", shown, named,
+                                  csv_.rows() == 1 ? "; a units row under the header? --units-row skips it" : ""));
+    }
+    if (!std::isfinite(v[kT])) csv_.fail(tcol, "t_s: time must be a finite number");
+    // Divided, not multiplied by 1e-3: the quotient is the correctly rounded number of seconds.
+    if (opts_.time_unit == TimeUnit::kMs) v[kT] /= 1e3;
+    else if (opts_.time_unit == TimeUnit::kUs) v[kT] /= 1e6;
+    if (!first_) {
+      const double dt = v[kT] - last_t_;
+      if (dt == 0.0 && opts_.repeated_time == RepeatedTime::kDrop) {
+        if (stats_.repeated_time++ == 0) stats_.first_repeated_time = where(ti);
+        continue;
+      }
+      if (!(dt > 0.0)) {
+        csv_.fail(tcol, fmt::format("t_s: time must increase strictly: {} after {} ({})", fields_[ti], last_t_,
+                                    dt == 0.0 ? "a repeated time stamp: --repeated-time drop drops such rows"
+                                              : "it goes back: sort the file or drop those rows"));
+      }
+      stats_.min_dt_s = std::min(stats_.min_dt_s, dt);
+      if (dt > opts_.max_gap_s) {
+        if (stats_.gaps++ == 0) stats_.first_gap = where(ti);
+        stats_.max_gap_s = std::max(stats_.max_gap_s, dt);
+      }
+    }
+    break;
+  }
   for (int c = 0; c < kColumnCount; ++c) {
+    if (c == kT) continue;
     v[c] = std::numeric_limits<double>::quiet_NaN();
     if (index_[c] < 0) continue;
     const auto i = static_cast<std::size_t>(index_[c]);
     if (!parse_double(fields_[i], v[c])) {
       std::string shown(fields_[i].substr(0, 40));
-      csv_.fail(csv_.column(i), fmt::format("{}: expected a number, found '{}'", kColumnNames[c], shown));
+      std::string why = csv_.header()[i] == kColumnNames[c] ? std::string() : fmt::format(" (column '{}')", csv_.header()[i]);
+      std::string dotted(fields_[i]);
+      std::replace(dotted.begin(), dotted.end(), ',', '.');
+      double unused = 0;
+      if (dotted != fields_[i] && parse_double(dotted, unused)) why += " (a decimal comma? numbers are read with '.')";
+      csv_.fail(csv_.column(i), fmt::format("{}: expected a number, found '{}'{}", kColumnNames[c], shown, why));
     }
     if (c >= kThighAx && c <= kShankGz && !std::isfinite(v[c])) {
-      if (stats_.nonfinite++ == 0) stats_.first_nonfinite = fmt::format("{}:{}:{}", csv_.path(), csv_.line(), csv_.column(i));
-    }
-  }
-  const auto tcol = csv_.column(static_cast<std::size_t>(index_[kT]));
-  if (!std::isfinite(v[kT])) csv_.fail(tcol, "t_s: time must be a finite number");
-  if (!first_) {
-    const double dt = v[kT] - last_t_;
-    if (!(dt > 0.0)) {
-      csv_.fail(tcol, fmt::format("t_s: time must increase strictly: {} after {} (sort the file or drop the "
-                                  "repeated rows)", fields_[static_cast<std::size_t>(index_[kT])], last_t_));
-    }
-    stats_.min_dt_s = std::min(stats_.min_dt_s, dt);
-    if (dt > opts_.max_gap_s) {
-      if (stats_.gaps++ == 0) stats_.first_gap = fmt::format("{}:{}:{}", csv_.path(), csv_.line(), tcol);
-      stats_.max_gap_s = std::max(stats_.max_gap_s, dt);
+      if (stats_.nonfinite++ == 0) {
+        stats_.first_nonfinite = where(i);
+        stats_.first_nonfinite_column = column_name(c);
+      }
     }
   }
   first_ = false;
@@ -203,6 +281,7 @@ bool TrialStream::next(TrialRow& row) {
     cl[k]->ax_g = ax * rot_c_[k] - ay * rot_s_[k];
     cl[k]->ay_g = ay * rot_c_[k] + ax * rot_s_[k];
   }
+  check_.add(row.t_s, row.thigh, row.shank);
   row.ref_knee_deg = v[kRefKnee];
   row.fes = v[kFes];
   row.true_knee_deg = v[kTrueKnee];
@@ -224,14 +303,34 @@ double median_rate_hz(const std::vector<double>& t) {
 
 double Trial::sample_rate_hz() const { return median_rate_hz(t_s); }
 
+namespace {
+/// The --time-unit that brings a time step of `dt` (in the file's unit) to a knee sensor's 10 Hz to 10 kHz.
+const char* unit_for_step(double dt) {
+  if (dt >= 0.1 && dt <= 100.0) return "ms";
+  if (dt > 100.0 && dt <= 1e5) return "us";
+  return nullptr;
+}
+}  // namespace
+
 void check_data_rate(const std::string& path, double rate_hz) {
   if (rate_hz >= kMinDataRateHz && rate_hz <= kMaxDataRateHz) return;
   const double dt = 1.0 / rate_hz;
+  const char* unit = unit_for_step(dt);
   throw InputError(path, 2, 1,
                    fmt::format("t_s: the median time step is {:.6g} s ({:.6g} Hz), outside {:g} to {:g} s: t_s must be "
                                "in seconds{} (or give the rate with --sample-rate-hz)",
                                dt, rate_hz, 1.0 / kMaxDataRateHz, 1.0 / kMinDataRateHz,
-                               dt >= 1.0 && dt <= 1000.0 ? ", and this looks like milliseconds: divide by 1000" : ""));
+                               unit == nullptr ? ""
+                                               : fmt::format(", and this looks like {}: --time-unit {}",
+                                                             unit[0] == 'm' ? "milliseconds" : "microseconds", unit)));
+}
+
+std::string time_unit_hint(double rate_hz) {
+  if (!(rate_hz < PlausibilityCheck::kLowRateHz) || !(rate_hz > 0.0)) return {};
+  const char* unit = unit_for_step(1.0 / rate_hz);
+  if (unit == nullptr) return {};
+  return fmt::format("; the time column gives {:.4g} Hz: in {}? --time-unit {} reads it as {:.4g} Hz", rate_hz,
+                     unit[0] == 'm' ? "milliseconds" : "microseconds", unit, rate_hz * (unit[0] == 'm' ? 1e3 : 1e6));
 }
 
 std::string sidecar_nulls_path(const std::string& trial_path) {
@@ -353,6 +452,12 @@ Trial load_trial(const std::string& path, const TrialOptions& opts) {
     if (it != r.loaders.end()) loader = it->second;
   }
   Trial t = loader ? loader(path, opts) : load_csv_trial(path, opts);
+  if (loader) {
+    // The CSV reader checks as it reads; other loaders' trials are checked here.
+    PlausibilityCheck check;
+    for (std::size_t i = 0; i < t.size(); ++i) check.add(t.t_s[i], t.thigh[i], t.shank[i]);
+    for (auto& f : check.findings(path)) t.stats.notes.push_back(std::move(f));
+  }
   if (opts.require_reference && !t.has_reference()) {
     throw InputError(path, 1, 1, "the trial has no reference column 'ref_knee_deg' (needed here)");
   }

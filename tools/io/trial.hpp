@@ -5,6 +5,7 @@
 /// with units, calibration, per-cluster axis map and static tilt offset applied on the way in.
 #include "io/calibration.hpp"
 #include "io/csv.hpp"
+#include "io/plausibility.hpp"
 
 #include <gyrogonio/sample.hpp>
 #include <gyrogonio/tilt.hpp>
@@ -21,6 +22,9 @@ namespace gyrogonio::io {
 
 enum class AccelUnit { kG, kMps2 };
 enum class GyroUnit { kDps, kRads };
+enum class TimeUnit { kS, kMs, kUs };
+/// A row whose time equals the previous row's: dropped (counted, one warning) or an InputError.
+enum class RepeatedTime { kDrop, kError };
 inline constexpr double kStandardGravity = 9.80665;  ///< m/s² per g
 
 /// Canonical column names, in this order: t_s, the six sensor columns, then the optional ones.
@@ -48,6 +52,10 @@ struct TrialOptions {
   double max_gap_s{0.25};           ///< a dt above this is reported as a gap
   double accel_range_g{std::numeric_limits<double>::infinity()};   ///< values at or beyond are counted
   double gyro_range_dps{std::numeric_limits<double>::infinity()};
+  Delimiter delimiter{Delimiter::kAuto};      ///< `--delimiter`
+  UnitsRow units_row{UnitsRow::kAuto};        ///< `--units-row` gives kSkip
+  TimeUnit time_unit{TimeUnit::kS};           ///< `--time-unit`: t_s is divided by 1, 1000 or 10^6
+  RepeatedTime repeated_time{RepeatedTime::kDrop};  ///< `--repeated-time`
 };
 
 /// Parses `name=column` terms; throws std::invalid_argument for an unknown canonical name or a
@@ -55,19 +63,28 @@ struct TrialOptions {
 std::vector<std::pair<std::string, std::string>> parse_column_map(const std::vector<std::string>& terms);
 AccelUnit parse_accel_unit(std::string_view);  ///< "g" | "mps2"; std::invalid_argument otherwise
 GyroUnit parse_gyro_unit(std::string_view);    ///< "dps" | "rads"
+TimeUnit parse_time_unit(std::string_view);    ///< "s" | "ms" | "us"
+RepeatedTime parse_repeated_time(std::string_view);  ///< "drop" | "error"
 
 /// What was tolerated while reading, reported as warnings on stderr by the tool.
 struct InputStats {
   std::size_t rows{0};
   std::size_t nonfinite{0};            ///< sensor cells that were empty, NaN or Inf (passed on; flagged kInputNonFinite)
   std::string first_nonfinite;         ///< "file:line:column"
+  std::string first_nonfinite_column;  ///< the file's column name and the canonical one ("'ThighAccX' (thigh_ax_g)"); empty when not a CSV
+  std::size_t repeated_time{0};        ///< rows dropped because their time equals the previous row's (--repeated-time drop)
+  std::string first_repeated_time;     ///< "file:line:column"
+  std::string units_row;               ///< "file:line" of a units row under the header that was skipped (empty: none)
+  std::string units_row_text;
   std::size_t gaps{0};                 ///< dt > max_gap_s
   double max_gap_s{0};
   std::string first_gap;
   std::size_t out_of_range{0};         ///< sensor values at or beyond the configured range (flagged as saturated)
   std::string first_out_of_range;
+  std::string first_out_of_range_column;
   std::size_t implausible{0};          ///< |a| > 50 g or |gz| > 20000 °/s: wrong unit?
   std::string first_implausible;
+  std::string first_implausible_column;
   std::size_t no_direction{0};         ///< a cluster's accelerometer norm below kMinPlausibleAccelNormG (a dead sensor)
   std::string first_no_direction;
   double min_dt_s{std::numeric_limits<double>::infinity()};
@@ -105,6 +122,8 @@ class TrialStream {
  private:
   ClusterSample<double> convert(int cluster, double ax, double ay, double gz);
   void check_ranges(const ClusterSample<double>& s, int first_col);
+  std::string where(std::size_t field) const;    ///< "file:line:column"
+  std::string column_name(int canonical) const;  ///< "'ThighAccX' (thigh_ax_g)"
 
   TrialOptions opts_;
   CsvReader csv_;
@@ -113,6 +132,8 @@ class TrialStream {
   double last_t_{-std::numeric_limits<double>::infinity()};
   bool first_{true};
   InputStats stats_;
+  PlausibilityCheck check_;   ///< its findings join stats_.notes at the end of the file
+  bool checked_{false};
   double rot_c_[2]{1, 1}, rot_s_[2]{0, 0};
 };
 
@@ -144,6 +165,9 @@ double median_rate_hz(const std::vector<double>& t);
 inline constexpr double kMinDataRateHz = 1.0;
 inline constexpr double kMaxDataRateHz = 1e5;
 void check_data_rate(const std::string& path, double rate_hz);
+/// For a measured rate below PlausibilityCheck::kLowRateHz: "; the time column gives 1 Hz: in milliseconds?
+/// --time-unit ms reads it as 1000 Hz" (added to a window parameter's range error); empty otherwise.
+std::string time_unit_hint(double rate_hz);
 
 /// Loads a trial, dispatching on the file's extension: ".csv" and any extension without a
 /// registered loader are read as CSV; others (e.g. ".lcmlog") by the loader registered for them.
