@@ -2,6 +2,7 @@
 // Streams: rows are converted, estimated and written one at a time, so memory stays flat.
 #include "cli/common.hpp"
 #include "cli/estimate_output.hpp"
+#include "cli/results.hpp"
 #include "io/output.hpp"
 #include "io/state_json.hpp"
 
@@ -163,12 +164,15 @@ void run_estimate(const EstimateOptions& o, std::vector<std::string>* warnings =
   }
   if (!state_text.empty()) io::state_from_json(state_text, o.state_in, est, spec);
   std::uint32_t seen_flags = 0;
+  const double first_t = probe.front().t_s;
+  double last_t = first_t;
 
   EstimateSink out(o.output, format, conv, trial_stem(o.input));
   auto emit = [&](const io::TrialRow& r) {
     if (r.restart) est.reset();  // where the live bridge re-initialised (an .lcmlog's publisher restart)
     const KneeOutput<double> k = est.update(r.t_s, r.thigh, r.shank);
     seen_flags |= k.flags;
+    last_t = r.t_s;
     out.row(k);
   };
   for (const auto& r : probe) emit(r);
@@ -200,6 +204,9 @@ void run_estimate(const EstimateOptions& o, std::vector<std::string>* warnings =
   }
   const io::InputStats& st = stream ? stream->stats() : loaded->stats;
   for (const auto& w : io::describe(st, topts)) warn(w);
+  if (method != Method::Robust && method != Method::Acc && state_text.empty()) {
+    if (auto w = short_trial_warning(o.input, last_t - first_t, o.params.seg.init_window_s)) warn(*w);
+  }
 }
 
 /// One trial file as before (-o names a file; a directory there stays an I/O error, exit 4), or
