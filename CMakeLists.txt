@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: MIT
 cmake_minimum_required(VERSION 3.21)
 project(gyrogonio VERSION 0.1.0 LANGUAGES CXX
         DESCRIPTION "Absolute knee angle and angular velocity from two accelerometer + rate-gyro clusters")

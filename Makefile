@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: MIT
 # Thin wrapper over scripts/install-deps and the CMake presets.
 #   make demo   install what is missing, build, run the main job on data/
 #   make test   install what is missing, build (warnings as errors), run every test

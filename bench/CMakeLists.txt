@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: MIT
 # Google Benchmark benchmarks (GYROGONIO_BUILD_BENCH=ON, the `bench` preset). Run them with
 # `bench/run build/bench` (or `make bench`); see bench/README.md.
 find_package(benchmark CONFIG)

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // Per-sample cost of gyrogonio's estimators and their parts, against an in-run yardstick.
 //
 // Every benchmark streams a synthetic 100 Hz recording (2^20 knee samples: walking, standing,

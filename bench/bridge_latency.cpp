@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // Added latency of the LCM bridge: from the raw message that completes a thigh/shank pair being
 // published to the knee estimate arriving at a subscriber (median, p99, max), and the loss, at a
 // paced rate. A benchmark, not a test: it prints figures, it asserts nothing.

@@ -1,4 +1,5 @@
 #!/usr/bin/env bash
+# SPDX-License-Identifier: MIT
 # End-to-end figures of the gyrogonio CLI, all in one run so that the ratios compare like with like:
 #   1. `gyrogonio estimate` on a 10 M-row trial CSV: MB/s and rows/s, and its time split into
 #      parsing and estimating (gyrogonio_cli_split: the CLI's own reader and estimator, in one

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // Helper of bench/cli_bench.sh, built with the tools (it links the CLI's own CSV reader, gyrogonio_io).
 //   gyrogonio_cli_split gen ROWS PATH [--ref]   write a canonical trial CSV of ROWS rows (100 Hz walking)
 //   gyrogonio_cli_split split PATH [METHOD]     time `estimate`'s first two stages on PATH, in one process:

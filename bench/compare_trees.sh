@@ -1,4 +1,5 @@
 #!/usr/bin/env bash
+# SPDX-License-Identifier: MIT
 # Instructions per knee sample of every method, two trees of the library side by side, counted by
 # callgrind (independent of the machine's load; a proxy for time, not time itself).
 #   bench/compare_trees.sh OLD_REV [NEW_INCLUDE_DIR]     e.g. bench/compare_trees.sh d892163

@@ -1,4 +1,5 @@
 #!/usr/bin/env python3
+# SPDX-License-Identifier: MIT
 """Derives the minimax coefficients of gyrogonio's fast atan (include/gyrogonio/fast_math.hpp).
 
 atan(t) on 0 <= t <= 1 is approximated by an odd polynomial t*q(t^2) whose maximum absolute error

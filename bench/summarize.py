@@ -1,4 +1,5 @@
 #!/usr/bin/env python3
+# SPDX-License-Identifier: MIT
 """Prints the Google Benchmark JSON of bench/run as a markdown table and checks issue 7's goals.
 
 Every figure is the median over repetitions of a counter of bench_estimators.cpp; x_yardstick is

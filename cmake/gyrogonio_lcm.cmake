@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: MIT
 # LCM 1.5.3 from the project's .venv (the PyPI wheel carries liblcm, its headers, lcmConfig.cmake,
 # lcm-gen and the real lcm-logger/lcm-logplayer binaries). Included by the top-level CMakeLists
 # when GYROGONIO_BUILD_LCM is ON, before add_subdirectory(tools).

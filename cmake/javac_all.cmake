@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: MIT
 # Compiles every .java under SRC into OUT with CLASSPATH (the lcm-spy type jar of gyrogonio_lcm.cmake).
 # Inputs (-D): JAVAC, CLASSPATH, SRC, OUT.
 file(GLOB_RECURSE _sources ${SRC}/*.java)

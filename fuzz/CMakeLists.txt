@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: MIT
 # libFuzzer targets, a separate configure with clang (Debian's clang 14 + libclang-rt-14-dev):
 #   cmake -S fuzz -B build/fuzz -G Ninja -DCMAKE_CXX_COMPILER=clang++ && cmake --build build/fuzz
 # (fuzz/run does both, then runs every target for a bounded time).

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // libFuzzer: the calibration file reader (tools/io/calibration.cpp). Any bytes either give a
 // calibration whose every axis has a finite offset and a finite non-zero scale, or an
 // InputError / IoError; nothing else may escape, nothing may crash.

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // libFuzzer: `--config FILE` (tools/cli/common.cpp apply_config: CLI11's TOML/INI reader applied
 // to a subcommand's options) followed by what every subcommand then does with the options: the
 // trial options and the method parameters, validated. Any bytes must end in success or in the

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // libFuzzer: the CSV trial reader (tools/io/csv.cpp, trial.cpp), streaming and whole-file.
 // The first byte picks the reading options (units, a column map, axis maps, a tilt offset); the
 // rest is the file. Accepted rows must satisfy what trial.hpp promises: t_s finite and strictly

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // libFuzzer: the estimators themselves, every method (A–F, acc, robust when present) in float or
 // double, on arbitrary finite and non-finite sample streams and time stamps. Invariants checked
 // at every sample (a violation aborts, which libFuzzer reports as a crash):

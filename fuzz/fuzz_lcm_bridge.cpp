@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // libFuzzer: the LCM bridge's message handlers (tools/bridge/lcm_bridge.hpp), end to end through
 // LCM's own dispatch on memq://: arbitrary bytes on each subscribed channel, messages with the
 // right fingerprint and a fuzzed body, messages of the wrong type (wrong fingerprint), well-formed

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // libFuzzer: LCM event logs (`.lcmlog`), the input that crashed liblcm (issue 12, class 1). The
 // bytes are a log, read three ways:
 //  - io::LcmLogReader: every event lies inside the file, offsets increase, channel and data

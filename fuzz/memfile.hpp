@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 #pragma once
 // The fuzz input as a file the readers can open by path, without touching the disk: a memfd,
 // rewritten for every input and opened through /proc/self/fd (each open starts at offset 0).

@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: MIT
 # The Python extension gyrogonio._gyrogonio (nanobind), built by `pip install .` (pyproject.toml).
 find_package(Python 3.9 COMPONENTS Interpreter Development.Module REQUIRED)
 execute_process(COMMAND "${Python_EXECUTABLE}" -m nanobind --cmake_dir

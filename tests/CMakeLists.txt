@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: MIT
 find_package(Catch2 3 CONFIG)
 if(NOT Catch2_FOUND)
   message(FATAL_ERROR "the tests need Catch2 v3: run scripts/install-deps "
@@ -65,3 +66,6 @@ if(TARGET gyrogonio)
            COMMAND python3 ${CMAKE_CURRENT_SOURCE_DIR}/readme/check_tables.py $<TARGET_FILE:gyrogonio>
                    ${CMAKE_CURRENT_SOURCE_DIR}/readme/fixtures within.md)
 endif()
+
+# Every source file names its licence (scripts/check-spdx; LICENSE is MIT).
+add_test(NAME spdx_lines COMMAND python3 ${PROJECT_SOURCE_DIR}/scripts/check-spdx ${PROJECT_SOURCE_DIR})

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 #pragma once
 // Where the tests find the shared real recordings (../shared/real-data/, beside the clone; never copied
 // into the project) and what happens when they are absent: a test skips, unless

@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: MIT
 # CLI11, fmt and Threads are found by the top-level CMakeLists.txt.
 
 # The command-line tool: one binary, subcommands registered by the files that define them.

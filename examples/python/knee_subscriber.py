@@ -1,4 +1,5 @@
 #!/usr/bin/env python3
+# SPDX-License-Identifier: MIT
 """Subscribe to the bridge's knee estimates (<PREFIX>_KNEE, gyrogonio_lcm.knee_t) and its events, and
 print them; optionally plot the knee angle live (needs matplotlib, which is not in the .venv).
 

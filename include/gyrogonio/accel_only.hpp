@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 #pragma once
 /// @file accel_only.hpp
 /// The accelerometer used as a tilt meter, the comparison of Williamson & Andrews 2001 (Table 2):

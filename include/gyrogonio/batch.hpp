@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 #pragma once
 /// @file batch.hpp
 /// Many independent trials estimated in lock-step: one SIMD lane per trial (structure of arrays),

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 /// @file butterworth.hpp
 /// Butterworth low/high-pass design as second-order sections, a streaming
 /// section cascade, and scipy-compatible offline sosfilt / sosfiltfilt.

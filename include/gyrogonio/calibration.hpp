@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 #pragma once
 /// @file calibration.hpp
 /// Accelerometer calibration: one axis at ±1 g (the paper's bench calibration, section 3.1) and a

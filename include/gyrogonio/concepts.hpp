@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 #pragma once
 /// @file concepts.hpp
 /// The contracts the estimators are composed by, as C++20 concepts: a gyro-null policy (`Nuller`),

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 #pragma once
 /// @file eval.hpp
 /// Offline evaluation as in Williamson & Andrews 2001: RMS differences against

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 #pragma once
 /// @file fast_math.hpp
 /// A branch-free polynomial atan2 for the accelerometer tilt of eq. (1) of Williamson & Andrews

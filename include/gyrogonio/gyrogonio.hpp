@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 #pragma once
 /// @file gyrogonio.hpp
 /// Include this file to get everything: absolute knee angle and angular velocity from two

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 #pragma once
 /// @file hinge.hpp
 /// The knee's hinge axis in each cluster's own axes, found from the two gyros alone: the

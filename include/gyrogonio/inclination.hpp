@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 #pragma once
 /// @file inclination.hpp
 /// 3-D inclination of one segment from a 6-axis IMU (3-axis accelerometer, 3-axis gyroscope) at

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 #pragma once
 /// @file knee.hpp
 /// Knee flexion and angular velocity from a thigh and a shank segment estimator (eq. 5 of

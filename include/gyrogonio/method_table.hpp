@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 #pragma once
 /// @file method_table.hpp
 /// The method table: one row per method, the single place a method is declared. The paper's

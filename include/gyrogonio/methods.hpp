@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 #pragma once
 /// @file methods.hpp
 /// Every method, chosen at run time: AnyKneeEstimator, a std::variant over the estimators of the

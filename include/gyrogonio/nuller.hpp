@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 #pragma once
 /// @file nuller.hpp
 /// Gyro null (zero-rate offset) policies of Williamson & Andrews 2001: the null measured on a

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 #pragma once
 /// @file params.hpp
 /// Physical, sample-rate-independent parameters of one segment's estimator (the paper's values

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 #pragma once
 /// @file resetter.hpp
 /// Integrator reset policies of Williamson & Andrews 2001: none (methods A–C) and auto-resetting

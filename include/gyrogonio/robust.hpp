@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 #pragma once
 /// @file robust.hpp
 /// `--method robust`: a continuous-correction knee estimator beside the paper's methods A–F.

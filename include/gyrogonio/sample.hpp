@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 #pragma once
 /// @file sample.hpp
 /// Input samples, what a segment estimator reports for one, and the status flags.

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 #pragma once
 /// @file segment.hpp
 /// One segment's tilt from its accelerometer and rate gyroscope: Williamson & Andrews 2001,

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 #pragma once
 /// @file six_axis_knee.hpp
 /// Knee flexion and its rate from two 6-axis IMUs at any mounting: each segment's 3-D inclination

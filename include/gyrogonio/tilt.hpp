@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 #pragma once
 /// @file tilt.hpp
 /// Accelerometer tilt, angle wrapping and per-cluster axis mapping (calibration: calibration.hpp).

@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: MIT
 # Command-line tests: in-process (tools/io, results files) and end to end (the built binary).
 if(NOT TARGET gyrogonio_io)
   return()

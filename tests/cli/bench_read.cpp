@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // Throughput of the trial reader: `bench_cli_read FILE [REPEATS]` loads FILE with load_trial (the
 // path eval takes) and streams it with TrialStream (the path estimate takes), printing MB/s and
 // rows/s of the faster of REPEATS runs. Compare with scripts in docs/cli.md (pandas.read_csv).

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 #pragma once
 // Helpers of the command-line tests: a scratch directory, running the built binary, an analytic
 // trial generator, and a deliberately simple CSV reader (independent of tools/io).

@@ -1,4 +1,5 @@
 #!/usr/bin/env python3
+# SPDX-License-Identifier: MIT
 """Writes a simulator trial as a lab's own recording would look (issue 16), and its canonical twin.
 
     lab_csv.py CANONICAL.csv LAB.csv TWIN.csv

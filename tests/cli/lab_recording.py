@@ -1,4 +1,5 @@
 #!/usr/bin/env python3
+# SPDX-License-Identifier: MIT
 """A lab's own recording (issue 16) goes through `estimate` and `eval` with only --map, unit and axis options.
 
     lab_recording.py GYROGONIO WORKDIR

@@ -1,4 +1,5 @@
 #!/usr/bin/env python3
+# SPDX-License-Identifier: MIT
 """A trial cut in two and run as two pieces, the second from the first's state (estimate --state-out,
 --state-in), gives byte-identical output to the whole run: every method, every shipped trial, several
 split points. Also: a state of other parameters, another method or a malformed file is refused with

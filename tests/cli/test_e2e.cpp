@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // End-to-end tests of the gyrogonio binary on analytic trials: numbers are checked against values
 // computed here from the analytic signals, never against the tool's own earlier output.
 #include "cli_support.hpp"

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // `gyrogonio eval` on the lock-step batch path (estimate_batch) against its scalar path
 // (--no-batch): byte-identical tables and results files for any --jobs, on shipped trials and on
 // copies made non-clean (a NaN cell, a time gap) that the batch hands back to the scalar path.

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // In-process tests of tools/io (CSV, trials, calibration, atomic output) and of the results
 // file round trip used by `eval --results` / `summarize`.
 #include "cli_support.hpp"

@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: MIT
 # Consume the installed package with find_package, as a downstream project would.
 # The test needs nothing built: it installs gyrogonio from the source tree itself. With LCM (the
 # .venv's wheel) it installs the LCM types too and builds and imports them from the prefix.

@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: MIT
 # ctest driver: configure gyrogonio's own source tree as a plain library (no tests,
 # tools or LCM), `cmake --install` it into a fresh prefix, then configure, build and
 # run a consumer project that only knows find_package(gyrogonio CONFIG REQUIRED).

@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: MIT
 # LCM bridge tests. Unit tests use memq:// or file:// only; the real-bus test runs udpm inside a
 # private network namespace (unshare -n) and is SKIPPED where one cannot be made.
 if(NOT GYROGONIO_LCM_FOUND OR NOT TARGET gyrogonio_bridge)

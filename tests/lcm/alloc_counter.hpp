@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 #pragma once
 // Counting replacement of the global operator new (alloc_counter.cpp, its own translation unit so
 // the compiler does not mix the replaced new/delete with inlined library code). Every C++

@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: MIT
 # The lcm-spy type jar holds a class for every lcmtypes/*.lcm. Inputs (-D): JAR_TOOL, JAR, TYPES_DIR.
 execute_process(COMMAND ${JAR_TOOL} tf ${JAR} OUTPUT_VARIABLE listing RESULT_VARIABLE rc)
 if(NOT rc EQUAL 0)

@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: MIT
 """The generated Python types carry the pinned wire fingerprints of tests/lcm/fingerprints.txt.
 
     fingerprints.py FINGERPRINTS_TXT   (PYTHONPATH: the generated types, or an installed site-packages)

@@ -1,4 +1,5 @@
 #!/usr/bin/env bash
+# SPDX-License-Identifier: MIT
 # Installs this build into a scratch prefix and runs the installed gyrogonio with no
 # LD_LIBRARY_PATH: `--version`, `replay` of a trial into a file:// log, `bridge` on it and
 # `estimate` of the log (all load liblcm). Fails if the binary cannot find liblcm.so (the

@@ -1,4 +1,5 @@
 #!/usr/bin/env python3
+# SPDX-License-Identifier: MIT
 """file:// round trip: `gyrogonio replay` writes a trial into an LCM log, `gyrogonio bridge` reads
 that log and writes its estimates into another, and the logged KNEE messages must equal
 `gyrogonio estimate` on the same CSV sample for sample (to the 1e-6 of estimate's CSV). Also:

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // BridgeCore without LCM: pairing, sequence checks, reordering, timeouts, status and events, with
 // exact counts. A fake estimator echoes the thigh's ax_g as the knee angle, so each estimate names
 // the sample it came from.

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // The LCM transport over memq:// (in-process, no network): raw messages published into the bus,
 // the bridge's KNEE / EVENT / STATUS decoded back, with exact counts, the library's estimates
 // bit for bit, and no allocation per message after warm-up.

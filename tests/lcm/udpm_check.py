@@ -1,4 +1,5 @@
 #!/usr/bin/env python3
+# SPDX-License-Identifier: MIT
 """Checks of the real-bus (udpm, private namespace) session recorded by lcm-logger.
 
 udpm may drop datagrams by design, so counts are reported, not asserted exactly. Asserted:

@@ -1,4 +1,5 @@
 #!/usr/bin/env bash
+# SPDX-License-Identifier: MIT
 # Real-bus test: gyrogonio replay -> gyrogonio bridge -> the wheel's real lcm-logger and the Python
 # subscriber (examples/python/knee_subscriber.py), over LCM's udpm multicast -- but only inside a
 # private network namespace (unshare -n) whose loopback carries the multicast route, so nothing

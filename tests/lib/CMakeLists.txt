@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: MIT
 # Library tests: every test_*.cpp in this folder goes into one Catch2 binary.
 file(GLOB _lib_tests CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/test_*.cpp)
 if(_lib_tests)

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 #pragma once
 // Test support: exact sensor readings of a segment rotating about its cluster (no translation),
 // so the accelerometer reads gravity only: ax = cos θ, ay = −sin θ, gz = dθ/dt.

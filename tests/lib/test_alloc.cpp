@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // update() never allocates: a counting global operator new around the hot loop
 // (the technique of drake's LimitMalloc).
 #include "support.hpp"

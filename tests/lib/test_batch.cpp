@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // The lock-step batch path (batch.hpp) against the scalar path: every method, both scalars, both
 // atan2s, trials of different lengths and rates of change, faulty trials on the scalar fallback.
 #include "support.hpp"

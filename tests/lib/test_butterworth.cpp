@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // Butterworth design, SosFilter, sosfilt/sosfiltfilt against scipy (tests/golden/gen_golden.py)
 // and against analytic properties.
 #include <gyrogonio/butterworth.hpp>

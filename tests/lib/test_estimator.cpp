@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // Behaviour of the segment and knee estimators (methods A–F and accelerometer-only) against
 // analytic truth.
 #include "support.hpp"

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // Evaluation maths (eval.hpp) against scipy (tests/golden/gen_golden.py) and analytic values.
 #include <gyrogonio/eval.hpp>
 

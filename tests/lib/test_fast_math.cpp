@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // fast_atan2 (fast_math.hpp): its stated maximum error on a dense grid, its octant handling, and
 // that the paper's σ = 0.1° stillness test (eq. 6) does not notice it.
 #include "support.hpp"

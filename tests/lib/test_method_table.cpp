@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // The method table (method_table.hpp) and the policy concepts (concepts.hpp): everything derived from
 // the table agrees with it, and a policy written outside the library plugs into the scalar and the
 // batch path with no edit of the library.

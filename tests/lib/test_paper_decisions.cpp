@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // The points the paper leaves open, each pinned by a test that fails under its alternative
 // (scripts/mutate-decisions applies each alternative and shows its test failing):
 //   population SD in eq. (6)          -> "the stillness SD is the population SD"

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // Every estimator's State: a run split anywhere and continued from get_state() on a fresh estimator
 // equals the whole run bit for bit (every method, float and double, across NaN, gaps, dropped times
 // and clipping); set_state() refuses another method's or another window's state; reset() returns to

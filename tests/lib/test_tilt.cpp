@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // Accelerometer tilt, wrapping, calibration and axis mapping.
 #include "support.hpp"
 

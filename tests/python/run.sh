@@ -1,4 +1,5 @@
 #!/usr/bin/env bash
+# SPDX-License-Identifier: MIT
 # The Python package from the source tree into a fresh venv, then tests/python/test_package.py against
 # the command line. ctest runs it as `python_package` (not in the sanitizer build: the extension is
 # built by pip, not by that preset).

@@ -1,4 +1,5 @@
 #!/usr/bin/env python3
+# SPDX-License-Identifier: MIT
 """A bridge killed with SIGKILL mid-gait and restarted on the same stream resumes with the saved nulls
 and tilts (issue 13, item 5). No network: file:// logs only.
 

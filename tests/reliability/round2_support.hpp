@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 #pragma once
 // Support of the round-two reliability tests (issue 12): a scratch directory, the built binary run
 // through /bin/sh (redirections, ulimit, traps), analytic trials with a known knee angle, and

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 #pragma once
 // Reliability test support: a seeded generator of its own (results do not depend on the standard
 // library's distributions), the estimators under test (methods A–F and acc through

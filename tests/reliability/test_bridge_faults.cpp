@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // Bridge faults, through the real LCM transport (lcm_bridge.hpp) with no network: the input is a
 // file:// log written here (replayed at full speed, exact counts) or, where a fault needs host
 // time to pass (timeouts), a memq:// bus the script publishes on with real pauses; the bridge's

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // The bad-input corpus: every case of tests/cli/bad/ (the CLI's own) and tests/reliability/corpus/,
 // in the CLI's format (<stem>.expect with `args:`, `exit:`, `stderr:` lines beside the input
 // <stem>.<ext>), plus cases whose input is generated here at test time in the build directory

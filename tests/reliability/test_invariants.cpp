@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // Estimator invariants under any input: seeded random streams with NaN/Inf bursts, saturated
 // sensors and timestamps that go backwards, repeat, jump or are not finite, through every method
 // in float and double. The rules checked are the ones segment.hpp documents:

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // Long runs: 24 h at 100 Hz (8.64 M samples) and 1 h at 1 kHz (3.6 M samples), compute only.
 //
 // 1. Precision. Noise-free readings with a constant gyro offset, time stamps from 0 and on an

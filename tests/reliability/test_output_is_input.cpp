@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // Issue 12, class 3: no command writes over any of its inputs. The subcommands and their
 // file-valued options are enumerated from the binary's own --help (every option taking TEXT that
 // is not a fixed choice must be classified below, so a new subcommand or file option fails this

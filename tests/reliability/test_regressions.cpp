@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // Regression tests of reliability findings (docs/reliability.md, "Findings"). Each was written
 // as a failing reproducer first and states the correct behaviour; all are fixed and run in ctest.
 #include "support.hpp"

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // Regression tests of the bridge findings (see test_regressions.cpp).
 #include "bridge/bridge_core.hpp"
 #include "bridge/lcm_bridge.hpp"

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // Reliability, round two (issue 12): the reproducers of every failure class, and variants, run
 // through the built binary. Each TEST_CASE is one class; docs/reliability.md lists what each
 // now does. Truths are independent of the tool: analytic trials with a known knee angle, logs

@@ -1,4 +1,5 @@
 #!/usr/bin/env python3
+# SPDX-License-Identifier: MIT
 """Publishes a faulty raw stream on udpm (inside the private namespace of udpm_faults_netns.sh)
 and checks the bridge's STATUS and EVENT messages: the shank's silence is reported (TIMEOUT, state
 TIMEOUT) and recovered from (RESUMED, REINIT, RUNNING), malformed messages are counted, and a burst

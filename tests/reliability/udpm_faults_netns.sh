@@ -1,4 +1,5 @@
 #!/usr/bin/env bash
+# SPDX-License-Identifier: MIT
 # Bridge faults once on a real bus: LCM udpm multicast, but only inside a private network
 # namespace (unshare -n) whose loopback carries the multicast route, so nothing reaches the
 # host's network. `gyrogonio bridge` runs; udpm_faults.py publishes a normal stream, silences the

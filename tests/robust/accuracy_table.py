@@ -1,4 +1,5 @@
 #!/usr/bin/env python3
+# SPDX-License-Identifier: MIT
 """The accuracy table of docs/robust.md: every method on every trial of a `gyrogonio simulate --set`
 directory, RMS error of knee angle and angular velocity against the simulator's truth columns.
 

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 #pragma once
 // A small, independent two-segment generator for the robust method's tests: analytic kinematics of
 // a planar thigh–shank chain with a pin knee, one end fixed (hip or ankle). The accelerometer reads

@@ -1,4 +1,5 @@
 #!/usr/bin/env bash
+# SPDX-License-Identifier: MIT
 # The robust method's command-line options reach the estimator, checked against the simulator's
 # truth and against the stated alignment pose (not against earlier output of the tool):
 #   1. --robust-chain none on walking is worse against true_knee_deg than the default (hip), as

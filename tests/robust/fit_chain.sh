@@ -1,4 +1,5 @@
 #!/usr/bin/env bash
+# SPDX-License-Identifier: MIT
 # `gyrogonio fit-chain` against the simulator's truth (not against earlier output of the tool):
 #   1. walking simulated with a geometry far from the defaults (thigh 0.50 m, clusters 0.26 m above
 #      the knee and 0.15 m above the ankle), at 100, 200 and 1000 Hz: at every rate the fitted thigh

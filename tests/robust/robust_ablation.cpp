@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // Ablation of the robust method for docs/robust.md: the knee-angle RMS error (against the
 // simulator's truth) of the default RobustParams and of one change at a time, per scenario group of
 // a `gyrogonio simulate --set` directory (or any directory with a manifest.txt of simulate lines).

@@ -1,4 +1,5 @@
 #!/usr/bin/env python3
+# SPDX-License-Identifier: MIT
 """Not a test: the "Starting in motion" table of docs/robust.md. Simulates walking, pendulum (3 min,
 no rest) and sit-stand-sit, each started still and cut mid-motion (simulate --start-s), runs `robust`
 and prints the knee RMS against truth from 10 s after the cut, scored with the still start's mounting

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // The robust method (robust.hpp): each mechanism against analytic truth from chain_sim.hpp.
 #include "chain_sim.hpp"
 

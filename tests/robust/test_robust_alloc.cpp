@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // RobustKneeEstimator::update() allocates nothing: a counting global operator new around the hot
 // loop (drake's LimitMalloc technique), over a trial that takes every branch (initialisation, rest,
 // motion, saturation, a gap, NaN, time going back).

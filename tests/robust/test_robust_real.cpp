@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // The robust method on real sensor noise: BROAD trial 02 (Laidig et al., Data 6(7):72, 2021), one
 // hand-held IMU with an optical reference, converted to the project's single-segment columns in
 // ../shared/real-data/broad-02/ (not part of the repository: tests/shared_data.hpp says when it may skip).

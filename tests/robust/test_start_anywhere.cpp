@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // Issue 13, "done when": robust started mid-motion is, from 10 s after its start, within 1.5x (or
 // 0.3°) of the same recording's still-start run over the same stretch, scored with the still start's
 // mounting offset, on walking, pendulum and sit-stand-sit at 100 Hz and 1 kHz. The recordings are

@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: MIT
 # Simulator physics, reproducibility, the `simulate` subcommand in-process, and the paper's
 # qualitative findings on simulated trials.
 if(NOT TARGET gyrogonio_sim)

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // `gyrogonio simulate` driven in-process: help, single trials, --ideal, sets, manifests, errors.
 #include "cmd_simulate.hpp"
 #include "gyrogonio/registry.hpp"

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // The paper's qualitative findings on the shipped simulated trials (Williamson & Andrews 2001,
 // §4): gyro methods with reset beat the accelerometer tilt meter on angle, the gyro beats the
 // differentiated accelerometers on velocity by a wide margin, and a previous-day null without

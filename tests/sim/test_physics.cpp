@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // Physics of the simulator: statics, integration, knee = shank − thigh, the pin-joint specific
 // force derived independently here, finite differences of the chain, and anti-aliasing.
 #include "sim.hpp"

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // Every error switch changes what it says and nothing else, by about the amount it says.
 #include "sim.hpp"
 

@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: MIT
 # The 6-axis estimators (include/gyrogonio/inclination.hpp): analytic and real-data tests.
 find_package(ZLIB REQUIRED)  # the BROAD 6-axis trials are read as .csv.gz (Debian: zlib1g-dev)
 gyrogonio_add_test(test_six_axis test_inclination.cpp test_inclination_real.cpp test_hinge.cpp test_hinge_knee.cpp)

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 #pragma once
 // The ten BROAD trials of ../shared/real-data/broad-6axis/ (Laidig et al., "BROAD — A Benchmark for
 // Robust Inertial Orientation Estimation", Data 6(7):72, 2021; CC BY 4.0), read as they are (.csv.gz,

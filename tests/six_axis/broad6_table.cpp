@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // Not a test: the table of docs/six-axis.md. Runs the inclination estimator on the ten BROAD
 // trials and prints its RMS beside VQF's and Fusion's published figures.
 //   six_axis_table [--offline] [KEY=VALUE ...]   (InclinationParams members, for the tuning record)

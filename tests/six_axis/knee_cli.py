@@ -1,4 +1,5 @@
 #!/usr/bin/env python3
+# SPDX-License-Identifier: MIT
 """6-axis knee files through the command line (issue 14), scored here from the files' own columns.
 
 1. Simulated knees (`simulate --imu 6axis`, walking, 20 seeds): the boards at a random mounting

@@ -1,4 +1,5 @@
 #!/usr/bin/env bash
+# SPDX-License-Identifier: MIT
 # `gyrogonio segment` and `gyrogonio eval --segment` on real BROAD 6-axis trials, scored here with
 # awk straight from the trial's own ref_up_x/y/z columns (the README's scoring, not the tool's):
 #   1. segment's up columns, online and offline, are within VQF online's figure on trials 10 and 21;

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 #pragma once
 // A rigid body with a known orientation history, for the 6-axis tests: the body rate is a given
 // function of time, the true orientation its exact integral (fine sub-steps of the exact

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // Hinge-axis identification (include/gyrogonio/hinge.hpp) on simulated knees: thigh and shank as
 // rigid bodies joined by a hinge of known axis, thigh motion in 3-D (flexion, ab/adduction and
 // rotation), each gyro board at a random mounting, with white noise and a constant bias. The

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // Knee flexion about the identified hinge axis, at random board mountings, against the same motion
 // measured with boards aligned to the segments (x along the segment, z the hinge). The simulated
 // leg: thigh orientation from flexion, ab/adduction and rotation angles, shank = thigh turned by

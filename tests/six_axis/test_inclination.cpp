@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // The 3-D inclination estimator (include/gyrogonio/inclination.hpp) against analytic truth:
 // static tilts, a pure rotation about a known axis, a constant gyro bias, a start in motion,
 // input and time faults, float against double, state round trips and parameter validation.

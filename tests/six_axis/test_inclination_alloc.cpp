@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // InclinationEstimator::update() allocates nothing: a counting global operator new around the hot
 // loop, over a trial that takes every branch (start, rest, motion, saturation, NaN, a gap, time
 // going back). smooth_inclination() writes into the caller's span and allocates nothing either;

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // The 3-D inclination estimator on the ten real BROAD trials of ../shared/real-data/broad-6axis/
 // (Laidig et al., Data 6(7):72, 2021, CC BY 4.0; not part of the repository: the test skips only when
 // the folder is absent). Bar (issue 14): each trial's RMS over the rows with movement == 1 at or below

@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: MIT
 # The LCM bridge: `gyrogonio bridge`, `gyrogonio replay` and the ".lcmlog" trial loader.
 # Needs cmake/gyrogonio_lcm.cmake (GYROGONIO_BUILD_LCM=ON); without it the tool builds without them.
 if(NOT GYROGONIO_LCM_FOUND)

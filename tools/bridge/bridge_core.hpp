@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 #pragma once
 /// @file bridge_core.hpp
 /// The transport-independent part of `gyrogonio bridge`: sequence checking, pairing of thigh and

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 #pragma once
 /// @file channels.hpp
 /// LCM channel names of the bridge: UPPER_SNAKE, all sharing one configurable prefix.

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // `gyrogonio bridge`: raw sensor messages in, knee estimates, events and health out, over LCM.
 #include "bridge/estimator_options.hpp"
 #include "bridge/lcm_bridge.hpp"

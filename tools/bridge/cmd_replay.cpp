@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // `gyrogonio replay TRIAL.csv`: a recorded trial published as raw LCM messages, so a rig can be
 // rehearsed without hardware.
 #include "bridge/channels.hpp"

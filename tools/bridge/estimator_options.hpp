@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 #pragma once
 /// @file estimator_options.hpp
 /// The estimator options of `bridge`: the method and parameter options of `gyrogonio estimate`

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 #pragma once
 /// @file lcm_bridge.hpp
 /// The LCM transport around BridgeCore: subscribes to the raw channels, decodes into members,

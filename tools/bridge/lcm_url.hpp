@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 #pragma once
 /// @file lcm_url.hpp
 /// LCM URL resolution (--lcm-url, then LCM_DEFAULT_URL, then LCM's own default) and an owning

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // ".lcmlog" trials: an LCM event log (read by io::LcmLogReader, not liblcm) of raw messages read as a
 // trial, so `estimate` and `eval` take what a rig recorded with lcm-logger. Registered with
 // io::register_trial_loader; the pairing is the bridge's own (BridgeCore), so a log gives the

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 #pragma once
 /// @file signals.hpp
 /// SIGINT/SIGTERM request a clean stop (the loops poll requested()); the previous handlers are

@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: MIT
 # The tool's subcommands (estimate, eval, summarize, noise, calibrate, report), linked into the
 # gyrogonio executable; each registers itself with a static Registrar.
 target_sources(gyrogonio PRIVATE

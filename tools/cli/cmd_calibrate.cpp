@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // gyrogonio calibrate: the ±1 g bench calibration of section 3.1 — from static recordings with each
 // accelerometer axis pointing up (+1 g) and down (−1 g), the offset and scale of every axis, written
 // as the calibration file that --calibration accepts.

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // gyrogonio estimate: per-sample knee angle, velocity, segment tilts, rates, nulls and flags.
 // Streams: rows are converted, estimated and written one at a time, so memory stays flat.
 #include "cli/common.hpp"

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // gyrogonio eval: RMS errors of every method against the reference on many trials, the
 // paper's summary tables, paired t-tests; optionally one JSON line per trial for `summarize`.
 #include "cli/common.hpp"

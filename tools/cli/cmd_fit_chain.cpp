@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // gyrogonio fit-chain: the robust method's cluster distances from a recording with motion.
 // Runs the robust estimator over the trial, fits the distances its chain compensation can see
 // (fit_chain() in robust.hpp: linear least squares on the residual specific force), runs

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // gyrogonio noise: Table 5 of Williamson & Andrews 2001 — the high-frequency residual RMS of the
 // goniometer, the rate-gyro integral and the accelerometer tilt during quiet standing, with and
 // without FES, unfiltered and after a causal low-pass at each cut-off.

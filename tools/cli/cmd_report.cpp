@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // gyrogonio report: one self-contained HTML file — the eval tables and, per trial, the plots of
 // Figs 4–6 of Williamson & Andrews 2001 (reference, accelerometer, methods E and F over time with
 // auto-null and auto-reset events marked, and their difference from the reference), drawn here as

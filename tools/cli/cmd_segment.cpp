@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // gyrogonio segment: one segment's inclination from a single-segment CSV, planar
 // (t_s, ax_g, ay_g, gz_dps) or 6-axis (t_s, ax_g, ay_g, az_g, gx_dps, gy_dps, gz_dps).
 // Output: t_s, tilt_deg, rate_dps, null_dps, up_x, up_y, up_z, flags, where up is the estimated world

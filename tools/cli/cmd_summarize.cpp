@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // gyrogonio summarize: the eval tables from `eval --results` files, e.g. one per machine or per
 // job-array task, so a large archive is evaluated in pieces and summarised in one step.
 #include "cli/common.hpp"

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 #include "cli/common.hpp"
 
 #include "io/output.hpp"

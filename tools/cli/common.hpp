@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 #pragma once
 /// @file common.hpp
 /// What the subcommands share: input options (column map, units, axis maps, tilt offsets,

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 #include "cli/estimate_output.hpp"
 
 #include <gyrogonio/sample.hpp>

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 #pragma once
 /// @file estimate_output.hpp
 /// Where `estimate` puts its rows: the CSV of docs/conventions.md, streamed, or OpenSim's storage

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 #include "cli/results.hpp"
 
 #include <gyrogonio/eval.hpp>

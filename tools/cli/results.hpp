@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 #pragma once
 /// @file results.hpp
 /// Per-trial evaluation (RMS errors of every method against the reference, as in Williamson &

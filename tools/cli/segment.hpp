@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 #pragma once
 // `gyrogonio segment` and `gyrogonio eval --segment`: one segment's inclination from a
 // single-segment CSV (planar t_s, ax_g, ay_g, gz_dps or 6-axis t_s, ax_g, ay_g, az_g, gx_dps,

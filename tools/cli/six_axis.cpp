@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // 6-axis knee files on the command line (six_axis.hpp, docs/six-axis.md).
 #include "cli/six_axis.hpp"
 

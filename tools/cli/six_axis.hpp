@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 #pragma once
 /// @file six_axis.hpp
 /// Knee trials from two 6-axis IMUs (docs/six-axis.md) on the command line: the hinge axes (stated

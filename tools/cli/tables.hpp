@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 #pragma once
 /// @file tables.hpp
 /// The paper-style summary of many trials' results (Tables 1–4 of Williamson & Andrews 2001):

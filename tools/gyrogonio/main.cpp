@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // gyrogonio: knee angle and angular velocity from thigh and shank accelerometer + rate-gyro clusters.
 #include "gyrogonio/registry.hpp"
 #include "io/output.hpp"

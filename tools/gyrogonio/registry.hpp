@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 #pragma once
 // Subcommand registry: each tools/*/cmd_*.cpp registers its setup_x() with a static Registrar,
 // so the areas of the tool are built and linked independently into the one `gyrogonio` binary.

@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: MIT
 # gyrogonio_io: CSV and trial input (plain or gzip), LCM logs, calibration files, the input/output
 # guard and atomic output. Used by the tool and its tests.
 find_package(ZLIB REQUIRED)  # Debian: zlib1g-dev (scripts/install-deps)

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 #include "io/calibration.hpp"
 
 #include "io/csv.hpp"

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 #pragma once
 /// @file calibration.hpp
 /// Calibration file for trials recorded in raw units (e.g. ADC counts): per cluster and axis,

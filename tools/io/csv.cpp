@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 #include "io/csv.hpp"
 
 #include <sys/stat.h>

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 #pragma once
 /// @file csv.hpp
 /// A streaming CSV reader: fixed-size buffer (memory stays flat however long the file), one header

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 #pragma once
 /// @file errors.hpp
 /// The two kinds of failure the I/O layer reports. The CLI maps them onto its exit codes

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 #include "io/guard.hpp"
 
 #include <sys/stat.h>

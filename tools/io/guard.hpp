@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 #pragma once
 /// @file guard.hpp
 /// No command writes over any of its inputs: every file a command reads is registered as an input,

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 #include "io/lcmlog.hpp"
 
 #include "io/errors.hpp"

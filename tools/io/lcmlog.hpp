@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 #pragma once
 /// @file lcmlog.hpp
 /// LCM event logs (lcm-logger's `.lcmlog`) read without liblcm, every length checked against the

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 #include "io/output.hpp"
 
 #include "io/errors.hpp"

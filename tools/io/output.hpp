@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 #pragma once
 /// @file output.hpp
 /// Output that never leaves a half-written file: data go to a temporary file in the destination's

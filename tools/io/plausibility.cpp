@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 #include "io/plausibility.hpp"
 
 #include <gyrogonio/tilt.hpp>

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 #pragma once
 /// @file plausibility.hpp
 /// Does a trial's start look like what its units and axes say (issue 16)? Fed the converted samples

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // An estimator's state as JSON (state_json.hpp, docs/state.md). One description of every struct
 // (describe()) serves the writer, the reader and the parameter comparison alike.
 #include "io/state_json.hpp"

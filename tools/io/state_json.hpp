@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 #pragma once
 /// @file state_json.hpp
 /// An estimator's state as a versioned JSON document (docs/state.md): the method, the sample rate and

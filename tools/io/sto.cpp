@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 #include "io/sto.hpp"
 
 #include <fmt/format.h>

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 #pragma once
 /// @file sto.hpp
 /// OpenSim's storage time-series format (.sto, and .mot, whose data section is the same), version 1,

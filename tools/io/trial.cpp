@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 #include "io/trial.hpp"
 
 #include <fmt/format.h>

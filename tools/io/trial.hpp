@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 #pragma once
 /// @file trial.hpp
 /// Trials: the canonical CSV of docs/conventions.md (or a mapped layout) read row by row

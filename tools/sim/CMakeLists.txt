@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: MIT
 # The simulator: a static library (the tests and other tools link it) and the `simulate` subcommand.
 # Also included from tests/sim when the tools are not built.
 find_package(fmt 9 CONFIG REQUIRED)

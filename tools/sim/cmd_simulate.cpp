@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // `gyrogonio simulate`: write simulated trials with ground truth, one at a time, as a scenario
 // set with its manifest, or regenerated from a manifest.
 #include "cmd_simulate.hpp"

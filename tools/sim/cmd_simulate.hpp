@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 #pragma once
 // `gyrogonio simulate`, exposed so that tests can drive the subcommand in-process.
 #include <CLI/CLI.hpp>

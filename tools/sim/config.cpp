@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // Parameters: validation, the table shared by the command line and the manifest, scenario sets.
 #include "sim.hpp"
 

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // Random numbers, smooth analytic profiles, chain kinematics and the scenario motions.
 #include "sim.hpp"
 

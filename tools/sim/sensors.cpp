@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // Sensor, goniometer and acquisition models; CSV output.
 #include "sim.hpp"
 

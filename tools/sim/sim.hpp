@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 #pragma once
 // gyrogonio_sim: planar leg-chain and 2-D model simulator with ground truth.
 //

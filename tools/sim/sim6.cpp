@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // `simulate --imu 6axis`: the scenario's sagittal motion made 3-D (hip ab/adduction and rotation,
 // the shank following the thigh about the knee's hinge), read by two 6-axis IMUs mounted on the
 // segments at any orientation. Conventions: docs/conventions.md ("6-axis trials").

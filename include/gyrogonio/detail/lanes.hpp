@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 #pragma once
 /// @file detail/lanes.hpp
 /// The vector primitives of the lock-step batch path (batch.hpp): lanes of doubles (GCC/Clang vector

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 #pragma once
 /// @file detail/lowpass2.hpp
 /// A second-order Butterworth low-pass over N channels at a fixed sample rate (bilinear transform

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 #pragma once
 /// @file detail/prologue.hpp
 /// The time and plausibility rules every segment estimator applies before it estimates anything

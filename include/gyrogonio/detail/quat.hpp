@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 #pragma once
 /// @file detail/quat.hpp
 /// The few unit-quaternion and 3-vector operations the 6-axis estimators need, on plain

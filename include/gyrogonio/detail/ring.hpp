@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 #pragma once
 // Fixed-capacity history: storage is allocated once at construction, push() never allocates.
 

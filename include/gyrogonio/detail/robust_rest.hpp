@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 #pragma once
 /// @file detail/robust_rest.hpp
 /// Sliding-window statistics for the robust method's rest detector: gyro mean and SD, the

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 #pragma once
 /// @file robust/chain.hpp
 /// Chain kinematics of the robust method (robust.hpp): the clusters' non-gravitational specific

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 #pragma once
 /// @file robust/fit.hpp
 /// Offline: the robust method's cluster distances from a recording with motion, by least squares

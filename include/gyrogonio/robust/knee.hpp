@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 #pragma once
 /// @file robust/knee.hpp
 /// The robust method for the knee (robust.hpp): two RobustSegmentEstimator coupled through the chain

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 #pragma once
 /// @file robust/params.hpp
 /// Parameters of the robust method (robust.hpp): its time constants, rest detection, bias bound,

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 #pragma once
 /// @file robust/segment.hpp
 /// One segment by the robust method (robust.hpp): continuous inclination correction in the

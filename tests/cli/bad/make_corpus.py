@@ -1,4 +1,5 @@
 #!/usr/bin/env python3
+# SPDX-License-Identifier: MIT
 """Writes the bad-input corpus: one input file and one .expect file per case.
 
 .expect lines: `args: ...` ({file} = the case's input, {out} = an output path in a fresh

@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: MIT
 # A downstream project that uses the *installed* gyrogonio package, as a user would.
 cmake_minimum_required(VERSION 3.21)
 project(gyrogonio_consumer LANGUAGES CXX)

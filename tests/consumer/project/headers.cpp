@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // Uses the installed headers beyond the estimator: design, offline filtering, evaluation.
 #include <gyrogonio/butterworth.hpp>
 #include <gyrogonio/eval.hpp>

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // A controller-side program on the installed package alone: the library estimates a still 60° knee,
 // the estimate goes out as gyrogonio_lcm::knee_t on memq:// and comes back decoded.
 #include <gyrogonio/gyrogonio.hpp>
