@@ -21,6 +21,9 @@ if(TARGET gyrogonio)
            COMMAND python3 ${CMAKE_CURRENT_SOURCE_DIR}/eval_options.py $<TARGET_FILE:gyrogonio> ${PROJECT_SOURCE_DIR}
                    ${CMAKE_CURRENT_BINARY_DIR}/eval_options)
   set_tests_properties(eval_velocity_diff_p_adjust PROPERTIES TIMEOUT 300)
+  # noise --format json: valid JSON holding exactly the CSV's figures (tests/cli/noise_json.py).
+  add_test(NAME noise_format_json
+           COMMAND python3 ${CMAKE_CURRENT_SOURCE_DIR}/noise_json.py $<TARGET_FILE:gyrogonio> ${PROJECT_SOURCE_DIR})
 endif()
 
 # Split runs: a trial cut in two, the second piece from the first's state, equals the whole run byte

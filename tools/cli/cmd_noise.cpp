@@ -10,6 +10,7 @@
 #include <gyrogonio/eval.hpp>
 
 #include <fmt/format.h>
+#include <fmt/ranges.h>
 
 #include <algorithm>
 #include <memory>
@@ -92,7 +93,6 @@ bool trial_has_fes(const io::Trial& t, const std::string& mode, std::vector<std:
 
 void run_noise(const NoiseOptions& o) {
   const Format format = parse_format(o.format);
-  if (format == Format::kJson) throw Error{kUsage, "noise: --format json is not supported (text, markdown or csv)"};
   const Method gyro = parse_methods({o.method}).front();
   if (gyro == Method::Acc) throw Error{kUsage, "noise: --method must be a rate-gyro method (A-F)"};
   const auto cut = parse_cutoffs(o.cutoffs);
@@ -144,6 +144,7 @@ void run_noise(const NoiseOptions& o) {
   if (format == Format::kCsv) {
     out = "group,signal,quantity,cutoff_hz,mean,sd,n\n";
   }
+  std::vector<std::string> json_rows;  // the CSV's rows as objects, for --format json
   Table t;
   t.title = fmt::format("High-frequency residual RMS during quiet standing: mean (SD); {} trial(s) without FES, {} with",
                         res.size() - n_fes, n_fes);
@@ -166,6 +167,13 @@ void run_noise(const NoiseOptions& o) {
           cells.push_back(m.n == 0 ? "-"
                                    : fmt::format("{:.{}f}", m.mean, dec) +
                                          (m.n >= 2 ? fmt::format(" ({:.{}f})", m.sd, dec) : std::string()));
+          if (format == Format::kJson && m.n > 0) {
+            json_rows.push_back(fmt::format(
+                "    {{\"group\": \"{}\", \"signal\": \"{}\", \"quantity\": \"{}\", \"cutoff_hz\": {}, "
+                "\"mean\": {}, \"sd\": {}, \"n\": {}}}",
+                f ? "with_fes" : "without_fes", kSignalKeys[s], q == 0 ? "angle_deg" : "velocity_dps",
+                cut[ci] == 0 ? "null" : json_number(cut[ci]), json_number(m.mean), json_number(m.sd), m.n));
+          }
           if (format == Format::kCsv && m.n > 0) {
             out += fmt::format("{},{},{},{},{},{},{}\n", f ? "with_fes" : "without_fes", kSignalKeys[s],
                                q == 0 ? "angle_deg" : "velocity_dps", cut[ci] == 0 ? "none" : fmt_double(cut[ci]),
@@ -180,6 +188,12 @@ void run_noise(const NoiseOptions& o) {
                     "zero-phase 2nd-order 2.5 Hz low-pass");
   t.notes.push_back(fmt::format("gonio: the reference column; gyro integral: method {}; accel: accelerometer tilt, "
                                 "unfiltered; FES from the `fes` column, else the file name", o.method));
+  if (format == Format::kJson) {
+    // The CSV's rows as objects; cutoff_hz null = open bandwidth; sd null with one trial.
+    out = fmt::format("{{\n  \"table\": \"noise\",\n  \"method\": {},\n  \"trials_without_fes\": {},\n"
+                      "  \"trials_with_fes\": {},\n  \"residuals\": [\n{}\n  ]\n}}\n",
+                      json_string(o.method), res.size() - n_fes, n_fes, fmt::join(json_rows, ",\n"));
+  }
   if (format == Format::kText) out = render_tables_text({t});
   if (format == Format::kMarkdown) out = render_tables_markdown({t});
   io::write_file_atomically(o.output, out);
@@ -194,7 +208,7 @@ void setup_noise(CLI::App& app) {
   sub->add_option("-m,--method", o->method, "Rate-gyro method whose integral is analysed")->capture_default_str();
   sub->add_option("--fes", o->fes, "Which trials had FES: auto (the fes column, else 'fes' in the file name), name, on, off")
       ->check(CLI::IsMember({"auto", "name", "on", "off"}))->capture_default_str();
-  sub->add_option("--format", o->format, "Output format")->check(CLI::IsMember({"text", "markdown", "csv"}))->capture_default_str();
+  sub->add_option("--format", o->format, "Output format")->check(CLI::IsMember({"text", "markdown", "csv", "json"}))->capture_default_str();
   sub->add_option("-o,--output", o->output, "Write the table here (- = stdout)")->capture_default_str();
   sub->add_option("-j,--jobs", o->jobs, "Trials processed in parallel (0 = all cores)")->capture_default_str();
   add_input_options(sub, o->in);
