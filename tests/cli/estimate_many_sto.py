@@ -177,7 +177,10 @@ r = run("estimate", WORK / "dup_time.csv", "-o", WORK / "dup_time.sto", ok=False
 if r.returncode == 0:
     try:
         _, _, _, rows = read_sto(WORK / "dup_time.sto")
-        check(len(rows) == 398, f"a repeated time stamp: the dropped row is left out ({len(rows)} rows of 399)")
+        want = len(dup) - 2  # the header and the repeated row
+        check(len(rows) == want, f"a repeated time stamp: the dropped row is left out ({len(rows)} rows, {want} expected)")
+        times = [row[0] for row in rows]
+        check(all(b > a for a, b in zip(times, times[1:])), "a repeated time stamp: time increases in the .sto")
     except ValueError as e:
         check(False, f"a repeated time stamp: {e}")
 else:
