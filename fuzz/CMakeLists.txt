@@ -35,7 +35,7 @@ find_package(ZLIB REQUIRED)
 add_library(gg_fuzz_io STATIC
   ${_gg_root}/tools/io/csv.cpp ${_gg_root}/tools/io/trial.cpp ${_gg_root}/tools/io/calibration.cpp
   ${_gg_root}/tools/io/output.cpp ${_gg_root}/tools/io/lcmlog.cpp ${_gg_root}/tools/io/guard.cpp
-  ${_gg_root}/tools/io/state_json.cpp)
+  ${_gg_root}/tools/io/state_json.cpp ${_gg_root}/tools/io/plausibility.cpp ${_gg_root}/tools/io/sto.cpp)
 target_include_directories(gg_fuzz_io PUBLIC ${_gg_root}/tools)
 target_link_libraries(gg_fuzz_io PUBLIC gyrogonio::gyrogonio fmt::fmt ZLIB::ZLIB)
 

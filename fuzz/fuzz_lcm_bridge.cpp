@@ -18,6 +18,7 @@
 
 using namespace gyrogonio;
 using namespace gyrogonio::bridge;
+using namespace gyrogonio_lcm;  // the LCM types (package gyrogonio_lcm)
 
 namespace {
 
