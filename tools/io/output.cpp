@@ -110,9 +110,22 @@ AtomicOutput::AtomicOutput(std::string path) : path_(std::move(path)) {
   constexpr std::size_t kDecoration = 12;  // "." + ".tmp-XXXXXX"
   if (base.size() + kDecoration > name_max) base.resize(name_max > kDecoration + 1 ? name_max - kDecoration : 1);
   std::string templ = dir + "/." + base + ".tmp-XXXXXX";
+  // No signal between creating the temporary and registering it for the cleanup handler: blocked
+  // here, a signal is delivered at the restore below, when the handler can see the file.
+  sigset_t all{}, before{};
+  sigfillset(&all);
+  ::pthread_sigmask(SIG_BLOCK, &all, &before);
   errno = 0;
   const int fd = ::mkstemp(templ.data());
-  if (fd < 0) throw_io_error("cannot create a temporary file in the directory of", path_);
+  if (fd < 0) {
+    const int err = errno;
+    ::pthread_sigmask(SIG_SETMASK, &before, nullptr);
+    errno = err;
+    throw_io_error("cannot create a temporary file in the directory of", path_);
+  }
+  tmp_ = templ;
+  slot_ = register_temp(tmp_);
+  ::pthread_sigmask(SIG_SETMASK, &before, nullptr);
   // Permissions: those of the file being replaced (and its owner and group where we may set
   // them), else those a new file would get (mkstemp makes 0600).
   struct stat dst {};
@@ -126,8 +139,6 @@ AtomicOutput::AtomicOutput(std::string path) : path_(std::move(path)) {
     ::umask(mask);
     ::fchmod(fd, 0666 & ~mask);
   }
-  tmp_ = templ;
-  slot_ = register_temp(tmp_);
   f_ = ::fdopen(fd, "wb");
   if (f_ == nullptr) {
     ::close(fd);
