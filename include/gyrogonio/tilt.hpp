@@ -15,6 +15,15 @@
 
 namespace gyrogonio {
 
+namespace detail {
+/// `s` without its leading and trailing spaces and tabs (the axis-map parsers' terms).
+constexpr std::string_view trim_blanks(std::string_view s) noexcept {
+  while (!s.empty() && (s.front() == ' ' || s.front() == '\t')) s.remove_prefix(1);
+  while (!s.empty() && (s.back() == ' ' || s.back() == '\t')) s.remove_suffix(1);
+  return s;
+}
+}  // namespace detail
+
 inline constexpr double kDegPerRad = 180.0 / std::numbers::pi;
 inline constexpr double kRadPerDeg = std::numbers::pi / 180.0;
 
@@ -54,11 +63,7 @@ struct AxisMap {
   static AxisMap parse(std::string_view text) {
     AxisMap m;
     bool seen_x = false, seen_y = false;
-    auto trim = [](std::string_view s) {
-      while (!s.empty() && (s.front() == ' ' || s.front() == '\t')) s.remove_prefix(1);
-      while (!s.empty() && (s.back() == ' ' || s.back() == '\t')) s.remove_suffix(1);
-      return s;
-    };
+    const auto trim = detail::trim_blanks;
     // Messages are built by append(): GCC 12 at -O3 warns falsely (-Wrestrict, PR 105329) on
     // `"literal" + std::string`.
     auto fail = [&](std::initializer_list<std::string_view> why) {
@@ -123,11 +128,7 @@ struct AxisMap3 {
   /// Parses "x=ay,y=-az,z=-ax" (any order; ax/gx, ay/gy, az/gz name the same sensor axis).
   static AxisMap3 parse(std::string_view text) {
     AxisMap3 m;
-    auto trim = [](std::string_view s) {
-      while (!s.empty() && (s.front() == ' ' || s.front() == '\t')) s.remove_prefix(1);
-      while (!s.empty() && (s.back() == ' ' || s.back() == '\t')) s.remove_suffix(1);
-      return s;
-    };
+    const auto trim = detail::trim_blanks;
     auto fail = [&](std::initializer_list<std::string_view> why) {
       std::string msg = "axis map '";
       msg.append(text).append("' (6-axis): ");

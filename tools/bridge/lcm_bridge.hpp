@@ -219,7 +219,9 @@ class LcmBridge {
     event_.value = e.value;
     send(ch_.event, event_);
   }
-  static void fill(gyrogonio_lcm::cluster_health_t& m, const ClusterHealth& h) noexcept {
+  /// The fields cluster_health_t and cluster_health2_t share.
+  template <class Msg>
+  static void fill(Msg& m, const ClusterHealth& h) noexcept {
     m.utime = h.utime_us;
     m.rate_hz = h.rate_hz;
     m.last_seen_age_s = h.last_seen_age_s;
@@ -232,16 +234,7 @@ class LcmBridge {
     m.unpaired = h.unpaired;
   }
   static void fill2(gyrogonio_lcm::cluster_health2_t& m, const ClusterHealth& h) noexcept {
-    m.utime = h.utime_us;
-    m.rate_hz = h.rate_hz;
-    m.last_seen_age_s = h.last_seen_age_s;
-    m.timed_out = h.timed_out;
-    m.received = h.received;
-    m.dropped = h.dropped;
-    m.duplicates = h.duplicates;
-    m.reordered = h.reordered;
-    m.late = h.late;
-    m.unpaired = h.unpaired;
+    fill(m, h);
     m.resyncs = h.resyncs;
     m.received_period = h.received_period;
     m.dropped_period = h.dropped_period;
