@@ -62,7 +62,7 @@ endif()
 if(GYROGONIO_FUZZ_LCM AND TARGET gyrogonio_lcmtypes AND EXISTS ${_gg_root}/tools/bridge/lcm_bridge.hpp)
   find_package(CLI11 CONFIG REQUIRED)
   gg_fuzzer(fuzz_lcm_bridge fuzz_lcm_bridge.cpp)
-  target_link_libraries(fuzz_lcm_bridge PRIVATE gyrogonio_lcmtypes CLI11::CLI11)
+  target_link_libraries(fuzz_lcm_bridge PRIVATE gyrogonio_lcmtypes CLI11::CLI11 gg_fuzz_io)
   # The .lcmlog trial loader and the checks before liblcm sees a log (issue 12, class 1).
   gg_fuzzer(fuzz_lcmlog fuzz_lcmlog.cpp ${_gg_root}/tools/bridge/lcmlog_trial.cpp)
   target_link_libraries(fuzz_lcmlog PRIVATE gg_fuzz_io gyrogonio_lcmtypes CLI11::CLI11)

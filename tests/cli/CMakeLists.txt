@@ -59,3 +59,12 @@ if(Python3_FOUND)
                    ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/report_imu)
   set_tests_properties(report_imu PROPERTIES TIMEOUT 600)
 endif()
+
+# segment and eval --segment read a lab's single-segment file with the reading options (issue 16 item 1):
+# byte-identical output to the clean file, the options' warnings and errors (tests/cli/segment_reading.py).
+if(Python3_FOUND)
+  add_test(NAME segment_reading
+           COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/segment_reading.py $<TARGET_FILE:gyrogonio>
+                   ${CMAKE_CURRENT_BINARY_DIR}/segment_reading)
+  set_tests_properties(segment_reading PROPERTIES TIMEOUT 300)
+endif()

@@ -20,6 +20,9 @@ binary:
   input       estimate's unit and axis-map options: a log in m/s^2 and rad/s with swapped, negated axes
               and a tilt offset, bridged with --accel-unit mps2 --gyro-unit rads --thigh-axes ... gives
               the KNEE messages of the plain log; `estimate` on that log with the same options agrees
+  plausible   the plausibility check on the bridge (issue 16 item 2): m/s^2 read as g warns once (naming
+              --accel-unit) over a 35 s stream, a board turned 90 deg once (--thigh-axes), a plausible stream
+              not at all; every sample is still estimated
 
     diagnostics.py GYROGONIO WORKDIR   (the .venv's python; PYTHONPATH = the generated types)
 """
@@ -233,6 +236,23 @@ def main():
           f"input: estimate on the log with the same options agrees ({worst:.2e} deg)")
     plain_bad = bridge(g, work, "nomap", plain, ["--prefix", "I", "--map", "t_s=time"])
     check(plain_bad["rc"] == 2, "input: --map is not a bridge option (exit 2)")
+    check("warning" not in a["stderr"] and "warning" not in b["stderr"],
+          "plausible: a plausible stream, and the converted one, give no warning")
+
+    # plausible: m/s^2 read as g over 35 s (the check asks at 1 s and again after its 30 s horizon: one
+    # warning); a board turned 90 deg: the tilt at rest named with --thigh-axes; the estimates still flow.
+    mps2 = os.path.join(work, "mps2.lcmlog")
+    write_log(mps2, "P", 100, 35, accel_scale=9.80665)
+    r = bridge(g, work, "mps2", mps2, ["--prefix", "P"])
+    n = r["stderr"].count("the accelerometer magnitude")
+    check(r["rc"] == 0 and n == 1 and "--accel-unit" in r["stderr"] and "P: the accelerometer magnitude" in r["stderr"],
+          f"plausible: m/s^2 as g warns once, naming --accel-unit ({n}; {r['stderr'].strip()[:300]})")
+    check(len(r["knee"]) == 3500, f"plausible: every sample is still estimated ({len(r['knee'])} of 3500)")
+    turned = os.path.join(work, "turned.lcmlog")
+    write_log(turned, "P", 100, 5, offset_deg=90.0)  # thigh 100 deg, shank 130 deg at rest
+    r = bridge(g, work, "turned", turned, ["--prefix", "P"])
+    check(r["rc"] == 0 and r["stderr"].count("segment tilt at rest") == 1 and "--thigh-axes" in r["stderr"],
+          f"plausible: a board turned 90 deg warns once about the tilt at rest ({r['stderr'].strip()[:300]})")
 
     if FAIL:
         sys.exit(f"FAIL: {len(FAIL)} check(s)")

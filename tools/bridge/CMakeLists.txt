@@ -9,6 +9,10 @@ endif()
 add_library(gyrogonio_bridge INTERFACE)
 target_include_directories(gyrogonio_bridge INTERFACE ${CMAKE_CURRENT_SOURCE_DIR}/..)
 target_link_libraries(gyrogonio_bridge INTERFACE gyrogonio::gyrogonio gyrogonio_lcmtypes)
+# lcm_bridge.hpp runs io::PlausibilityCheck on the samples (tools/io/plausibility.cpp).
+if(TARGET gyrogonio_io)
+  target_link_libraries(gyrogonio_bridge INTERFACE gyrogonio_io)
+endif()
 
 set(_bridge_sources cmd_bridge.cpp cmd_replay.cpp lcmlog_trial.cpp)
 target_sources(gyrogonio PRIVATE ${_bridge_sources})

@@ -224,7 +224,9 @@ class SeqWindow {
 /// Pairs, checks and estimates. `Estimator` has `update(double t_s, const ClusterSample<double>&,
 /// const ClusterSample<double>&)` returning a gyrogonio::KneeOutput-like value, and `reset()`.
 /// Every call that can produce output takes a `Sink` with `estimate(const Estimate&)`,
-/// `event(const Event&)` and `status(const Status&)`.
+/// `event(const Event&)` and `status(const Status&)`; a Sink that also has `sample(double t_s,
+/// const ClusterSample<double>&, const ClusterSample<double>&)` and `restart()` sees every pair the
+/// estimator is given and every re-initialisation (the bridge's plausibility check).
 template <class Estimator, std::size_t QueueCapacity = 256>
 class BridgeCore {
  public:
@@ -466,6 +468,7 @@ class BridgeCore {
       need_reinit_ = false;
       est_.reset();
       ++reinits_;
+      if constexpr (requires { sink.restart(); }) sink.restart();
       // The time origin is kept: one run's estimates stay on one time base, so `estimate` on the
       // run's log (which restarts the estimator at the same pair) sees the same t_s, bit for bit.
       sink.event(Event{th.utime_us, EventType::kReinit, EventCluster::kBoth, 0.0});
@@ -476,6 +479,7 @@ class BridgeCore {
       origin_set_ = true;
     }
     const double t_s = static_cast<double>(detail::sat_sub(th.utime_us, origin_us_)) / 1e6;
+    if constexpr (requires { sink.sample(t_s, th.sample, sh.sample); }) sink.sample(t_s, th.sample, sh.sample);
     const auto o = est_.update(t_s, th.sample, sh.sample);
     Estimate e;
     e.utime_us = th.utime_us;

@@ -324,6 +324,8 @@ void run_bridge(BridgeOptions o) {
   std::vector<std::string> warned(bridges.size());
   auto report_warnings = [&] {
     for (std::size_t i = 0; i < bridges.size(); ++i) {
+      for (const auto& f : bridges[i]->take_plausibility_warnings())
+        fmt::print(stderr, "gyrogonio bridge{}: warning: {}\n", several ? " " + o.prefixes[i] : "", f);
       const std::string& w = bridges[i]->warning();
       if (w == warned[i]) continue;
       const std::string who = several ? " " + o.prefixes[i] : "";

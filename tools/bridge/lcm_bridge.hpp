@@ -8,6 +8,7 @@
 #include "bridge/bridge_core.hpp"
 #include "bridge/channels.hpp"
 #include "bridge/input_map.hpp"
+#include "io/plausibility.hpp"
 
 #include <gyrogonio_lcm/bridge_status2_t.hpp>
 #include <gyrogonio_lcm/bridge_status_t.hpp>
@@ -25,6 +26,7 @@
 #include <stdexcept>
 #include <string>
 #include <utility>
+#include <vector>
 
 namespace gyrogonio::bridge {
 
@@ -119,6 +121,11 @@ class LcmBridge {
   const Status& last_status() const noexcept { return last_status_; }
   const std::string& warning() const noexcept { return warning_; }
   const Channels& channels() const noexcept { return ch_; }
+  /// Plausibility findings (io::PlausibilityCheck on the samples the estimator is given: units, axes,
+  /// tilt at rest) not yet taken, each kind once per bridge run; the caller prints them. The check
+  /// looks at the first PlausibilityCheck::kHorizonS of every (re-)initialisation; it never changes
+  /// an estimate.
+  std::vector<std::string> take_plausibility_warnings() { return std::exchange(plausibility_new_, {}); }
 
  private:
   struct Sink {
@@ -126,7 +133,50 @@ class LcmBridge {
     void estimate(const Estimate& e) noexcept { self->send_estimate(e); }
     void event(const Event& e) noexcept { self->send_event(e); }
     void status(const Status& s) noexcept { self->send_status(s); }
+    void sample(double t_s, const ClusterSample<double>& th, const ClusterSample<double>& sh) noexcept {
+      self->check_sample(t_s, th, sh);
+    }
+    void restart() noexcept { self->restart_check(); }
   };
+
+  /// Feeds the check; asks it for findings twice per initialisation, when the start window has been seen
+  /// (accelerometer magnitude, tilt at rest) and after its horizon (the gyro against the accelerometer):
+  /// only those two calls allocate.
+  void check_sample(double t_s, const ClusterSample<double>& th, const ClusterSample<double>& sh) noexcept {
+    if (check_stage_ >= 2) return;
+    if (!check_started_) {
+      check_t0_ = t_s;
+      check_started_ = true;
+    }
+    check_.add(t_s, th, sh);
+    const double at = check_stage_ == 0 ? 2.0 * io::PlausibilityCheck::kStartWindowS
+                                        : io::PlausibilityCheck::kHorizonS + io::PlausibilityCheck::kSmoothS * 5.0;
+    if (t_s - check_t0_ < at) return;
+    ++check_stage_;
+    try {
+      for (auto& f : check_.findings(status2_.prefix)) {
+        // The rate finding is about a CSV's time column: the bridge's times are the messages' utime.
+        if (f.find("time column") != std::string::npos) continue;
+        // One warning per kind: the text after "PREFIX: " up to its first number or colon names the kind.
+        const auto colon = f.find(": ");
+        const std::size_t b = colon == std::string::npos ? 0 : colon + 2;
+        const auto e = f.find_first_of(":0123456789", b);
+        std::string kind = f.substr(b, e == std::string::npos ? std::string::npos : e - b);
+        bool seen = false;
+        for (const auto& k : plausibility_kinds_) seen = seen || k == kind;
+        if (seen) continue;
+        plausibility_kinds_.push_back(std::move(kind));
+        plausibility_new_.push_back(std::move(f));
+      }
+    } catch (...) {
+      // Out of memory while describing a finding: the estimates go on without the warning.
+    }
+  }
+  void restart_check() noexcept {
+    check_ = io::PlausibilityCheck{};
+    check_started_ = false;
+    check_stage_ = 0;
+  }
 
   std::int64_t now() const noexcept { return clock_ == ClockMode::kLog ? log_now_us_ : wall_utime_us(); }
   /// Arrival time of a raw message with sensor time `utime`.
@@ -305,6 +355,11 @@ class LcmBridge {
   Status last_status_{};
   std::int64_t malformed_mark_{0};
   std::array<std::uint8_t, 2048> buf_{};
+  io::PlausibilityCheck check_{};
+  bool check_started_{false};
+  int check_stage_{0};  ///< 0: nothing asked yet, 1: the start window's findings taken, 2: all taken
+  double check_t0_{0.0};
+  std::vector<std::string> plausibility_kinds_, plausibility_new_;
 };
 
 }  // namespace gyrogonio::bridge

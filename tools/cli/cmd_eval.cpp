@@ -46,6 +46,18 @@ std::size_t eval_group_size(std::size_t n, int jobs) {
   const std::size_t share = (n + job_threads(jobs) - 1) / job_threads(jobs);
   return std::max<std::size_t>((std::min(share, most) + kBatchLanes - 1) / kBatchLanes * kBatchLanes, 1);
 }
+
+/// A trial shorter than the initialisation window has no estimated sample to score: every one is the
+/// initial estimate. It is refused (exit 3; --keep-going reports it and scores the others), not
+/// given an RMS of nothing. `estimate` still writes such a trial's rows, with a warning.
+void refuse_short_trial(const io::Trial& t, double init_window_s) {
+  const double duration = t.size() > 1 ? t.t_s.back() - t.t_s.front() : 0.0;
+  if (!(duration < init_window_s)) return;
+  throw io::InputError(t.path, 2, 1,
+                       fmt::format("the trial lasts {:.6g} s, less than the initialisation window (--init-window-s "
+                                   "{:g}): every sample is initialising, there is nothing to score",
+                                   duration, init_window_s));
+}
 }  // namespace
 
 void run_eval(const EvalOptions& o) {
@@ -83,12 +95,10 @@ void run_eval(const EvalOptions& o) {
     parallel_for(paths.size(), o.jobs, !o.no_progress, [&](std::size_t i) {
       try {
         io::Trial t = io::load_trial(paths[i], topts);
+        refuse_short_trial(t, o.params.seg.init_window_s);
         prepare_six_axis_trial(t, s.params);
         results[i] = evaluate_trial(t, s);
         results[i].warnings = io::describe(t.stats, topts);
-        if (auto w = short_trial_warning(t.path, results[i].duration_s, o.params.seg.init_window_s)) {
-          results[i].warnings.push_back(*w);
-        }
       } catch (...) {
         trial_errors[i] = std::current_exception();
       }
@@ -104,7 +114,9 @@ void run_eval(const EvalOptions& o) {
       std::vector<std::size_t> at;
       for (std::size_t i = b; i < e; ++i) {
         try {
-          trials.push_back(io::load_trial(paths[i], topts));
+          io::Trial t = io::load_trial(paths[i], topts);
+          refuse_short_trial(t, o.params.seg.init_window_s);
+          trials.push_back(std::move(t));
           prepare_six_axis_trial(trials.back(), s.params);
           at.push_back(i);
         } catch (...) {
@@ -120,9 +132,6 @@ void run_eval(const EvalOptions& o) {
         } else {
           results[at[k]] = std::move(group[k]);
           results[at[k]].warnings = io::describe(trials[k].stats, topts);
-          if (auto w = short_trial_warning(trials[k].path, results[at[k]].duration_s, o.params.seg.init_window_s)) {
-            results[at[k]].warnings.push_back(*w);
-          }
         }
       }
       for (std::size_t i = b; i < e; ++i) trial_errors[i] = errors[i - b];
@@ -242,6 +251,7 @@ void setup_eval(CLI::App& app) {
       so.sample_rate_hz = o->params.sample_rate_hz;
       so.incl.output_lead_s = o->output_lead_s;
       so.incl.max_gap_s = o->params.seg.max_gap_s;
+      so.reading = o->in.reading;
       run_guarded([&] { run_eval_segment(so); });
       return;
     }

@@ -30,6 +30,7 @@ struct SegmentOptions {
   std::string method;  // default: inclination for 6-axis input, robust for planar
   double sample_rate_hz{0.0};
   InclinationParams incl;
+  ReadingOptions reading;
   std::string config;
 };
 
@@ -48,7 +49,13 @@ struct Row {
 
 class SegmentReader {
  public:
-  explicit SegmentReader(const std::string& path) : csv_(path) {
+  SegmentReader(const std::string& path, const io::TrialOptions& t)
+      : csv_(path, io::CsvOptions{t.delimiter, t.units_row}), time_unit_(t.time_unit), repeated_(t.repeated_time) {
+    if (csv_.units_row_line() > 0) {
+      warn(fmt::format("{}:{}: skipped a units row under the header ('{}'){}", csv_.path(), csv_.units_row_line(),
+                       csv_.units_row_text(),
+                       t.units_row == io::UnitsRow::kSkip ? "" : " (not a number in any column; --units-row says so)"));
+    }
     auto col = [&](const char* name) { return csv_.find_column(name); };
     cols_ = {col("t_s"), col("ax_g"), col("ay_g"), col("az_g"), col("gx_dps"), col("gy_dps"), col("gz_dps")};
     for (const char* need : {"t_s", "ax_g", "ay_g", "gz_dps"}) {
@@ -73,8 +80,20 @@ class SegmentReader {
   bool has_ref_tilt() const noexcept { return ref_[3] >= 0; }
   bool has_movement() const noexcept { return ref_[4] >= 0; }
 
+  /// The next row; a row whose time repeats the previous one's is dropped (counted; --repeated-time
+  /// drop) or an error (--repeated-time error). A time that goes back is the estimator's to flag.
   bool next(Row& r) {
-    if (!csv_.next(fields_)) return false;
+    for (;;) {
+      if (!csv_.next(fields_)) return false;
+      if (read_row(r)) return true;
+    }
+  }
+  /// Rows dropped for a repeated time, and where the first was ("file:line:column").
+  std::size_t repeated() const noexcept { return repeated_count_; }
+  const std::string& first_repeated() const noexcept { return first_repeated_; }
+
+ private:
+  bool read_row(Row& r) {
     auto get = [&](int c, double& out) {
       if (c < 0) {
         out = 0.0;
@@ -85,7 +104,27 @@ class SegmentReader {
                   fmt::format("'{}' is not a number", fields_[static_cast<std::size_t>(c)]));
       }
     };
-    get(cols_[0], r.t_s);
+    const auto tc = static_cast<std::size_t>(cols_[0]);
+    if (!io::parse_double(fields_[tc], r.t_s)) {
+      csv_.fail(csv_.column(tc), fmt::format("t_s: expected a number, found '{}'{}", fields_[tc].substr(0, 40),
+                                             csv_.rows() == 1 ? "; a units row under the header? --units-row skips it"
+                                                              : ""));
+    }
+    // Divided, not multiplied by 1e-3: the quotient is the correctly rounded number of seconds.
+    if (time_unit_ == io::TimeUnit::kMs) r.t_s /= 1e3;
+    else if (time_unit_ == io::TimeUnit::kUs) r.t_s /= 1e6;
+    if (have_last_ && r.t_s == last_t_) {
+      if (repeated_ == io::RepeatedTime::kError) {
+        csv_.fail(csv_.column(tc), fmt::format("t_s: time must increase strictly: {} after {} (a repeated time "
+                                               "stamp: --repeated-time drop drops such rows)", fields_[tc], last_t_));
+      }
+      if (repeated_count_++ == 0) first_repeated_ = fmt::format("{}:{}:{}", csv_.path(), csv_.line(), csv_.column(tc));
+      return false;
+    }
+    if (std::isfinite(r.t_s)) {
+      last_t_ = r.t_s;
+      have_last_ = true;
+    }
     get(cols_[1], r.v[0]);
     get(cols_[2], r.v[1]);
     get(cols_[3], r.v[2]);
@@ -99,10 +138,18 @@ class SegmentReader {
     get(ref_[4], r.movement);
     return true;
   }
+
+ public:
   const std::string& path() const noexcept { return csv_.path(); }
 
  private:
   io::CsvReader csv_;
+  io::TimeUnit time_unit_;
+  io::RepeatedTime repeated_;
+  double last_t_{0.0};
+  bool have_last_{false};
+  std::size_t repeated_count_{0};
+  std::string first_repeated_;
   std::array<int, 7> cols_{};
   std::array<int, 5> ref_{};
   std::vector<std::string_view> fields_;
@@ -193,6 +240,12 @@ std::vector<OutRow> estimate_rows(const std::string& method, const InclinationPa
   return out;
 }
 
+void warn_repeated(const SegmentReader& r) {
+  if (r.repeated() == 0) return;
+  warn(fmt::format("{}: {} row(s) whose time repeats the previous row's were dropped, first here "
+                   "(--repeated-time error refuses them)", r.first_repeated(), r.repeated()));
+}
+
 double rate_of(const std::vector<Row>& rows, double given, const std::string& path) {
   if (given > 0.0) return given;
   std::vector<double> t;
@@ -201,6 +254,7 @@ double rate_of(const std::vector<Row>& rows, double given, const std::string& pa
   if (!std::isfinite(rate) || rate <= 0.0) {
     throw io::InputError(path, 2, 1, "the first rows give no sample rate: give --sample-rate-hz");
   }
+  io::check_data_rate(path, rate);  // t_s in ms or us: an error that names --time-unit
   return rate;
 }
 
@@ -212,7 +266,9 @@ void run_segment(const SegmentOptions& o) {
     g.input(o.config, "--config");
     g.output(o.output, "-o");
   });
-  SegmentReader reader(o.input);
+  io::TrialOptions topts;
+  o.reading.apply(topts);
+  SegmentReader reader(o.input, topts);
   const std::string method = o.method.empty() ? default_method(reader.six_axis()) : o.method;
   check_method(method);
   if (method == "robust" && reader.six_axis()) {
@@ -251,6 +307,7 @@ void run_segment(const SegmentOptions& o) {
   }
   out.write({buf.data(), buf.size()});
   out.commit();
+  warn_repeated(reader);
   if (faults > 0) {
     warn(fmt::format("{}: {} row(s) with a non-finite value or a time that did not increase (flagged, held)",
                      o.input, faults));
@@ -273,7 +330,9 @@ void run_eval_segment(const SegmentEvalOptions& o) {
   std::vector<Line> lines;
   try {
     for (const auto& path : paths) {
-      SegmentReader reader(path);
+      io::TrialOptions topts;
+      o.reading.apply(topts);
+      SegmentReader reader(path, topts);
       if (!reader.has_ref_up() && !reader.has_ref_tilt()) {
         throw io::InputError(path, 1, 1, "no reference: --segment needs ref_up_x, ref_up_y, ref_up_z or ref_tilt_deg");
       }
@@ -281,6 +340,7 @@ void run_eval_segment(const SegmentEvalOptions& o) {
       Row row;
       while (reader.next(row)) rows.push_back(row);
       if (rows.empty()) throw io::InputError(path, 2, 1, "no data rows after the header");
+      warn_repeated(reader);
       const double rate = rate_of(rows, o.sample_rate_hz, path);
       std::vector<std::string> methods = o.methods;
       if (methods.empty()) {
@@ -392,6 +452,7 @@ void setup_segment(CLI::App& app) {
   sub->add_option("--max-gap-s", o->incl.max_gap_s, "A dt above this is a gap")->capture_default_str()->group(g);
   sub->add_option("--gyro-range-dps", o->incl.gyro_range_dps, "Gyro full scale (inf: none)")->group(g);
   sub->add_option("--accel-range-g", o->incl.accel_range_g, "Accelerometer full scale (inf: none)")->group(g);
+  add_reading_options(sub, o->reading);
   add_config_option(sub, o->config);
   sub->footer(
       "tilt_deg: atan2(-up_y, up_x), the sagittal tilt of conventions.md (planar: the tilt itself). "

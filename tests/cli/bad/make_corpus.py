@@ -123,3 +123,10 @@ case("six_axis_mixed", ",".join(six_header.split(",")[i] for i in mixed_cols) + 
      "stderr: missing: thigh_gy_dps, shank_az_g, shank_gx_dps, shank_gy_dps")
 case("six_axis_reflection", six_header + "\n" + six_rows,
      "args: estimate {file} -o {out} --thigh-axes x=-ay,y=ax,z=-gz\nexit: 2\nstderr: a reflection, not a rotation")
+# 0.29 s, less than the 0.5 s initialisation window: nothing to score (issue 16 item 7).
+case("eval_short_trial", HEADER + "\n" + "\n".join(fmt(r) for r in rows(n=30)) + "\n",
+     "args: eval {file} -o {out}\nexit: 3\nstderr: eval_short_trial.csv:2:1: the trial lasts 0.29 s, less than the "
+     "initialisation window\nstderr: nothing to score")
+case("estimate_short_trial", HEADER + "\n" + "\n".join(fmt(r) for r in rows(n=30)) + "\n",
+     "args: estimate {file} -o {out}\nexit: 0\nstderr: estimate_short_trial.csv: the trial lasts 0.29 s, less than "
+     "the initialisation window")
