@@ -137,6 +137,33 @@ TEST_CASE("BROAD trial 02: real noise, rest detection and tilt", "[robust][real]
   CHECK(std::abs(a_planar - 1.20) <= 0.02);
 }
 
+TEST_CASE("BROAD trial 02: a shorter correction time constant follows the accelerometer more", "[robust][real][tau]") {
+  // docs/robust.md: "τ = 0.5 s: 6.29 / 0.81 °; τ = 2 s: 8.80 / 1.33 °" (tau_motion_s; all rows / near-planar rows),
+  // within two units of the last digit; the default 1 s lies between them.
+  const auto path = test::real_data_or_skip("broad-02/broad_02_slow_rotation.csv");
+  const Broad b = load(path);
+  REQUIRE(b.t.size() > 50000);
+  const double rate = (static_cast<double>(b.t.size()) - 1) / (b.t.back() - b.t.front());
+  auto run = [&](double tau) {
+    RobustParams p;
+    p.tau_motion_s = tau;
+    RobustSegmentEstimator<double> e(p, rate);
+    return tilt_rms(b, e);
+  };
+  const auto [s_all, s_planar] = run(0.5);
+  const auto [d_all, d_planar] = run(1.0);
+  const auto [l_all, l_planar] = run(2.0);
+  std::printf("BROAD 02 robust tilt RMS by tau_motion_s (deg): 0.5 s %.2f / %.2f, 1 s %.2f / %.2f, 2 s %.2f / %.2f\n",
+              s_all, s_planar, d_all, d_planar, l_all, l_planar);
+  CAPTURE(s_all, s_planar, d_all, d_planar, l_all, l_planar);
+  CHECK(s_all < d_all);
+  CHECK(d_all < l_all);
+  CHECK(std::abs(s_all - 6.29) <= 0.02);
+  CHECK(std::abs(s_planar - 0.81) <= 0.02);
+  CHECK(std::abs(l_all - 8.80) <= 0.02);
+  CHECK(std::abs(l_planar - 1.33) <= 0.02);
+}
+
 TEST_CASE("BROAD trial 02 cut 45 s in (in motion): robust as good as the still start from 10 s on", "[robust][real][start]") {
   const auto path = test::real_data_or_skip("broad-02/broad_02_slow_rotation.csv");
   const Broad b = load(path);
