@@ -28,7 +28,7 @@ enum class GyroUnit { kDps, kRads };
 enum class TimeUnit { kS, kMs, kUs };
 /// A row whose time equals the previous row's: dropped (counted, one warning) or an InputError.
 enum class RepeatedTime { kDrop, kError };
-inline constexpr double kStandardGravity = 9.80665;  ///< m/s² per g
+inline constexpr double kStandardGravity = kStandardGravity_mps2;  ///< m/s² per g (the library's constant)
 
 /// Canonical column names, in this order: t_s, the six sensor columns, the optional ones, then the
 /// extra axes of a 6-axis file (a file with all six of them is 6-axis, docs/conventions.md).

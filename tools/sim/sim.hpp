@@ -12,6 +12,8 @@
 //
 // Williamson & Andrews, Med. Biol. Eng. Comput. 2001, 39, 1–9, §3 gives the protocol mirrored by
 // the scenario sets (single-segment sweep, multi-segment model, sit–stand–sit, FES standing).
+#include <gyrogonio/sample.hpp>
+
 #include <array>
 #include <cstdint>
 #include <functional>
@@ -23,7 +25,7 @@
 
 namespace gyrogonio::sim {
 
-inline constexpr double kGravity_mps2 = 9.80665;  ///< standard gravity; accelerations are in g
+inline constexpr double kGravity_mps2 = kStandardGravity_mps2;  ///< the library's standard gravity; accelerations are in g
 
 // --- random numbers ------------------------------------------------------------------------
 
