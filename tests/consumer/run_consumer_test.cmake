@@ -67,7 +67,9 @@ if(with_lcm)
     message(FATAL_ERROR "consumer test: no lib/python3*/site-packages under ${prefix}")
   endif()
   foreach(f share/gyrogonio/lcmtypes/knee_t.lcm share/gyrogonio/lcmtypes/raw_cluster_t.lcm
+            share/gyrogonio/lcmtypes/raw_imu_t.lcm share/gyrogonio/lcmtypes/raw_imu_pair_t.lcm
             include/gyrogonio_lcm/knee_t.hpp include/gyrogonio_lcm/bridge_status_t.hpp
+            include/gyrogonio_lcm/raw_imu_t.hpp include/gyrogonio_lcm/raw_imu_pair_t.hpp
             share/cmake/gyrogonio/gyrogonioLcmTargets.cmake share/doc/gyrogonio/lcm.md)
     if(NOT EXISTS "${prefix}/${f}")
       message(FATAL_ERROR "consumer test: ${f} was not installed under ${prefix}")
@@ -135,9 +137,9 @@ endif()
 
 if(with_lcm)
   # The C++ program on the installed LCM types: a knee estimate from the library, published as
-  # gyrogonio_lcm::knee_t on memq:// and decoded back.
+  # gyrogonio_lcm::knee_t on memq:// and decoded back, and a 6-axis raw_imu_t encoded and decoded.
   step("run lcm consumer" "${app_build}/lcm_consumer")
-  if(NOT step_output MATCHES "knee_t on memq: knee_deg=60.00")
+  if(NOT step_output MATCHES "knee_t on memq: knee_deg=60.00" OR NOT step_output MATCHES "raw_imu_t round trip: az_g=0.98 gx_dps=-12.5")
     message(FATAL_ERROR "consumer test: the LCM consumer printed\n${step_output}")
   endif()
   # The Python types from the prefix alone (run from the work folder, PYTHONPATH = the prefix's

@@ -276,7 +276,7 @@ TEST_CASE("the C++ types keep the pinned wire fingerprints", "[lcm][compat]") {
     if (line[0] != '#' && std::sscanf(line, "%63s %llx", name, &fp) == 2) pinned[name] = fp;
   }
   std::fclose(f);
-  REQUIRE(pinned.size() == 6);
+  REQUIRE(pinned.size() == 8);
   auto hash = [](std::int64_t h) { return static_cast<std::uint64_t>(h); };
   CHECK(hash(gyrogonio_lcm::raw_cluster_t::getHash()) == pinned.at("raw_cluster_t"));
   CHECK(hash(gyrogonio_lcm::raw_pair_t::getHash()) == pinned.at("raw_pair_t"));
@@ -284,4 +284,7 @@ TEST_CASE("the C++ types keep the pinned wire fingerprints", "[lcm][compat]") {
   CHECK(hash(gyrogonio_lcm::knee_event_t::getHash()) == pinned.at("knee_event_t"));
   CHECK(hash(gyrogonio_lcm::bridge_status_t::getHash()) == pinned.at("bridge_status_t"));
   CHECK(hash(gyrogonio_lcm::cluster_health_t::getHash()) == pinned.at("cluster_health_t"));
+  // The 6-axis input types (issue 14), pinned when they were added.
+  CHECK(hash(gyrogonio_lcm::raw_imu_t::getHash()) == pinned.at("raw_imu_t"));
+  CHECK(hash(gyrogonio_lcm::raw_imu_pair_t::getHash()) == pinned.at("raw_imu_pair_t"));
 }

@@ -1,9 +1,12 @@
 // SPDX-License-Identifier: MIT
 // A controller-side program on the installed package alone: the library estimates a still 60° knee,
-// the estimate goes out as gyrogonio_lcm::knee_t on memq:// and comes back decoded.
+// the estimate goes out as gyrogonio_lcm::knee_t on memq:// and comes back decoded; a 6-axis raw sample
+// (gyrogonio_lcm::raw_imu_t, what a rig publishes on <PREFIX>_RAW6_THIGH) encodes and decodes.
 #include <gyrogonio/gyrogonio.hpp>
 #include <gyrogonio_lcm/knee_t.hpp>
 #include <gyrogonio_lcm/raw_cluster_t.hpp>
+#include <gyrogonio_lcm/raw_imu_pair_t.hpp>
+#include <gyrogonio_lcm/raw_imu_t.hpp>
 #include <lcm/lcm.h>
 
 #include <cstdio>
@@ -42,8 +45,29 @@ int main() {
   }
   lcm_destroy(lcm);
   if (got.knees.size() != 300) return 4;
+  gyrogonio_lcm::raw_imu_t imu{};
+  imu.utime = 1'700'000'000'000'000;
+  imu.az_g = 0.98;
+  imu.gx_dps = -12.5;
+  imu.has_raw = true;
+  imu.raw_counts[5] = 4096;
+  std::vector<unsigned char> ib(static_cast<std::size_t>(imu.getEncodedSize()));
+  gyrogonio_lcm::raw_imu_t back{};
+  if (imu.encode(ib.data(), 0, static_cast<int>(ib.size())) < 0 ||
+      back.decode(ib.data(), 0, static_cast<int>(ib.size())) < 0 || back.az_g != 0.98 || back.gx_dps != -12.5 ||
+      back.raw_counts[5] != 4096)
+    return 5;
+  gyrogonio_lcm::raw_imu_pair_t pair{};
+  pair.shank_gy_dps = 3.0;
+  std::vector<unsigned char> pb(static_cast<std::size_t>(pair.getEncodedSize()));
+  gyrogonio_lcm::raw_imu_pair_t pair_back{};
+  if (pair.encode(pb.data(), 0, static_cast<int>(pb.size())) < 0 ||
+      pair_back.decode(pb.data(), 0, static_cast<int>(pb.size())) < 0 || pair_back.shank_gy_dps != 3.0)
+    return 6;
   std::printf("knee_t on memq: knee_deg=%.2f seq=%lld hash=%016llx\n", got.knees.back().knee_deg,
               static_cast<long long>(got.knees.back().seq),
               static_cast<unsigned long long>(gyrogonio_lcm::knee_t::getHash()));
+  std::printf("raw_imu_t round trip: az_g=%.2f gx_dps=%.1f hash=%016llx\n", back.az_g, back.gx_dps,
+              static_cast<unsigned long long>(gyrogonio_lcm::raw_imu_t::getHash()));
   return 0;
 }
