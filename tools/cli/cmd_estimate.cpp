@@ -17,6 +17,7 @@
 #include <filesystem>
 #include <limits>
 #include <memory>
+#include <utility>
 #include <variant>
 
 namespace gyrogonio::cli {
@@ -45,8 +46,10 @@ namespace {
 constexpr std::size_t kRateProbeRows = 256;   // rows buffered to find the nominal rate
 
 /// A 6-axis file (cli/six_axis.hpp): whole trial, the 6-axis knee for robust, hinge-plane projections for the rest.
-void run_estimate_on_six_axis(const EstimateOptions& o, io::TrialStream& stream, const io::TrialOptions& topts,
-                              Method method, Convention conv) {
+/// From the open CSV `stream`, or the `loaded` trial (an .lcmlog of raw_imu_t messages). The same outputs,
+/// CSV or .sto, as for a planar trial.
+void run_estimate_on_six_axis(const EstimateOptions& o, io::TrialStream* stream, io::Trial* loaded,
+                              const io::TrialOptions& topts, Method method, Convention conv, EstimateFormat format) {
   if (!o.state_in.empty() || !o.state_out.empty()) {
     throw Error{kUsage, "--state-in/--state-out are for planar trials (a 6-axis knee has no saved state yet)"};
   }
@@ -55,14 +58,19 @@ void run_estimate_on_six_axis(const EstimateOptions& o, io::TrialStream& stream,
                         "on three axes)"};
   }
   SixAxisEstimate e;
-  e.input = o.input;
-  e.output = o.output;
   e.method = method;
-  e.convention = conv;
   e.params = &o.params;
   e.accel_cutoff_hz = o.accel_cutoff_hz;
   e.accel_order = o.accel_order;
-  run_estimate_six_axis(stream, topts, e);
+  io::Trial t = stream ? io::load_rest(*stream) : std::move(*loaded);
+  std::string note;
+  const std::vector<KneeOutput<double>> rows = six_axis_estimate_rows(t, e, note);
+  EstimateSink out(o.output, format, conv, trial_stem(o.input));
+  for (const auto& r : rows) out.row(r);
+  out.finish();
+  out.commit();
+  fmt::print(stderr, "gyrogonio: {}\n", note);
+  for (const auto& w : io::describe(t.stats, topts)) warn(w);
 }
 
 }  // namespace
@@ -109,9 +117,10 @@ void run_estimate(const EstimateOptions& o, std::vector<std::string>* warnings =
   std::size_t loaded_i = 0;
   if (io::has_custom_loader(o.input)) {
     loaded = std::make_unique<io::Trial>(io::load_trial(o.input, topts));
+    if (loaded->six_axis()) return run_estimate_on_six_axis(o, nullptr, loaded.get(), topts, method, conv, format);
   } else {
     stream = std::make_unique<io::TrialStream>(o.input, topts);
-    if (stream->six_axis()) return run_estimate_on_six_axis(o, *stream, topts, method, conv);
+    if (stream->six_axis()) return run_estimate_on_six_axis(o, stream.get(), nullptr, topts, method, conv, format);
   }
   auto next = [&](io::TrialRow& r) {
     if (stream) return stream->next(r);

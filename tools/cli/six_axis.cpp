@@ -3,7 +3,6 @@
 #include "cli/six_axis.hpp"
 
 #include "cli/common.hpp"
-#include "io/output.hpp"
 
 #include <gyrogonio/methods.hpp>
 #include <gyrogonio/six_axis_knee.hpp>
@@ -21,7 +20,6 @@ namespace gyrogonio::cli {
 namespace {
 
 constexpr const char* kGroup = "6-axis knee files (docs/six-axis.md)";
-constexpr std::size_t kFlushBytes = 1 << 16;
 
 std::array<double, 3> parse_axis(const std::string& text, const char* flag) {
   const std::string bad =
@@ -46,16 +44,6 @@ std::array<double, 3> parse_axis(const std::string& text, const char* flag) {
 }
 
 std::string fmt_axis(const std::array<double, 3>& a) { return fmt::format("({:.4f}, {:.4f}, {:.4f})", a[0], a[1], a[2]); }
-
-void write_row(fmt::memory_buffer& b, Convention conv, const KneeOutput<double>& o) {
-  fmt::format_to(std::back_inserter(b), "{}", fmt_double(o.t_s));
-  for (double v : {convert_angle(conv, o.knee_deg), convert_rate(conv, o.knee_vel_dps), o.thigh.tilt_deg,
-                   o.shank.tilt_deg, o.thigh.rate_dps, o.shank.rate_dps, o.thigh.null_dps, o.shank.null_dps}) {
-    b.push_back(',');
-    append_fixed6(b, v);
-  }
-  fmt::format_to(std::back_inserter(b), ",{}\n", o.flags);
-}
 
 double trial_rate_hz(const io::Trial& t, double given) {
   if (given > 0.0) return given;
@@ -93,17 +81,21 @@ void add_six_axis_options(CLI::App* app, SixAxisOptions& o, bool with_lead) {
       ->capture_default_str()->group(kGroup);
 }
 
-HingeChoice choose_hinge_axes(const io::Trial& t, const SixAxisOptions& o) {
-  HingeChoice h;
+std::optional<HingeChoice> stated_hinge_axes(const SixAxisOptions& o) {
   if (o.thigh_hinge_axis.empty() != o.shank_hinge_axis.empty()) {
     throw Error{kUsage, "--thigh-hinge-axis and --shank-hinge-axis are given together (or neither: identified)"};
   }
-  if (!o.thigh_hinge_axis.empty()) {
-    h.thigh = parse_axis(o.thigh_hinge_axis, "--thigh-hinge-axis");
-    h.shank = parse_axis(o.shank_hinge_axis, "--shank-hinge-axis");
-    h.stated = true;
-    return h;
-  }
+  if (o.thigh_hinge_axis.empty()) return std::nullopt;
+  HingeChoice h;
+  h.thigh = parse_axis(o.thigh_hinge_axis, "--thigh-hinge-axis");
+  h.shank = parse_axis(o.shank_hinge_axis, "--shank-hinge-axis");
+  h.stated = true;
+  return h;
+}
+
+HingeChoice choose_hinge_axes(const io::Trial& t, const SixAxisOptions& o) {
+  if (auto stated = stated_hinge_axes(o)) return *stated;
+  HingeChoice h;
   std::vector<std::array<double, 3>> wt(t.size()), ws(t.size());
   for (std::size_t i = 0; i < t.size(); ++i) {
     wt[i] = {t.thigh6[i].gx_dps, t.thigh6[i].gy_dps, t.thigh6[i].gz_dps};
@@ -143,11 +135,7 @@ void project_to_hinge_planes(io::Trial& t, const HingeChoice& h, bool align, dou
   for (int c = 0; c < 2; ++c) {
     const HingePlane& p = planes[c];
     auto& out = *flat[c];
-    for (std::size_t i = 0; i < t.size(); ++i) {
-      const ImuSample<double>& s = (*six[c])[i];
-      const std::array<double, 3> f{s.ax_g, s.ay_g, s.az_g}, w{s.gx_dps, s.gy_dps, s.gz_dps};
-      out[i] = {detail::dot3(f, p.a), detail::dot3(f, p.b), detail::dot3(w, p.j)};
-    }
+    for (std::size_t i = 0; i < t.size(); ++i) out[i] = project_to_plane(p, (*six[c])[i]);
   }
   if (align && t.size() > 0) {
     if (!(std::isfinite(align_window_s) && align_window_s > 0.0 && align_window_s <= 60.0)) {
@@ -192,8 +180,7 @@ InclinationParams six_axis_inclination(const MethodOptions& p) {
   return q;
 }
 
-std::vector<KneeOutput<double>> six_axis_knee_rows(const io::Trial& t, const MethodOptions& p, double rate_hz,
-                                                   const HingeChoice* axes, HingeAxes* final_axes) {
+SixAxisKneeParams six_axis_knee_params(const MethodOptions& p, const HingeChoice* axes) {
   SixAxisKneeParams kp;
   kp.thigh = kp.shank = six_axis_inclination(p);
   if (axes) {
@@ -203,45 +190,27 @@ std::vector<KneeOutput<double>> six_axis_knee_rows(const io::Trial& t, const Met
   kp.align_at_start = p.robust.align_at_start;
   kp.align_knee_deg = p.robust.align_knee_deg;
   kp.align_window_s = p.six.align_window_s;
-  std::unique_ptr<SixAxisKnee<double>> knee;
+  return kp;
+}
+
+std::vector<KneeOutput<double>> six_axis_knee_rows(const io::Trial& t, const MethodOptions& p, double rate_hz,
+                                                   const HingeChoice* axes, HingeAxes* final_axes) {
+  std::unique_ptr<SixAxisStepper> knee;
   try {
-    knee = std::make_unique<SixAxisKnee<double>>(kp, rate_hz);
+    knee = std::make_unique<SixAxisStepper>(six_axis_knee_params(p, axes), rate_hz);
   } catch (const std::invalid_argument& e) {
     throw Error{kUsage, e.what()};
   }
   std::vector<KneeOutput<double>> rows(t.size());
-  std::array<double, 3> last_t{0, 0, 1}, last_s{0, 0, 1};
-  HingePlane pt, ps;
+  auto restart = t.restarts.begin();
   for (std::size_t i = 0; i < t.size(); ++i) {
-    const SixAxisKneeOutput<double> o = knee->update(t.t_s[i], t.thigh6[i], t.shank6[i]);
-    if (o.thigh_axis != last_t || o.shank_axis != last_s) {
-      pt = HingePlane::from_axis(o.thigh_axis);
-      ps = HingePlane::from_axis(o.shank_axis);
-      last_t = o.thigh_axis;
-      last_s = o.shank_axis;
+    if (restart != t.restarts.end() && *restart == i) {
+      knee->reset();  // where the live bridge re-initialised (an .lcmlog's publisher restart)
+      ++restart;
     }
-    KneeOutput<double>& r = rows[i];
-    r.t_s = t.t_s[i];
-    r.knee_deg = o.knee_deg;
-    r.knee_vel_dps = o.knee_vel_dps;
-    r.thigh.tilt_deg = pt.tilt_deg(o.thigh.up);
-    r.shank.tilt_deg = ps.tilt_deg(o.shank.up);
-    r.thigh.rate_dps = pt.rate_dps(o.thigh.rate_dps);
-    r.shank.rate_dps = ps.rate_dps(o.shank.rate_dps);
-    r.thigh.null_dps = pt.rate_dps(o.thigh.bias_dps);
-    r.shank.null_dps = ps.rate_dps(o.shank.bias_dps);
-    r.thigh.flags = o.flags & 0xFFFFu;
-    r.shank.flags = o.flags >> kShankShift;
-    r.flags = o.flags;
+    rows[i] = knee->update(t.t_s[i], t.thigh6[i], t.shank6[i]);
   }
-  if (final_axes) {
-    *final_axes = knee->hinge().axes();
-    if (axes) {
-      final_axes->thigh = axes->thigh;
-      final_axes->shank = axes->shank;
-      final_axes->valid = true;
-    }
-  }
+  if (final_axes) *final_axes = knee->axes();
   return rows;
 }
 
@@ -252,16 +221,16 @@ void prepare_six_axis_trial(io::Trial& t, const MethodOptions& p) {
                           p.robust.align_shank_tilt_deg);
 }
 
-void run_estimate_six_axis(io::TrialStream& stream, const io::TrialOptions& topts, const SixAxisEstimate& e) {
+std::vector<KneeOutput<double>> six_axis_estimate_rows(io::Trial& t, const SixAxisEstimate& e, std::string& note,
+                                                       double* rate_hz) {
   const MethodOptions& p = *e.params;
-  io::Trial t = io::load_rest(stream);
-  if (t.size() == 0) throw io::InputError(e.input, 2, 1, "no data rows after the header");
+  if (t.size() == 0) throw io::InputError(t.path, 2, 1, "no data rows after the header");
   const double rate = trial_rate_hz(t, p.sample_rate_hz);
+  if (rate_hz) *rate_hz = rate;
   if (p.six.hinge_online && e.method != Method::Robust) {
     throw Error{kUsage, "--hinge-online is for -m robust on a 6-axis file (methods A-F and acc need the axes first)"};
   }
   std::vector<KneeOutput<double>> rows;
-  std::string note;
   if (e.method == Method::Robust) {
     std::optional<HingeChoice> h;
     if (!p.six.hinge_online || !p.six.thigh_hinge_axis.empty() || !p.six.shank_hinge_axis.empty()) {
@@ -294,28 +263,19 @@ void run_estimate_six_axis(io::TrialStream& stream, const io::TrialOptions& topt
     }
     AnyKneeEstimator<double> est(e.method, kp, rate, acc, RobustParams{});
     rows.resize(t.size());
-    for (std::size_t i = 0; i < t.size(); ++i) rows[i] = est.update(t.t_s[i], t.thigh[i], t.shank[i]);
+    auto restart = t.restarts.begin();
+    for (std::size_t i = 0; i < t.size(); ++i) {
+      if (restart != t.restarts.end() && *restart == i) {
+        est.reset();  // where the live bridge re-initialised
+        ++restart;
+      }
+      rows[i] = est.update(t.t_s[i], t.thigh[i], t.shank[i]);
+    }
     note = fmt::format("6-axis input: method {} runs on each cluster's projection onto its hinge plane{}; {}",
                        method_name(e.method), p.robust.align_at_start ? " (aligned at the start pose)" : "",
                        describe_hinge(h));
   }
-  io::AtomicOutput out(e.output);
-  fmt::memory_buffer buf;
-  const std::string_view header =
-      "t_s,knee_deg,knee_vel_dps,thigh_tilt_deg,shank_tilt_deg,thigh_rate_dps,shank_rate_dps,"
-      "thigh_null_dps,shank_null_dps,flags\n";
-  buf.append(header.data(), header.data() + header.size());
-  for (const auto& r : rows) {
-    write_row(buf, e.convention, r);
-    if (buf.size() >= kFlushBytes) {
-      out.write({buf.data(), buf.size()});
-      buf.clear();
-    }
-  }
-  out.write({buf.data(), buf.size()});
-  out.commit();
-  fmt::print(stderr, "gyrogonio: {}\n", note);
-  for (const auto& w : io::describe(t.stats, topts)) warn(w);
+  return rows;
 }
 
 }  // namespace gyrogonio::cli
