@@ -40,6 +40,30 @@ if(TARGET gyrogonio AND EXISTS ${_lcm_trial})
                            ENVIRONMENT "PYTHONPATH=${GYROGONIO_LCM_GEN_DIR};LCM_DEFAULT_URL=memq://" TIMEOUT 60)
     endforeach()
   endforeach()
+  # 6-axis: a simulated 6-axis knee (boards at a random mounting) through replay (raw_imu_t on RAW6_*) ->
+  # bridge (--imu auto hears RAW6) -> KNEE == estimate on the CSV, and estimate raw.lcmlog == estimate CSV.
+  set(_six_trial ${CMAKE_CURRENT_BINARY_DIR}/six_axis_walking.csv)
+  add_test(NAME lcm_six_axis_trial
+           COMMAND $<TARGET_FILE:gyrogonio> simulate --imu 6axis --scenario walking --seed 7 --duration-s 20
+                   --mounting random -o ${_six_trial})
+  set_tests_properties(lcm_six_axis_trial PROPERTIES FIXTURES_SETUP lcm_six TIMEOUT 60)
+  foreach(_case robust_clusters robust_pair F_clusters)
+    string(REPLACE "_" ";" _parts ${_case})
+    list(GET _parts 0 _m)
+    list(GET _parts 1 _layout)
+    # robust: the hinge axes identified online (the bridge can do nothing else without stated axes);
+    # F: the paper's method on the projections onto the stated (true) hinge planes.
+    set(_how --extra=--hinge-online)
+    if(_m STREQUAL "F")
+      set(_how --stated-axes)
+    endif()
+    add_test(NAME lcm_roundtrip_six_axis_${_case}
+             COMMAND ${GYROGONIO_LCM_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/roundtrip.py
+                     --gyrogonio $<TARGET_FILE:gyrogonio> --trial ${_six_trial}
+                     --workdir ${CMAKE_CURRENT_BINARY_DIR}/roundtrip6 --method ${_m} --layout ${_layout} ${_how})
+    set_tests_properties(lcm_roundtrip_six_axis_${_case} PROPERTIES FIXTURES_REQUIRED lcm_six
+                         ENVIRONMENT "PYTHONPATH=${GYROGONIO_LCM_GEN_DIR};LCM_DEFAULT_URL=memq://" TIMEOUT 120)
+  endforeach()
   # Offline equals live: a session logged off memq:// (restart, malformed messages) through
   # `gyrogonio estimate session.lcmlog` gives the live bridge's KNEE messages.
   gyrogonio_add_test(test_offline_live test_offline_live.cpp)

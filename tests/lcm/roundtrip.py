@@ -6,6 +6,12 @@ that log and writes its estimates into another, and the logged KNEE messages mus
 `gyrogonio estimate raw.lcmlog` (the .lcmlog trial loader) must print exactly what it prints for
 the CSV, and the bridge's last STATUS must count every sample with no drops.
 
+A 6-axis trial (all six axes per board) goes out as raw_imu_t / raw_imu_pair_t on RAW6_*; the bridge
+hears them (--imu auto) and runs the 6-axis knee. --extra adds options to bridge and estimate alike
+(e.g. --hinge-online: the bridge identifies the hinge axes online, so estimate must too);
+--stated-axes states the trial's true hinge axes (its true_thigh_hinge_* / true_shank_hinge_*
+columns, first row) to both.
+
 No network: only file:// URLs. Run with the .venv's python (the wheel's `lcm` module) and the
 generated Python types on PYTHONPATH.
 """
@@ -47,15 +53,24 @@ def main():
     ap.add_argument("--layout", default="clusters")
     ap.add_argument("--rate", default="100")
     ap.add_argument("--prefix", default="RT")
+    ap.add_argument("--extra", action="append", default=[], help="an option for bridge and estimate (repeatable)")
+    ap.add_argument("--stated-axes", action="store_true", help="state the trial's true hinge axes")
     a = ap.parse_args()
     os.makedirs(a.workdir, exist_ok=True)
-    raw = os.path.join(a.workdir, f"raw_{a.method}_{a.layout}.lcmlog")
-    est = os.path.join(a.workdir, f"est_{a.method}_{a.layout}.lcmlog")
+    g = a.gyrogonio
+    method = ["--method", a.method, "--sample-rate-hz", a.rate] + a.extra
+    if a.stated_axes:
+        with open(a.trial, newline="") as f:
+            first = next(csv.DictReader(f))
+        for seg in ("thigh", "shank"):
+            axis = ",".join(first[f"true_{seg}_hinge_{c}"] for c in "xyz")
+            method += [f"--{seg}-hinge-axis", axis]
+    tag = f"{a.method}_{a.layout}" + ("_six" if a.extra or a.stated_axes else "")
+    raw = os.path.join(a.workdir, f"raw_{tag}.lcmlog")
+    est = os.path.join(a.workdir, f"est_{tag}.lcmlog")
     for p in (raw, est):
         if os.path.exists(p):
             os.remove(p)
-    g = a.gyrogonio
-    method = ["--method", a.method, "--sample-rate-hz", a.rate]
 
     run([g, "replay", a.trial, "--speed", "0", "--time-base", "trial", "--layout", a.layout,
          "--prefix", a.prefix, "--lcm-url", f"file://{raw}?mode=w", "-q"])
@@ -66,7 +81,8 @@ def main():
 
     rows = list(csv.DictReader(offline.splitlines()))
     knees, statuses = read_log(est, a.prefix)
-    print(f"{a.trial} method {a.method} layout {a.layout}: {len(rows)} offline rows, {len(knees)} KNEE messages")
+    print(f"{a.trial} method {a.method} layout {a.layout} {' '.join(method[4:])}: {len(rows)} offline rows, "
+          f"{len(knees)} KNEE messages")
     if len(rows) == 0 or len(knees) != len(rows):
         sys.exit(f"FAILED: {len(knees)} KNEE messages for {len(rows)} rows")
     fields = [("knee_deg", "knee_deg"), ("knee_vel_dps", "knee_vel_dps"), ("thigh_tilt_deg", "thigh_tilt_deg"),

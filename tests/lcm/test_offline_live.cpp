@@ -3,16 +3,20 @@
 // records it (every raw message with its host receive time), with a publisher restart after a
 // silence longer than --timeout-s and undecodable messages on the raw channels, gives through
 // `gyrogonio estimate session.lcmlog` the KNEE messages the live bridge published, sample for sample.
+// The same for a 6-axis session (raw_imu_t on RAW6_*, the 6-axis knee with its hinge axes found online).
 #include "bridge/lcm_bridge.hpp"
 #include "bridge/lcm_url.hpp"
+#include "cli/six_axis_stepper.hpp"
 
 #include <gyrogonio/methods.hpp>
 #include <gyrogonio_lcm/knee2_t.hpp>
+#include <gyrogonio_lcm/raw_imu_t.hpp>
 #include <lcm/eventlog.h>
 
 #include <catch2/catch_test_macros.hpp>
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstdint>
 #include <cstdio>
@@ -244,5 +248,205 @@ TEST_CASE("estimate on a recorded session equals the live bridge, restart and ma
     CHECK(b.shank_recv_utime == recv.at({ch.raw_shank, a.utime}));
     CHECK(b.publish_utime >= std::max(b.thigh_recv_utime, b.shank_recv_utime));
   }
+  fs::remove_all(dir);
+}
+
+namespace {
+
+/// Rotation matrices (row-major) and their use on vectors.
+using Mat3 = std::array<std::array<double, 3>, 3>;
+Mat3 mul(const Mat3& a, const Mat3& b) {
+  Mat3 c{};
+  for (int i = 0; i < 3; ++i)
+    for (int j = 0; j < 3; ++j)
+      for (int k = 0; k < 3; ++k) c[i][j] += a[i][k] * b[k][j];
+  return c;
+}
+Mat3 rot(int axis, double deg) {
+  const double r = deg * M_PI / 180.0, c = std::cos(r), s = std::sin(r);
+  const int i = (axis + 1) % 3, j = (axis + 2) % 3;
+  Mat3 m{};
+  m[axis][axis] = 1.0;
+  m[i][i] = c;
+  m[i][j] = -s;
+  m[j][i] = s;
+  m[j][j] = c;
+  return m;
+}
+/// Mᵀ v: a world vector in the axes of a board whose orientation (board -> world) is M.
+std::array<double, 3> in_board(const Mat3& m, const std::array<double, 3>& v) {
+  return {m[0][0] * v[0] + m[1][0] * v[1] + m[2][0] * v[2], m[0][1] * v[0] + m[1][1] * v[1] + m[2][1] * v[2],
+          m[0][2] * v[0] + m[1][2] * v[1] + m[2][2] * v[2]};
+}
+
+/// The leg of motion() read by two 6-axis boards mounted at arbitrary orientations on their segments
+/// (world: x up, z lateral; a segment at tilt θ is Rz(θ)), with a gyro offset on each board's axes.
+std::pair<ImuSample<double>, ImuSample<double>> motion6(std::int64_t k) {
+  static const Mat3 mount_t = mul(rot(0, 35.0), mul(rot(1, -20.0), rot(2, 50.0)));
+  static const Mat3 mount_s = mul(rot(0, -60.0), mul(rot(1, 15.0), rot(2, -110.0)));
+  const auto [th, sh] = motion(k);
+  auto board = [](const ClusterSample<double>& planar, const Mat3& mount, const std::array<double, 3>& offset) {
+    const double tilt = std::atan2(-planar.ay_g, planar.ax_g) * 180.0 / M_PI;
+    const Mat3 m = mul(rot(2, tilt), mount);
+    const auto f = in_board(m, {1.0, 0.0, 0.0});                    // still: +1 g up
+    const auto w = in_board(m, {0.0, 0.0, planar.gz_dps});          // rotation about the lateral hinge
+    return ImuSample<double>{f[0], f[1], f[2], w[0] + offset[0], w[1] + offset[1], w[2] + offset[2]};
+  };
+  // motion()'s own gyro offsets (0.7, -0.4 deg/s about the hinge) come along in planar.gz_dps.
+  return {board(th, mount_t, {0.3, -0.2, 0.1}), board(sh, mount_s, {-0.1, 0.25, 0.2})};
+}
+
+}  // namespace
+
+TEST_CASE("6-axis: estimate on a recorded raw_imu_t session equals the live bridge, restart and malformed messages "
+          "included", "[lcm][offline-live][six-axis]") {
+  const fs::path dir = fs::path(GYROGONIO_BINARY_DIR) / "offline-live6";
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  const fs::path log_path = dir / "session.lcmlog";
+  const Channels ch = Channels::from_prefix("OFFLIVE6");
+
+  std::vector<gyrogonio_lcm::knee_t> knees;
+  std::vector<gyrogonio_lcm::knee_event_t> events;
+  std::vector<std::int64_t> published;  // k of each raw pair
+  std::int64_t malformed_live = 0;
+  {
+    LcmHandle bus("memq://");
+    Logger logger{lcm_eventlog_create(log_path.c_str(), "w"), 0, {}};
+    REQUIRE(logger.log != nullptr);
+    auto* ls = lcm_subscribe(bus.get(), "OFFLIVE6_RAW.*", &Logger::on, &logger);
+    lcm_subscription_set_queue_capacity(ls, 100000);
+    auto* ks = lcm_subscribe(
+        bus.get(), ch.knee.c_str(),
+        [](const lcm_recv_buf_t* rb, const char*, void* u) {
+          gyrogonio_lcm::knee_t k;
+          if (k.decode(rb->data, 0, static_cast<int>(rb->data_size)) >= 0)
+            static_cast<std::vector<gyrogonio_lcm::knee_t>*>(u)->push_back(k);
+        },
+        &knees);
+    lcm_subscription_set_queue_capacity(ks, 100000);
+    auto* es = lcm_subscribe(
+        bus.get(), ch.event.c_str(),
+        [](const lcm_recv_buf_t* rb, const char*, void* u) {
+          gyrogonio_lcm::knee_event_t e;
+          if (e.decode(rb->data, 0, static_cast<int>(rb->data_size)) >= 0)
+            static_cast<std::vector<gyrogonio_lcm::knee_event_t>*>(u)->push_back(e);
+        },
+        &events);
+    lcm_subscription_set_queue_capacity(es, 100000);
+    // -m robust on a 6-axis stream with the options' defaults: the hinge axes identified online, as
+    // `estimate --hinge-online` identifies them.
+    LcmBridge<cli::SixAxisStepper, ImuSample<double>> bridge(bus.get(), bus.get(), ch, "robust",
+                                                             cli::SixAxisStepper(SixAxisKneeParams{}, 100.0),
+                                                             BridgeParams{}, ClockMode::kWall);
+    auto drain = [&] {
+      while (bridge.step(0) > 0) {
+      }
+    };
+    auto publish = [&](const std::string& channel, const std::vector<std::uint8_t>& b) {
+      REQUIRE(lcm_publish(bus.get(), channel.c_str(), b.data(), static_cast<unsigned>(b.size())) == 0);
+      drain();
+    };
+    auto encode = [](const auto& m) {
+      std::vector<std::uint8_t> b(static_cast<std::size_t>(m.getEncodedSize()));
+      m.encode(b.data(), 0, static_cast<int>(b.size()));
+      return b;
+    };
+    auto imu_msg = [&](std::int64_t k, std::int64_t seq, const ImuSample<double>& s) {
+      gyrogonio_lcm::raw_imu_t m{};
+      m.utime = kT0 + k * kPeriod;
+      m.seq = seq;
+      m.ax_g = s.ax_g;
+      m.ay_g = s.ay_g;
+      m.az_g = s.az_g;
+      m.gx_dps = s.gx_dps;
+      m.gy_dps = s.gy_dps;
+      m.gz_dps = s.gz_dps;
+      return encode(m);
+    };
+    auto pair = [&](std::int64_t k, std::int64_t seq) {
+      const auto [th, sh] = motion6(k);
+      publish(ch.raw6_thigh, imu_msg(k, seq, th));
+      publish(ch.raw6_shank, imu_msg(k, seq, sh));
+      published.push_back(k);
+    };
+    for (std::int64_t k = 0; k < 400; ++k) {
+      pair(k, 1000 + k);
+      if (k == 150) publish(ch.raw6_thigh, {0xde, 0xad, 0xbe, 0xef, 0x01});  // garbage on a raw channel
+      if (k == 200) {
+        // Planar messages of the same prefix: not this bridge's channels (and skipped by the loader).
+        gyrogonio_lcm::raw_cluster_t planar{};
+        planar.utime = kT0 + k * kPeriod;
+        publish(ch.raw_thigh, encode(planar));
+        publish(ch.raw_shank, encode(planar));
+      }
+    }
+    publish(ch.raw6_shank, encode(gyrogonio_lcm::raw_cluster_t{}));  // the wrong type on a 6-axis channel
+    // The publisher stops for 0.8 s of host time (> the 0.5 s timeout) and restarts its counter.
+    const std::int64_t until = wall_utime_us() + 800'000;
+    while (wall_utime_us() < until) bridge.step(20);
+    for (std::int64_t k = 480; k < 900; ++k) {
+      pair(k, k - 480);
+      if (k == 600) publish(ch.raw6_thigh, {0x00, 0x01});
+    }
+    drain();
+    malformed_live = bridge.counters().malformed;
+    lcm_unsubscribe(bus.get(), ls);
+    lcm_eventlog_destroy(logger.log);
+  }
+  int reinits = 0;
+  for (const auto& e : events) reinits += e.type == gyrogonio_lcm::knee_event_t::REINIT;
+  REQUIRE(reinits == 1);
+  REQUIRE(malformed_live == 3);
+  REQUIRE(knees.size() == published.size());
+  CHECK(knees.front().method == "robust");
+
+  const fs::path out = dir / "offline.csv", err = dir / "stderr.txt";
+  const std::string cmd = std::string("'") + GYROGONIO_EXE + "' estimate '" + log_path.string() +
+                          "' -m robust --hinge-online --sample-rate-hz 100 -o '" + out.string() + "' 2> '" +
+                          err.string() + "'";
+  REQUIRE(std::system(cmd.c_str()) == 0);
+  std::ifstream es(err);
+  const std::string warnings((std::istreambuf_iterator<char>(es)), std::istreambuf_iterator<char>());
+  INFO(warnings);
+  CHECK(warnings.find("6-axis input: -m robust runs the 6-axis knee") != std::string::npos);
+  CHECK(warnings.find("3 raw message(s) did not decode") != std::string::npos);
+  CHECK(warnings.find("2 message(s) on the planar raw channels skipped") != std::string::npos);
+  CHECK(warnings.find("1 publisher restart(s)") != std::string::npos);
+
+  std::ifstream in(out);
+  std::string line;
+  REQUIRE(std::getline(in, line));
+  REQUIRE(line.starts_with("t_s,knee_deg,knee_vel_dps,thigh_tilt_deg,shank_tilt_deg"));
+  const std::int64_t origin = knees.front().utime - knees.front().utime % 1'000'000;
+  std::size_t i = 0, restart_row = 0;
+  double worst = 0.0;
+  while (std::getline(in, line)) {
+    REQUIRE(i < knees.size());
+    const auto f = split(line);
+    REQUIRE(f.size() == 10);
+    const auto& k = knees[i];
+    CHECK(std::abs(std::stod(f[0]) - static_cast<double>(k.utime - origin) / 1e6) < 1e-9);
+    const double live[8] = {k.knee_deg, k.knee_vel_dps, k.thigh_tilt_deg, k.shank_tilt_deg,
+                            k.thigh_rate_dps, k.shank_rate_dps, k.thigh_null_dps, k.shank_null_dps};
+    for (int c = 0; c < 8; ++c) worst = std::max(worst, std::abs(std::stod(f[static_cast<std::size_t>(c) + 1]) - live[c]));
+    CHECK(std::stoll(f[9]) == k.flags);
+    if (k.utime == kT0 + 480 * kPeriod) restart_row = i;
+    ++i;
+  }
+  CHECK(i == knees.size());
+  CHECK(worst <= 5e-7);  // every value as `estimate` prints it (6 decimals) from the same double
+  std::printf("6-axis offline vs live: %zu estimates, max |offline - live| %.3g\n", i, worst);
+  REQUIRE(restart_row == 400);
+  // The restart matters: the knee run straight through (no REINIT) differs from the live bridge's.
+  cli::SixAxisStepper straight(SixAxisKneeParams{}, 100.0);
+  double differs = 0.0;
+  for (std::size_t j = 0; j < published.size(); ++j) {
+    const auto [th, sh] = motion6(published[j]);
+    const auto o = straight.update(static_cast<double>(published[j] * kPeriod) / 1e6, th, sh);
+    differs = std::max(differs, std::abs(o.knee_deg - knees[j].knee_deg));
+  }
+  std::printf("6-axis straight through (no restart) vs live: max |knee difference| %.3g deg\n", differs);
+  CHECK(differs > 1e-3);
   fs::remove_all(dir);
 }

@@ -24,6 +24,7 @@
 ///    is timed out: TIMEOUT event, state TIMEOUT. When it sends again: RESUMED, and the estimator
 ///    restarts its initialisation (REINIT) before the next estimate, since its integral has lost
 ///    the motion during the silence.
+#include "gyrogonio/inclination.hpp"
 #include "gyrogonio/sample.hpp"
 
 #include <algorithm>
@@ -41,13 +42,17 @@ namespace gyrogonio::bridge {
 
 enum class Cluster : std::uint8_t { kThigh = 0, kShank = 1 };
 
-/// One cluster sample as it came off the transport.
-struct RawSample {
+/// One sample of one stream as it came off the transport: a planar cluster (`ClusterSample`) or a
+/// 6-axis board (`ImuSample`).
+template <class Sample>
+struct BasicRawSample {
   std::int64_t utime_us{};  ///< sensor time stamp, µs
   std::int64_t seq{};       ///< per-stream sequence number
-  ClusterSample<double> sample{};
+  Sample sample{};
   std::int64_t recv_us{};   ///< host receive time (set by BridgeCore from on_sample's now_us)
 };
+using RawSample = BasicRawSample<ClusterSample<double>>;  ///< raw_cluster_t / raw_pair_t
+using RawImuSample = BasicRawSample<ImuSample<double>>;   ///< raw_imu_t / raw_imu_pair_t
 
 /// Values match knee_event_t's constants.
 enum class EventType : std::int8_t {
@@ -157,14 +162,14 @@ inline std::int64_t sat_add(std::int64_t a, std::int64_t b) noexcept {
 }
 
 /// Samples of one stream waiting for a partner, oldest first. A sorted ring of fixed capacity.
-template <std::size_t N>
+template <std::size_t N, class Raw = RawSample>
 class SampleQueue {
  public:
   bool empty() const noexcept { return size_ == 0; }
   bool full() const noexcept { return size_ == N; }
   std::size_t size() const noexcept { return size_; }
-  const RawSample& front() const noexcept { return at(0); }
-  const RawSample& back() const noexcept { return at(size_ - 1); }
+  const Raw& front() const noexcept { return at(0); }
+  const Raw& back() const noexcept { return at(size_ - 1); }
   void pop_front() noexcept { head_ = (head_ + 1) % N; --size_; }
   void clear() noexcept { size_ = 0; }
   bool contains_utime(std::int64_t u) const noexcept {
@@ -172,7 +177,7 @@ class SampleQueue {
     return false;
   }
   /// Inserts in utime order (the caller makes room). Returns true when it went to the back.
-  bool insert(const RawSample& s) noexcept {
+  bool insert(const Raw& s) noexcept {
     std::size_t i = size_;
     ++size_;
     while (i > 0 && at(i - 1).utime_us > s.utime_us) { at(i) = at(i - 1); --i; }
@@ -181,9 +186,9 @@ class SampleQueue {
   }
 
  private:
-  RawSample& at(std::size_t i) noexcept { return buf_[(head_ + i) % N]; }
-  const RawSample& at(std::size_t i) const noexcept { return buf_[(head_ + i) % N]; }
-  std::array<RawSample, N> buf_{};
+  Raw& at(std::size_t i) noexcept { return buf_[(head_ + i) % N]; }
+  const Raw& at(std::size_t i) const noexcept { return buf_[(head_ + i) % N]; }
+  std::array<Raw, N> buf_{};
   std::size_t head_{0}, size_{0};
 };
 
@@ -221,13 +226,16 @@ class SeqWindow {
 
 }  // namespace detail
 
-/// Pairs, checks and estimates. `Estimator` has `update(double t_s, const ClusterSample<double>&,
-/// const ClusterSample<double>&)` returning a gyrogonio::KneeOutput-like value, and `reset()`.
-/// Every call that can produce output takes a `Sink` with `estimate(const Estimate&)`,
-/// `event(const Event&)` and `status(const Status&)`.
-template <class Estimator, std::size_t QueueCapacity = 256>
+/// Pairs, checks and estimates. `Estimator` has `update(double t_s, const Sample&, const Sample&)`
+/// returning a gyrogonio::KneeOutput-like value, and `reset()`. `Sample` is what one stream carries:
+/// `ClusterSample<double>` (planar, raw_cluster_t) or `ImuSample<double>` (6-axis, raw_imu_t); the
+/// rules above do not depend on it. Every call that can produce output takes a `Sink` with
+/// `estimate(const Estimate&)`, `event(const Event&)` and `status(const Status&)`.
+template <class Estimator, std::size_t QueueCapacity = 256, class Sample = ClusterSample<double>>
 class BridgeCore {
  public:
+  using Raw = BasicRawSample<Sample>;
+
   BridgeCore(Estimator estimator, const BridgeParams& p) : est_(std::move(estimator)), p_(p) {
     p_.validate();
     tol_us_ = p_.tolerance_us();
@@ -238,17 +246,17 @@ class BridgeCore {
 
   /// A sample from one cluster's channel. `now_us`: host receive time.
   template <class Sink>
-  void on_sample(Cluster c, const RawSample& s, std::int64_t now_us, Sink& sink) noexcept {
+  void on_sample(Cluster c, const Raw& s, std::int64_t now_us, Sink& sink) noexcept {
     accept(c, s, now_us, sink);
     pair(sink);
   }
 
   /// A two-cluster sample: a thigh and a shank sample with the same utime and seq.
   template <class Sink>
-  void on_pair(std::int64_t utime_us, std::int64_t seq, const ClusterSample<double>& thigh,
-               const ClusterSample<double>& shank, std::int64_t now_us, Sink& sink) noexcept {
-    accept(Cluster::kThigh, RawSample{utime_us, seq, thigh, now_us}, now_us, sink);
-    accept(Cluster::kShank, RawSample{utime_us, seq, shank, now_us}, now_us, sink);
+  void on_pair(std::int64_t utime_us, std::int64_t seq, const Sample& thigh, const Sample& shank,
+               std::int64_t now_us, Sink& sink) noexcept {
+    accept(Cluster::kThigh, Raw{utime_us, seq, thigh, now_us}, now_us, sink);
+    accept(Cluster::kShank, Raw{utime_us, seq, shank, now_us}, now_us, sink);
     pair(sink);
   }
 
@@ -351,7 +359,7 @@ class BridgeCore {
   struct Stream {
     ClusterHealth h{};
     detail::SeqWindow seq{};
-    detail::SampleQueue<QueueCapacity> q{};
+    detail::SampleQueue<QueueCapacity, Raw> q{};
     bool heard{false};
     std::int64_t last_host_us{0};
     bool has_newest{false};
@@ -369,8 +377,8 @@ class BridgeCore {
   }
 
   template <class Sink>
-  void accept(Cluster c, const RawSample& in, std::int64_t now_us, Sink& sink) noexcept {
-    RawSample s = in;
+  void accept(Cluster c, const Raw& in, std::int64_t now_us, Sink& sink) noexcept {
+    Raw s = in;
     s.recv_us = now_us;
     Stream& st = streams_[index(c)];
     ++st.h.received;
@@ -461,7 +469,7 @@ class BridgeCore {
   }
 
   template <class Sink>
-  void estimate(const RawSample& th, const RawSample& sh, Sink& sink) noexcept {
+  void estimate(const Raw& th, const Raw& sh, Sink& sink) noexcept {
     if (need_reinit_) {
       need_reinit_ = false;
       est_.reset();

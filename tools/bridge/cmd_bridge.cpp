@@ -11,13 +11,17 @@
 #include "io/trial.hpp"
 
 #include <gyrogonio_lcm/raw_cluster_t.hpp>
+#include <gyrogonio_lcm/raw_imu_pair_t.hpp>
+#include <gyrogonio_lcm/raw_imu_t.hpp>
 #include <gyrogonio_lcm/raw_pair_t.hpp>
 
 #include <fmt/core.h>
 
 #include <algorithm>
 #include <cmath>
+#include <array>
 #include <set>
+#include <type_traits>
 #include <string_view>
 #include <vector>
 #include <filesystem>
@@ -44,7 +48,25 @@ struct BridgeOptions {
   std::string config;
   std::string state;           ///< --state: loaded at start when it exists, saved periodically and at exit
   double state_period_s{10.0};
+  std::string imu{"auto"};     ///< --imu auto|planar|6axis: which raw channels (auto: the first raw message's)
 };
+
+/// Which raw channels a bridge serves.
+enum class Imu { kAuto, kPlanar, kSixAxis };
+
+Imu parse_imu(const std::string& s) {
+  if (s == "auto") return Imu::kAuto;
+  if (s == "planar") return Imu::kPlanar;
+  if (s == "6axis") return Imu::kSixAxis;
+  throw cli::Error{cli::kUsage, fmt::format("--imu '{}': expected auto, planar or 6axis", s)};
+}
+
+/// The kind of a channel among a prefix's raw channels (kAuto: none of them).
+Imu raw_kind(const Channels& ch, std::string_view channel) {
+  if (channel == ch.raw_thigh || channel == ch.raw_shank || channel == ch.raw_pair) return Imu::kPlanar;
+  if (channel == ch.raw6_thigh || channel == ch.raw6_shank || channel == ch.raw6_pair) return Imu::kSixAxis;
+  return Imu::kAuto;
+}
 
 /// liblcm reads a file:// log itself and trusts its lengths: check the log first (io/lcmlog.hpp).
 void check_log(const std::string& path) {
@@ -82,7 +104,7 @@ std::string prefixes_in_log(const std::string& path) {
     io::LcmLogReader log(path);
     io::LcmLogEvent ev;
     while (log.next(ev)) {
-      for (std::string_view suffix : {"_RAW_THIGH", "_RAW_SHANK", "_RAW"}) {
+      for (std::string_view suffix : {"_RAW_THIGH", "_RAW_SHANK", "_RAW", "_RAW6_THIGH", "_RAW6_SHANK", "_RAW6"}) {
         const std::string_view c = ev.channel;
         if (c.size() > suffix.size() && c.ends_with(suffix)) {
           found.emplace(c.substr(0, c.size() - suffix.size()));
@@ -100,8 +122,9 @@ std::string prefixes_in_log(const std::string& path) {
 [[noreturn]] void no_message_of_prefix(const std::string& path, const Channels& ch, const std::string& prefix) {
   const std::string found = prefixes_in_log(path);
   throw cli::Error{cli::kInputData,
-                   fmt::format("{}: no message on {}, {} or {} (--prefix {}); {}", path, ch.raw_thigh, ch.raw_shank,
-                               ch.raw_pair, prefix,
+                   fmt::format("{}: no message on {}, {} or {} (planar), nor on {}, {} or {} (6-axis) (--prefix {}); {}",
+                               path, ch.raw_thigh, ch.raw_shank, ch.raw_pair, ch.raw6_thigh, ch.raw6_shank,
+                               ch.raw6_pair, prefix,
                                found.empty() ? std::string("the log has no raw channels of any prefix")
                                              : "the log's raw channels have the prefix(es) " + found)};
 }
@@ -113,44 +136,64 @@ struct Held {
   std::int64_t recv_utime{};
 };
 
-/// --sample-rate-hz 0: the median rate of the first 100 intervals of the thigh (or pair) stream, as
-/// `estimate` takes it from a trial. Every raw message received meanwhile is kept in `held`.
-/// Returns 0 when stopped (signal, --duration-s, the end of a log) before two samples arrived.
-double measure_rate(lcm_t* in, const std::vector<Channels>& all, const StopOnSignals& stop, std::int64_t t_end,
-                    std::vector<Held>& held, bool& end_of_log) {
-  const Channels& ch = all.front();  // the rate of the first prefix's streams; every prefix's messages are held
-  struct Probe {
-    std::vector<Held>* held;
-    std::vector<std::int64_t> utimes;
-    const Channels* ch;
-  } probe{&held, {}, &ch};
+/// Holds every raw message of every prefix (of the kind `imu`, or both kinds for kAuto) until `done`:
+/// --sample-rate-hz 0 measures the rate meanwhile, --imu auto waits for the first raw message. `kind`
+/// gets the kind of the first prefix's first raw message (kAuto: none came), `utimes` the utimes of
+/// its thigh (or pair) stream of that kind.
+struct Probe {
+  std::vector<Held>* held;
+  const Channels* ch;
+  Imu imu;
+  Imu kind{Imu::kAuto};
+  std::vector<std::int64_t> utimes;
+};
+
+void hold_raw(lcm_t* in, const std::vector<Channels>& all, const StopOnSignals& stop, std::int64_t t_end,
+              bool& end_of_log, Probe& probe, std::size_t utimes_wanted) {
   auto on = [](const lcm_recv_buf_t* rb, const char* channel, void* u) {
     auto* p = static_cast<Probe*>(u);
     const auto* d = static_cast<const std::uint8_t*>(rb->data);
     p->held->push_back(Held{channel, std::vector<std::uint8_t>(d, d + rb->data_size), rb->recv_utime});
+    const Imu kind = raw_kind(*p->ch, channel);
+    if (kind == Imu::kAuto) return;  // another prefix's
+    if (p->kind == Imu::kAuto) p->kind = kind;
+    if (kind != p->kind) return;
     const int n = static_cast<int>(rb->data_size);
-    if (p->ch->raw_thigh == channel) {
-      gyrogonio_lcm::raw_cluster_t m;
+    auto take = [&](auto m) {
       if (m.decode(rb->data, 0, n) >= 0) p->utimes.push_back(m.utime);
-    } else if (p->ch->raw_pair == channel) {
-      gyrogonio_lcm::raw_pair_t m;
-      if (m.decode(rb->data, 0, n) >= 0) p->utimes.push_back(m.utime);
-    }
+    };
+    if (p->ch->raw_thigh == channel) take(gyrogonio_lcm::raw_cluster_t{});
+    else if (p->ch->raw_pair == channel) take(gyrogonio_lcm::raw_pair_t{});
+    else if (p->ch->raw6_thigh == channel) take(gyrogonio_lcm::raw_imu_t{});
+    else if (p->ch->raw6_pair == channel) take(gyrogonio_lcm::raw_imu_pair_t{});
   };
   std::vector<lcm_subscription_t*> subs;
-  for (const Channels& c : all)
-    for (const std::string* name : {&c.raw_thigh, &c.raw_shank, &c.raw_pair}) {
+  for (const Channels& c : all) {
+    std::vector<const std::string*> names;
+    if (probe.imu != Imu::kSixAxis) names.insert(names.end(), {&c.raw_thigh, &c.raw_shank, &c.raw_pair});
+    if (probe.imu != Imu::kPlanar) names.insert(names.end(), {&c.raw6_thigh, &c.raw6_shank, &c.raw6_pair});
+    for (const std::string* name : names) {
       subs.push_back(lcm_subscribe(in, name->c_str(), on, &probe));
       lcm_subscription_set_queue_capacity(subs.back(), 1000);
     }
-  constexpr std::size_t kProbeSamples = 101;
-  while (probe.utimes.size() < kProbeSamples && !stop.requested() && wall_utime_us() < t_end) {
+  }
+  auto done = [&] { return probe.kind != Imu::kAuto && probe.utimes.size() >= utimes_wanted; };
+  while (!done() && !stop.requested() && wall_utime_us() < t_end) {
     if (lcm_handle_timeout(in, 100) < 0) {
       end_of_log = true;
       break;
     }
   }
   for (auto* sub : subs) lcm_unsubscribe(in, sub);
+}
+
+/// --sample-rate-hz 0: the median rate of the first 100 intervals of the thigh (or pair) stream, as
+/// `estimate` takes it from a trial. Every raw message received meanwhile is kept in `held`.
+/// Returns 0 when stopped (signal, --duration-s, the end of a log) before two samples arrived.
+double measure_rate(lcm_t* in, const std::vector<Channels>& all, const StopOnSignals& stop, std::int64_t t_end,
+                    bool& end_of_log, Probe& probe) {
+  constexpr std::size_t kProbeSamples = 101;
+  hold_raw(in, all, stop, t_end, end_of_log, probe, kProbeSamples);
   std::sort(probe.utimes.begin(), probe.utimes.end());
   std::vector<double> t_s;  // from the first: seconds since the epoch would lose the microseconds
   for (const std::int64_t u : probe.utimes)
@@ -158,6 +201,256 @@ double measure_rate(lcm_t* in, const std::vector<Channels>& all, const StopOnSig
   const double rate = io::median_rate_hz(t_s);
   return std::isfinite(rate) ? rate : 0.0;
 }
+
+/// What run_bridge hands to serve(): the open input and what it held back.
+struct Session {
+  LcmHandle& in;
+  const std::string& in_url;
+  bool from_log;
+  const std::vector<Channels>& channels;
+  const StopOnSignals& stop;
+  std::int64_t t_end;
+  bool end_of_log;
+  std::vector<Held>& held;
+  const io::TrialOptions& topts;
+};
+
+/// The estimator of one prefix: planar (AnyKneeEstimator) or 6-axis (cli::SixAxisStepper).
+template <class Sample>
+auto make(const EstimatorOptions& o) {
+  if constexpr (std::is_same_v<Sample, ImuSample<double>>) {
+    return make_six_axis_estimator(o);
+  } else {
+    return make_estimator(o);
+  }
+}
+
+/// One bridge per prefix on the session's input, planar or 6-axis (`Sample`), until a signal, --duration-s or
+/// the end of a file:// log. With `may_switch` (planar, --imu auto, nothing heard yet) the RAW6 channels are
+/// watched until the first prefix's first raw message: when it comes on RAW6, the planar bridges stop
+/// (having published STATUS meanwhile, WAITING), the message is kept in the session's `held`, and serve()
+/// returns true: the 6-axis bridges take over.
+template <class Sample>
+bool serve(BridgeOptions& o, const Session& ss, bool may_switch = false) {
+  constexpr bool kSix = std::is_same_v<Sample, ImuSample<double>>;
+  LcmHandle& in = ss.in;
+  const std::string& in_url = ss.in_url;
+  const bool from_log = ss.from_log;
+  const std::vector<Channels>& channels = ss.channels;
+  const StopOnSignals& stop = ss.stop;
+  const std::int64_t t_end = ss.t_end;
+  bool end_of_log = ss.end_of_log;
+  std::vector<Held>& held = ss.held;
+  const bool several = o.prefixes.size() > 1;
+  {
+    const std::string map_error = InputMap(ss.topts).map_error(kSix);
+    if (!map_error.empty()) throw cli::Error{cli::kUsage, fmt::format("a {} stream: {}", kSix ? "6-axis" : "planar", map_error)};
+  }
+  BridgeParams bp;
+  bp.rate_hz = o.est.rate_hz();
+  bp.pair_tolerance_us = o.pair_tolerance_ms < 0 ? -1 : std::llround(o.pair_tolerance_ms * 1e3);
+  bp.reorder_window_us = o.reorder_window_ms < 0 ? -1 : std::llround(o.reorder_window_ms * 1e3);
+  bp.timeout_s = o.timeout_s;
+  bp.status_period_s = o.status_period_s;
+  auto est = make<Sample>(o.est);
+  try {
+    bp.validate();
+  } catch (const std::invalid_argument& e) {
+    throw cli::Error{cli::kUsage, e.what()};
+  }
+  const std::string method(method_name(est.method()));
+
+  std::unique_ptr<LcmHandle> out;
+  if (!o.publish_url.empty()) out = std::make_unique<LcmHandle>(o.publish_url);
+  if (from_log && !out)
+    throw cli::Error{cli::kUsage, "a file:// input log cannot be published to: give --publish-url "
+                                  "(e.g. 'file:///tmp/estimates.lcmlog?mode=w')"};
+
+  if (!(std::isfinite(o.state_period_s) && o.state_period_s > 0.0 && o.state_period_s <= 86400.0))
+    throw cli::Error{cli::kUsage, fmt::format("--state-period-s {} is out of range: 0 < value <= 86400", o.state_period_s)};
+  if (kSix && !o.state.empty())
+    throw cli::Error{cli::kUsage, "--state is for planar streams (a 6-axis knee has no saved state yet); the input is "
+                                  "6-axis (raw_imu_t)"};
+  [[maybe_unused]] const io::StateSpec spec = kSix ? io::StateSpec{} : estimator_spec(o.est);
+  std::optional<std::int64_t> origin;
+  bool loaded = false;
+  if constexpr (!kSix) if (!o.state.empty() && std::filesystem::exists(o.state)) {
+    try {
+      origin = io::load_state(o.state, est, spec);
+    } catch (const io::InputError& e) {
+      throw cli::Error{cli::kInputData, e.what()};
+    } catch (const io::IoError& e) {
+      throw cli::Error{cli::kIo, e.what()};
+    } catch (const std::invalid_argument& e) {
+      throw cli::Error{cli::kUsage, e.what()};
+    }
+    loaded = true;
+  }
+
+  // One bridge, with its own estimator, channels and STATUS, per prefix, all on the one LCM instance.
+  using Bridge = LcmBridge<decltype(est), Sample>;
+  std::vector<std::unique_ptr<Bridge>> bridges;
+  for (std::size_t i = 0; i < channels.size(); ++i) {
+    bridges.push_back(std::make_unique<Bridge>(in.get(), out ? out->get() : in.get(), channels[i], method,
+                                               i == 0 ? std::move(est) : make<Sample>(o.est), bp,
+                                               from_log ? ClockMode::kLog : ClockMode::kWall));
+    bridges.back()->set_input_map(InputMap(ss.topts));
+  }
+  Bridge& first = *bridges.front();
+  first.set_state_loaded(loaded);
+  if (origin) first.core().set_time_origin_us(*origin);
+  // The state is saved only once the estimator has seen a sample of this run (or was loaded): an idle
+  // bridge never replaces a saved state with a fresh one.
+  auto save = [&] {
+    if (o.state.empty()) return;
+    const auto t0 = first.core().time_origin_us();
+    if (!t0) return;
+    if constexpr (!kSix) {
+      try {
+        io::save_state(o.state, first.core().estimator(), spec, t0);
+      } catch (const io::IoError& e) {
+        throw cli::Error{cli::kIo, e.what()};
+      }
+    }
+  };
+  if (!o.quiet && !o.state.empty())
+    fmt::print(stderr, "gyrogonio bridge: state {}: {}\n", o.state,
+               loaded ? "loaded (nulls and tilts resumed)" : "none yet, saved every --state-period-s");
+  const std::int64_t save_us = std::llround(o.state_period_s * 1e6);
+  std::int64_t next_save = wall_utime_us() + save_us;
+  if (!o.quiet)
+    for (const auto& b : bridges) {
+      const auto& ch = b->channels();
+      fmt::print(stderr, "gyrogonio bridge: method {}, {} + {} or {} -> {}, {}, {} (url '{}')\n", method,
+                 b->thigh_channel(), b->shank_channel(), b->pair_channel(), ch.knee, ch.event, ch.status,
+                 in_url.empty() ? "LCM default" : in_url);
+    }
+
+  // The messages the rate measurement held back, in the order they came.
+  for (const Held& h : held) {
+    lcm_recv_buf_t rb{};
+    rb.data = const_cast<std::uint8_t*>(h.data.data());
+    rb.data_size = static_cast<std::uint32_t>(h.data.size());
+    rb.recv_utime = h.recv_utime;
+    rb.lcm = in.get();
+    for (auto& b : bridges) b->handle(h.channel, &rb);
+  }
+  held.clear();
+  // The warnings of each STATUS (STATUS2.warning) also go to stderr, when they start and when they end.
+  std::vector<std::string> warned(bridges.size());
+  auto report_warnings = [&] {
+    for (std::size_t i = 0; i < bridges.size(); ++i) {
+      const std::string& w = bridges[i]->warning();
+      if (w == warned[i]) continue;
+      const std::string who = several ? " " + o.prefixes[i] : "";
+      if (!w.empty())
+        fmt::print(stderr, "gyrogonio bridge{}: warning: {}\n", who, w);
+      else
+        fmt::print(stderr, "gyrogonio bridge{}: the rate is within 10 % of the nominal {} Hz again\n", who, bp.rate_hz);
+      warned[i] = w;
+    }
+  };
+  struct SixWatch {
+    std::vector<Held>* held;
+    const Channels* first;
+    bool heard{false};
+  } watch{&held, &channels.front()};
+  std::vector<lcm_subscription_t*> watch_subs;
+  if constexpr (!kSix) {
+    if (may_switch) {
+      auto on = [](const lcm_recv_buf_t* rb, const char* channel, void* u) {
+        auto* w = static_cast<SixWatch*>(u);
+        const auto* d = static_cast<const std::uint8_t*>(rb->data);
+        w->held->push_back(Held{channel, std::vector<std::uint8_t>(d, d + rb->data_size), rb->recv_utime});
+        if (raw_kind(*w->first, channel) == Imu::kSixAxis) w->heard = true;
+      };
+      for (const Channels& c : channels)
+        for (const std::string* name : {&c.raw6_thigh, &c.raw6_shank, &c.raw6_pair}) {
+          watch_subs.push_back(lcm_subscribe(in.get(), name->c_str(), on, &watch));
+          lcm_subscription_set_queue_capacity(watch_subs.back(), 1000);
+        }
+    }
+  }
+  auto unwatch = [&] {
+    for (auto* sub : watch_subs) lcm_unsubscribe(in.get(), sub);
+    watch_subs.clear();
+  };
+  auto planar_heard = [&] {
+    const auto& c = first.core();
+    return c.health(Cluster::kThigh).received + c.health(Cluster::kShank).received + first.counters().malformed > 0;
+  };
+  bool switched = false;
+  while (!end_of_log && !stop.requested() && wall_utime_us() < t_end) {
+    const int r = first.step(100);  // handles a message of any prefix, then checks the first's clock
+    if (!watch_subs.empty()) {
+      if (watch.heard) {  // the first prefix's first raw message came on RAW6
+        switched = true;
+        break;
+      }
+      if (planar_heard()) {  // planar it is: RAW6 is no longer watched
+        unwatch();
+        held.clear();
+      }
+    }
+    if (r >= 0)
+      for (std::size_t i = 1; i < bridges.size(); ++i) bridges[i]->poll();
+    report_warnings();
+    if (!o.state.empty() && wall_utime_us() >= next_save) {
+      save();
+      next_save = wall_utime_us() + save_us;
+    }
+    if (r < 0) {
+      if (stop.requested()) break;  // select() interrupted by the signal
+      if (from_log) { end_of_log = true; break; }
+      throw cli::Error{cli::kIo, fmt::format("LCM receive failed on '{}'", in_url)};
+    }
+  }
+  unwatch();
+  if (switched) return true;
+  for (auto& b : bridges) b->publish_status();
+  report_warnings();
+  save();
+  std::int64_t publish_failures = 0;
+  for (std::size_t i = 0; i < bridges.size(); ++i) {
+    const auto& b = *bridges[i];
+    const auto& c = b.core();
+    publish_failures += b.counters().publish_failures;
+    if (o.quiet) continue;
+    auto line = [](const char* name, const ClusterHealth& h) {
+      fmt::print(stderr,
+                 "  {}: received {}, dropped {}, duplicates {}, reordered {}, late {}, unpaired {}, "
+                 "re-synchronisations {}\n", name, h.received, h.dropped, h.duplicates, h.reordered, h.late,
+                 h.unpaired, h.resyncs);
+    };
+    fmt::print(stderr, "gyrogonio bridge{}: stopped ({}): {} estimates, {} re-initialisations, {} malformed, "
+                       "{} publish failures\n",
+               several ? " " + o.prefixes[i] : std::string(),
+               end_of_log ? "end of log" : stop.requested() ? stop.signal_name() : "duration", c.estimates(),
+               c.reinits(), b.counters().malformed, b.counters().publish_failures);
+    line("thigh", c.health(Cluster::kThigh));
+    line("shank", c.health(Cluster::kShank));
+    if constexpr (kSix) {
+      const HingeAxes a = c.estimator().axes();
+      auto v = [](const std::array<double, 3>& x) { return fmt::format("({:.4f}, {:.4f}, {:.4f})", x[0], x[1], x[2]); };
+      if (a.valid)
+        fmt::print(stderr, "  hinge axes {}: thigh {}, shank {}\n",
+                   o.est.params.six.thigh_hinge_axis.empty() ? "identified online, at the end" : "stated", v(a.thigh),
+                   v(a.shank));
+      else
+        fmt::print(stderr, "  hinge axes identified online: not found yet (too little motion; estimates kUncertain)\n");
+    }
+  }
+  for (std::size_t i = 0; i < bridges.size(); ++i) {
+    const auto& c = bridges[i]->core();
+    if (from_log && c.health(Cluster::kThigh).received == 0 && c.health(Cluster::kShank).received == 0 &&
+        bridges[i]->counters().malformed == 0)
+      no_message_of_prefix(file_url_path(in_url), channels[i], o.prefixes[i]);
+  }
+  if (publish_failures > 0)
+    throw cli::Error{cli::kIo, fmt::format("{} messages could not be published", publish_failures)};
+  return false;
+}
+
 
 void run_bridge(BridgeOptions o) {
   if (o.prefixes.empty()) o.prefixes.emplace_back(kDefaultPrefix);
@@ -204,6 +497,8 @@ void run_bridge(BridgeOptions o) {
   const std::int64_t t_end = o.duration_s > 0 ? wall_utime_us() + std::llround(o.duration_s * 1e6) : INT64_MAX;  // <= 1e15
   bool end_of_log = false;
   std::vector<Held> held;
+  const Imu imu_opt = parse_imu(o.imu);
+  Probe probe{&held, &channels.front(), imu_opt, Imu::kAuto, {}};
   const bool measured = o.est.rate_hz() == 0.0;
   if (measured) {
     // A saved state carries the rate its windows were sized for, as with `estimate --state-in`.
@@ -216,13 +511,16 @@ void run_bridge(BridgeOptions o) {
         throw cli::Error{cli::kIo, e.what()};
       }
     } else {
-      const double rate = measure_rate(in.get(), channels, stop, t_end, held, end_of_log);
+      const double rate = measure_rate(in.get(), channels, stop, t_end, end_of_log, probe);
       if (rate == 0.0) {
         if (from_log && held.empty()) no_message_of_prefix(file_url_path(in_url), channels.front(), o.prefixes.front());
         if (from_log)
           throw cli::Error{cli::kInputData, fmt::format("{}: fewer than two samples on {} or {}: no rate to measure "
                                                         "(give --sample-rate-hz)", file_url_path(in_url),
-                                                        channels.front().raw_thigh, channels.front().raw_pair)};
+                                                        probe.kind == Imu::kSixAxis ? channels.front().raw6_thigh
+                                                                                    : channels.front().raw_thigh,
+                                                        probe.kind == Imu::kSixAxis ? channels.front().raw6_pair
+                                                                                    : channels.front().raw_pair)};
         return;  // stopped before a rate could be measured
       }
       if (!(rate >= io::kMinDataRateHz && rate <= io::kMaxDataRateHz))
@@ -235,151 +533,22 @@ void run_bridge(BridgeOptions o) {
       fmt::print(stderr, "gyrogonio bridge: --sample-rate-hz 0: {} {:.6g} Hz\n",
                  held.empty() ? "the saved state's rate" : "measured", o.est.rate_hz());
   }
-  BridgeParams bp;
-  bp.rate_hz = o.est.rate_hz();
-  bp.pair_tolerance_us = o.pair_tolerance_ms < 0 ? -1 : std::llround(o.pair_tolerance_ms * 1e3);
-  bp.reorder_window_us = o.reorder_window_ms < 0 ? -1 : std::llround(o.reorder_window_ms * 1e3);
-  bp.timeout_s = o.timeout_s;
-  bp.status_period_s = o.status_period_s;
-  auto est = make_estimator(o.est);
-  try {
-    bp.validate();
-  } catch (const std::invalid_argument& e) {
-    throw cli::Error{cli::kUsage, e.what()};
-  }
-  const std::string method(method_name(est.method()));
-
-  std::unique_ptr<LcmHandle> out;
-  if (!o.publish_url.empty()) out = std::make_unique<LcmHandle>(o.publish_url);
-  if (from_log && !out)
-    throw cli::Error{cli::kUsage, "a file:// input log cannot be published to: give --publish-url "
-                                  "(e.g. 'file:///tmp/estimates.lcmlog?mode=w')"};
-
-  if (!(std::isfinite(o.state_period_s) && o.state_period_s > 0.0 && o.state_period_s <= 86400.0))
-    throw cli::Error{cli::kUsage, fmt::format("--state-period-s {} is out of range: 0 < value <= 86400", o.state_period_s)};
-  const io::StateSpec spec = estimator_spec(o.est);
-  std::optional<std::int64_t> origin;
-  bool loaded = false;
-  if (!o.state.empty() && std::filesystem::exists(o.state)) {
-    try {
-      origin = io::load_state(o.state, est, spec);
-    } catch (const io::InputError& e) {
-      throw cli::Error{cli::kInputData, e.what()};
-    } catch (const io::IoError& e) {
-      throw cli::Error{cli::kIo, e.what()};
-    } catch (const std::invalid_argument& e) {
-      throw cli::Error{cli::kUsage, e.what()};
-    }
-    loaded = true;
-  }
-
-  // One bridge, with its own estimator, channels and STATUS, per prefix, all on the one LCM instance.
-  using Bridge = LcmBridge<AnyKneeEstimator<double>>;
-  std::vector<std::unique_ptr<Bridge>> bridges;
-  for (std::size_t i = 0; i < channels.size(); ++i) {
-    bridges.push_back(std::make_unique<Bridge>(in.get(), out ? out->get() : in.get(), channels[i], method,
-                                               i == 0 ? std::move(est) : make_estimator(o.est), bp,
-                                               from_log ? ClockMode::kLog : ClockMode::kWall));
-    bridges.back()->set_input_map(InputMap(topts));
-  }
-  Bridge& first = *bridges.front();
-  first.set_state_loaded(loaded);
-  if (origin) first.core().set_time_origin_us(*origin);
-  // The state is saved only once the estimator has seen a sample of this run (or was loaded): an idle
-  // bridge never replaces a saved state with a fresh one.
-  auto save = [&] {
-    if (o.state.empty()) return;
-    const auto t0 = first.core().time_origin_us();
-    if (!t0) return;
-    try {
-      io::save_state(o.state, first.core().estimator(), spec, t0);
-    } catch (const io::IoError& e) {
-      throw cli::Error{cli::kIo, e.what()};
-    }
+  // --imu auto: the kind of the first raw message of the (first) prefix decides, for every prefix (known
+  // here when the rate was measured; else the planar bridges run and hand over at a first RAW6 message).
+  const Imu imu = imu_opt == Imu::kAuto ? probe.kind : imu_opt;
+  const Session session{in, in_url, from_log, channels, stop, t_end, end_of_log, held, topts};
+  auto say_six = [&] {
+    if (!o.quiet && imu_opt == Imu::kAuto)
+      fmt::print(stderr, "gyrogonio bridge: --imu auto: 6-axis input (the first raw message came on {})\n",
+                 held.empty() ? channels.front().raw6_thigh : held.front().channel);
   };
-  if (!o.quiet && !o.state.empty())
-    fmt::print(stderr, "gyrogonio bridge: state {}: {}\n", o.state,
-               loaded ? "loaded (nulls and tilts resumed)" : "none yet, saved every --state-period-s");
-  const std::int64_t save_us = std::llround(o.state_period_s * 1e6);
-  std::int64_t next_save = wall_utime_us() + save_us;
-  if (!o.quiet)
-    for (const auto& b : bridges) {
-      const auto& ch = b->channels();
-      fmt::print(stderr, "gyrogonio bridge: method {}, {} + {} or {} -> {}, {}, {} (url '{}')\n", method,
-                 ch.raw_thigh, ch.raw_shank, ch.raw_pair, ch.knee, ch.event, ch.status,
-                 in_url.empty() ? "LCM default" : in_url);
-    }
-
-  // The messages the rate measurement held back, in the order they came.
-  for (const Held& h : held) {
-    lcm_recv_buf_t rb{};
-    rb.data = const_cast<std::uint8_t*>(h.data.data());
-    rb.data_size = static_cast<std::uint32_t>(h.data.size());
-    rb.recv_utime = h.recv_utime;
-    rb.lcm = in.get();
-    for (auto& b : bridges) b->handle(h.channel, &rb);
+  if (imu == Imu::kSixAxis) {
+    say_six();
+    serve<ImuSample<double>>(o, session);
+  } else if (serve<ClusterSample<double>>(o, session, imu == Imu::kAuto)) {
+    say_six();
+    serve<ImuSample<double>>(o, session);
   }
-  held.clear();
-  // The warnings of each STATUS (STATUS2.warning) also go to stderr, when they start and when they end.
-  std::vector<std::string> warned(bridges.size());
-  auto report_warnings = [&] {
-    for (std::size_t i = 0; i < bridges.size(); ++i) {
-      const std::string& w = bridges[i]->warning();
-      if (w == warned[i]) continue;
-      const std::string who = several ? " " + o.prefixes[i] : "";
-      if (!w.empty())
-        fmt::print(stderr, "gyrogonio bridge{}: warning: {}\n", who, w);
-      else
-        fmt::print(stderr, "gyrogonio bridge{}: the rate is within 10 % of the nominal {} Hz again\n", who, bp.rate_hz);
-      warned[i] = w;
-    }
-  };
-  while (!end_of_log && !stop.requested() && wall_utime_us() < t_end) {
-    const int r = first.step(100);  // handles a message of any prefix, then checks the first's clock
-    if (r >= 0)
-      for (std::size_t i = 1; i < bridges.size(); ++i) bridges[i]->poll();
-    report_warnings();
-    if (!o.state.empty() && wall_utime_us() >= next_save) {
-      save();
-      next_save = wall_utime_us() + save_us;
-    }
-    if (r < 0) {
-      if (stop.requested()) break;  // select() interrupted by the signal
-      if (from_log) { end_of_log = true; break; }
-      throw cli::Error{cli::kIo, fmt::format("LCM receive failed on '{}'", in_url)};
-    }
-  }
-  for (auto& b : bridges) b->publish_status();
-  report_warnings();
-  save();
-  std::int64_t publish_failures = 0;
-  for (std::size_t i = 0; i < bridges.size(); ++i) {
-    const auto& b = *bridges[i];
-    const auto& c = b.core();
-    publish_failures += b.counters().publish_failures;
-    if (o.quiet) continue;
-    auto line = [](const char* name, const ClusterHealth& h) {
-      fmt::print(stderr,
-                 "  {}: received {}, dropped {}, duplicates {}, reordered {}, late {}, unpaired {}, "
-                 "re-synchronisations {}\n", name, h.received, h.dropped, h.duplicates, h.reordered, h.late,
-                 h.unpaired, h.resyncs);
-    };
-    fmt::print(stderr, "gyrogonio bridge{}: stopped ({}): {} estimates, {} re-initialisations, {} malformed, "
-                       "{} publish failures\n",
-               several ? " " + o.prefixes[i] : std::string(),
-               end_of_log ? "end of log" : stop.requested() ? stop.signal_name() : "duration", c.estimates(),
-               c.reinits(), b.counters().malformed, b.counters().publish_failures);
-    line("thigh", c.health(Cluster::kThigh));
-    line("shank", c.health(Cluster::kShank));
-  }
-  for (std::size_t i = 0; i < bridges.size(); ++i) {
-    const auto& c = bridges[i]->core();
-    if (from_log && c.health(Cluster::kThigh).received == 0 && c.health(Cluster::kShank).received == 0 &&
-        bridges[i]->counters().malformed == 0)
-      no_message_of_prefix(file_url_path(in_url), channels[i], o.prefixes[i]);
-  }
-  if (publish_failures > 0)
-    throw cli::Error{cli::kIo, fmt::format("{} messages could not be published", publish_failures)};
 }
 
 void setup_bridge(CLI::App& app) {
@@ -387,7 +556,8 @@ void setup_bridge(CLI::App& app) {
   auto* sub = app.add_subcommand(
       "bridge",
       "Live knee estimates over LCM: subscribes to <PREFIX>_RAW_THIGH + <PREFIX>_RAW_SHANK (raw_cluster_t, "
-      "paired by utime) and <PREFIX>_RAW (raw_pair_t); publishes <PREFIX>_KNEE, <PREFIX>_EVENT and "
+      "paired by utime) and <PREFIX>_RAW (raw_pair_t), or for 6-axis IMUs <PREFIX>_RAW6_THIGH + <PREFIX>_RAW6_SHANK "
+      "(raw_imu_t) and <PREFIX>_RAW6 (raw_imu_pair_t); publishes <PREFIX>_KNEE, <PREFIX>_EVENT and "
       "<PREFIX>_STATUS (1 Hz). Stops on SIGINT/SIGTERM (exit 0) or at the end of a file:// log.");
   sub->add_option("--lcm-url", o->lcm_url,
                   "LCM URL of the raw channels (default: $LCM_DEFAULT_URL, else LCM's udpm default)");
@@ -397,6 +567,10 @@ void setup_bridge(CLI::App& app) {
                   "Channel name prefix (UPPER_SNAKE); repeat it (--prefix LEFT --prefix RIGHT, or a list in --config) "
                   "for several legs: one estimator, one KNEE/EVENT/STATUS set per prefix")
       ->capture_default_str()->type_name("PREFIX");
+  sub->add_option("--imu", o->imu,
+                  "Raw input: planar (RAW_*: raw_cluster_t, raw_pair_t), 6axis (RAW6_*: raw_imu_t, raw_imu_pair_t; "
+                  "docs/six-axis.md) or auto (the kind of the first raw message heard, for every prefix)")
+      ->capture_default_str()->check(CLI::IsMember({"auto", "planar", "6axis"}));
   add_estimator_options(sub, o->est);
   // estimate's input options, by the same code (tools/cli/common.hpp), but --map: a message has no columns.
   cli::add_input_options(sub, o->in);

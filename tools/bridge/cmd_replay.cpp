@@ -1,6 +1,7 @@
 // SPDX-License-Identifier: MIT
 // `gyrogonio replay TRIAL.csv`: a recorded trial published as raw LCM messages, so a rig can be
-// rehearsed without hardware.
+// rehearsed without hardware. A 6-axis trial goes out as raw_imu_t on <P>_RAW6_THIGH + <P>_RAW6_SHANK
+// (or raw_imu_pair_t on <P>_RAW6), all six axes of each board.
 #include "bridge/channels.hpp"
 #include "bridge/lcm_bridge.hpp"
 #include "bridge/lcm_url.hpp"
@@ -11,6 +12,8 @@
 #include "io/trial.hpp"
 
 #include <gyrogonio_lcm/raw_cluster_t.hpp>
+#include <gyrogonio_lcm/raw_imu_pair_t.hpp>
+#include <gyrogonio_lcm/raw_imu_t.hpp>
 #include <gyrogonio_lcm/raw_pair_t.hpp>
 
 #include <fmt/core.h>
@@ -104,6 +107,9 @@ void run_replay(const ReplayOptions& o) {
   std::array<std::uint8_t, 512> buf{};
   gyrogonio_lcm::raw_cluster_t cm{};
   gyrogonio_lcm::raw_pair_t pm{};
+  gyrogonio_lcm::raw_imu_t im{};
+  gyrogonio_lcm::raw_imu_pair_t ipm{};
+  const bool six = t.six_axis();
   std::size_t published = 0;
   for (std::size_t i = 0; i < t.size(); ++i) {
     if (stop.requested()) break;
@@ -118,7 +124,40 @@ void run_replay(const ReplayOptions& o) {
 
     const std::int64_t utime = base_us + std::llround(t.t_s[i] * 1e6);
     const auto seq = static_cast<std::int64_t>(i);
-    if (pair_layout) {
+    if (six && pair_layout) {
+      const ImuSample<double>& a = t.thigh6[i];
+      const ImuSample<double>& b = t.shank6[i];
+      ipm.utime = utime;
+      ipm.seq = seq;
+      ipm.thigh_ax_g = a.ax_g;
+      ipm.thigh_ay_g = a.ay_g;
+      ipm.thigh_az_g = a.az_g;
+      ipm.thigh_gx_dps = a.gx_dps;
+      ipm.thigh_gy_dps = a.gy_dps;
+      ipm.thigh_gz_dps = a.gz_dps;
+      ipm.shank_ax_g = b.ax_g;
+      ipm.shank_ay_g = b.ay_g;
+      ipm.shank_az_g = b.az_g;
+      ipm.shank_gx_dps = b.gx_dps;
+      ipm.shank_gy_dps = b.gy_dps;
+      ipm.shank_gz_dps = b.gz_dps;
+      publish(lcm.get(), ch.raw6_pair, ipm, buf);
+      ++published;
+    } else if (six) {
+      im.utime = utime;
+      im.seq = seq;
+      for (int c = 0; c < 2; ++c) {
+        const ImuSample<double>& a = c == 0 ? t.thigh6[i] : t.shank6[i];
+        im.ax_g = a.ax_g;
+        im.ay_g = a.ay_g;
+        im.az_g = a.az_g;
+        im.gx_dps = a.gx_dps;
+        im.gy_dps = a.gy_dps;
+        im.gz_dps = a.gz_dps;
+        publish(lcm.get(), c == 0 ? ch.raw6_thigh : ch.raw6_shank, im, buf);
+      }
+      published += 2;
+    } else if (pair_layout) {
       pm.utime = utime;
       pm.seq = seq;
       pm.thigh_ax_g = t.thigh[i].ax_g;
@@ -147,7 +186,9 @@ void run_replay(const ReplayOptions& o) {
   if (!o.quiet)
     fmt::print(stderr, "gyrogonio replay: {} messages ({} samples of {}) on {} in {:.3f} s\n", published,
                pair_layout ? published : published / 2, o.trial,
-               pair_layout ? ch.raw_pair : ch.raw_thigh + " + " + ch.raw_shank, secs);
+               six ? (pair_layout ? ch.raw6_pair : ch.raw6_thigh + " + " + ch.raw6_shank)
+                   : (pair_layout ? ch.raw_pair : ch.raw_thigh + " + " + ch.raw_shank),
+               secs);
   if (stop.requested()) throw cli::Error{cli::kInterrupted, fmt::format("replay interrupted ({})", stop.signal_name())};
 }
 
@@ -155,8 +196,9 @@ void setup_replay(CLI::App& app) {
   auto o = std::make_shared<ReplayOptions>();
   auto* sub = app.add_subcommand(
       "replay", "Publish a trial as raw LCM messages (raw_cluster_t on <PREFIX>_RAW_THIGH and <PREFIX>_RAW_SHANK, "
-                "or raw_pair_t on <PREFIX>_RAW) at real time, at --speed X, or as fast as possible (--speed 0) "
-                "paced by --max-rate-hz");
+                "or raw_pair_t on <PREFIX>_RAW; a 6-axis trial as raw_imu_t on <PREFIX>_RAW6_THIGH and "
+                "<PREFIX>_RAW6_SHANK, or raw_imu_pair_t on <PREFIX>_RAW6) at real time, at --speed X, or as fast as "
+                "possible (--speed 0) paced by --max-rate-hz");
   sub->add_option("trial", o->trial, "Trial file (.csv, or anything load_trial reads)")->required()
       ->check(CLI::ExistingFile);
   sub->add_option("--lcm-url", o->lcm_url, "LCM URL (default: $LCM_DEFAULT_URL, else LCM's udpm default)");

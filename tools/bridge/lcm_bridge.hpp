@@ -5,6 +5,10 @@
 /// feeds BridgeCore, encodes its estimates, events and status into a fixed buffer and publishes
 /// them. Uses LCM's C subscription API (the C++ one builds a std::string per message) so that,
 /// after the first messages, this code allocates nothing per message.
+///
+/// `Sample` chooses the input: ClusterSample<double> (planar: raw_cluster_t on <P>_RAW_THIGH /
+/// <P>_RAW_SHANK, raw_pair_t on <P>_RAW) or ImuSample<double> (6-axis: raw_imu_t on <P>_RAW6_THIGH /
+/// <P>_RAW6_SHANK, raw_imu_pair_t on <P>_RAW6). The outputs are the same either way.
 #include "bridge/bridge_core.hpp"
 #include "bridge/channels.hpp"
 #include "bridge/input_map.hpp"
@@ -15,6 +19,8 @@
 #include <gyrogonio_lcm/knee_event_t.hpp>
 #include <gyrogonio_lcm/knee_t.hpp>
 #include <gyrogonio_lcm/raw_cluster_t.hpp>
+#include <gyrogonio_lcm/raw_imu_pair_t.hpp>
+#include <gyrogonio_lcm/raw_imu_t.hpp>
 #include <gyrogonio_lcm/raw_pair_t.hpp>
 #include <lcm/lcm.h>
 
@@ -24,6 +30,7 @@
 #include <cstdio>
 #include <stdexcept>
 #include <string>
+#include <type_traits>
 #include <utility>
 
 namespace gyrogonio::bridge {
@@ -51,10 +58,13 @@ struct TransportCounters {
   std::int64_t published{0};        ///< messages published (estimates + events + status)
 };
 
-template <class Estimator>
+template <class Estimator, class Sample = ClusterSample<double>>
 class LcmBridge {
  public:
-  using Core = BridgeCore<Estimator>;
+  static constexpr bool kSixAxis = std::is_same_v<Sample, ImuSample<double>>;
+  using Core = BridgeCore<Estimator, 256, Sample>;
+  using ClusterMsg = std::conditional_t<kSixAxis, gyrogonio_lcm::raw_imu_t, gyrogonio_lcm::raw_cluster_t>;
+  using PairMsg = std::conditional_t<kSixAxis, gyrogonio_lcm::raw_imu_pair_t, gyrogonio_lcm::raw_pair_t>;
 
   /// `in` receives the raw channels, `out` gets the published ones (the same instance on a live
   /// bus; a file:// log opened for reading cannot publish, so then another one). Neither is owned.
@@ -69,9 +79,9 @@ class LcmBridge {
     status2_.prefix = ch_.knee.substr(0, ch_.knee.size() - 5);  // "<PREFIX>_KNEE"
     status2_.warning.reserve(kWarningCapacity);  // assigned in place later: no allocation per status
     warning_.reserve(kWarningCapacity);
-    subs_[0] = lcm_subscribe(in_, ch_.raw_thigh.c_str(), &LcmBridge::on_thigh, this);
-    subs_[1] = lcm_subscribe(in_, ch_.raw_shank.c_str(), &LcmBridge::on_shank, this);
-    subs_[2] = lcm_subscribe(in_, ch_.raw_pair.c_str(), &LcmBridge::on_pair, this);
+    subs_[0] = lcm_subscribe(in_, thigh_channel().c_str(), &LcmBridge::on_thigh, this);
+    subs_[1] = lcm_subscribe(in_, shank_channel().c_str(), &LcmBridge::on_shank, this);
+    subs_[2] = lcm_subscribe(in_, pair_channel().c_str(), &LcmBridge::on_pair, this);
     for (auto* s : subs_) {
       if (s == nullptr) throw std::runtime_error("lcm_subscribe failed");
       // Keep more than LCM's default 30 queued messages: at 1 kHz a 100 ms stall would lose data.
@@ -97,11 +107,16 @@ class LcmBridge {
   /// Hands over a message received elsewhere (bridge --sample-rate-hz 0 holds the first messages
   /// back while it measures the rate): dispatched by channel as if this bridge had received it.
   void handle(const std::string& channel, const lcm_recv_buf_t* rb) {
-    if (channel == ch_.raw_thigh) on_cluster(Cluster::kThigh, rb);
-    else if (channel == ch_.raw_shank) on_cluster(Cluster::kShank, rb);
-    else if (channel == ch_.raw_pair) on_pair(rb, nullptr, this);
+    if (channel == thigh_channel()) on_cluster(Cluster::kThigh, rb);
+    else if (channel == shank_channel()) on_cluster(Cluster::kShank, rb);
+    else if (channel == pair_channel()) on_pair(rb, nullptr, this);
     poll();
   }
+
+  /// The raw channels this bridge subscribes to (planar or 6-axis, by `Sample`).
+  const std::string& thigh_channel() const noexcept { return kSixAxis ? ch_.raw6_thigh : ch_.raw_thigh; }
+  const std::string& shank_channel() const noexcept { return kSixAxis ? ch_.raw6_shank : ch_.raw_shank; }
+  const std::string& pair_channel() const noexcept { return kSixAxis ? ch_.raw6_pair : ch_.raw_pair; }
 
   /// Timeouts and status at the bridge's clock.
   void poll() { core_.poll(now(), sink_); }
@@ -151,14 +166,29 @@ class LcmBridge {
     }
     const auto& m = self->pair_msg_;
     const bool cal = self->map_.calibrated();
-    const auto th = InputMap::source(cal, m.has_raw, &m.raw_counts[0], m.thigh_ax_g, m.thigh_ay_g, m.thigh_gz_dps);
-    const auto sh = InputMap::source(cal, m.has_raw, &m.raw_counts[3], m.shank_ax_g, m.shank_ay_g, m.shank_gz_dps);
-    if (!th || !sh) {
-      ++self->counters_.malformed;  // --calibration needs the raw counts
-      return;
+    if constexpr (kSixAxis) {
+      const auto th = InputMap::source6(cal, m.has_raw, &m.raw_counts[0],
+                                        {m.thigh_ax_g, m.thigh_ay_g, m.thigh_az_g, m.thigh_gx_dps, m.thigh_gy_dps,
+                                         m.thigh_gz_dps});
+      const auto sh = InputMap::source6(cal, m.has_raw, &m.raw_counts[6],
+                                        {m.shank_ax_g, m.shank_ay_g, m.shank_az_g, m.shank_gx_dps, m.shank_gy_dps,
+                                         m.shank_gz_dps});
+      if (!th || !sh) {
+        ++self->counters_.malformed;  // --calibration needs the raw counts
+        return;
+      }
+      self->core_.on_pair(m.utime, m.seq, self->map_.apply6(Cluster::kThigh, *th),
+                          self->map_.apply6(Cluster::kShank, *sh), self->arrival(rb, m.utime), self->sink_);
+    } else {
+      const auto th = InputMap::source(cal, m.has_raw, &m.raw_counts[0], m.thigh_ax_g, m.thigh_ay_g, m.thigh_gz_dps);
+      const auto sh = InputMap::source(cal, m.has_raw, &m.raw_counts[3], m.shank_ax_g, m.shank_ay_g, m.shank_gz_dps);
+      if (!th || !sh) {
+        ++self->counters_.malformed;  // --calibration needs the raw counts
+        return;
+      }
+      self->core_.on_pair(m.utime, m.seq, self->map_.apply(Cluster::kThigh, *th),
+                          self->map_.apply(Cluster::kShank, *sh), self->arrival(rb, m.utime), self->sink_);
     }
-    self->core_.on_pair(m.utime, m.seq, self->map_.apply(Cluster::kThigh, *th), self->map_.apply(Cluster::kShank, *sh),
-                        self->arrival(rb, m.utime), self->sink_);
   }
   void on_cluster(Cluster c, const lcm_recv_buf_t* rb) {
     if (cluster_msg_.decode(rb->data, 0, static_cast<int>(rb->data_size)) < 0) {
@@ -166,12 +196,22 @@ class LcmBridge {
       return;
     }
     const auto& m = cluster_msg_;
-    const auto src = InputMap::source(map_.calibrated(), m.has_raw, m.raw_counts, m.ax_g, m.ay_g, m.gz_dps);
-    if (!src) {
-      ++counters_.malformed;  // --calibration needs the raw counts
-      return;
+    if constexpr (kSixAxis) {
+      const auto src = InputMap::source6(map_.calibrated(), m.has_raw, m.raw_counts,
+                                         {m.ax_g, m.ay_g, m.az_g, m.gx_dps, m.gy_dps, m.gz_dps});
+      if (!src) {
+        ++counters_.malformed;  // --calibration needs the raw counts
+        return;
+      }
+      core_.on_sample(c, typename Core::Raw{m.utime, m.seq, map_.apply6(c, *src)}, arrival(rb, m.utime), sink_);
+    } else {
+      const auto src = InputMap::source(map_.calibrated(), m.has_raw, m.raw_counts, m.ax_g, m.ay_g, m.gz_dps);
+      if (!src) {
+        ++counters_.malformed;  // --calibration needs the raw counts
+        return;
+      }
+      core_.on_sample(c, typename Core::Raw{m.utime, m.seq, map_.apply(c, *src)}, arrival(rb, m.utime), sink_);
     }
-    core_.on_sample(c, RawSample{m.utime, m.seq, map_.apply(c, *src)}, arrival(rb, m.utime), sink_);
   }
 
   template <class Msg>
@@ -293,8 +333,8 @@ class LcmBridge {
   std::int64_t log_now_us_{0};
   bool log_started_{false};
   TransportCounters counters_{};
-  gyrogonio_lcm::raw_cluster_t cluster_msg_{};
-  gyrogonio_lcm::raw_pair_t pair_msg_{};
+  ClusterMsg cluster_msg_{};
+  PairMsg pair_msg_{};
   gyrogonio_lcm::knee_t knee_{};
   gyrogonio_lcm::knee2_t knee2_{};
   gyrogonio_lcm::knee_event_t event_{};

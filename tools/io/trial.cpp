@@ -558,8 +558,10 @@ Trial load_trial(const std::string& path, const TrialOptions& opts) {
     if (it != r.loaders.end()) loader = it->second;
   }
   Trial t = loader ? loader(path, opts) : load_csv_trial(path, opts);
-  if (loader) {
-    // The CSV reader checks as it reads; other loaders' trials are checked here.
+  if (loader && !t.six_axis()) {
+    // The CSV reader checks as it reads; other loaders' trials are checked here. Planar trials only, as
+    // the CSV reader: the planar rules (tilt at rest, 1 g in the x-y plane) do not hold for a 6-axis board
+    // at any mounting.
     PlausibilityCheck check;
     for (std::size_t i = 0; i < t.size(); ++i) check.add(t.t_s[i], t.thigh[i], t.shank[i]);
     for (auto& f : check.findings(path)) t.stats.notes.push_back(std::move(f));
