@@ -20,6 +20,10 @@ binary:
   input       estimate's unit and axis-map options: a log in m/s^2 and rad/s with swapped, negated axes
               and a tilt offset, bridged with --accel-unit mps2 --gyro-unit rads --thigh-axes ... gives
               the KNEE messages of the plain log; `estimate` on that log with the same options agrees
+  input6      the same for 6-axis messages (raw_imu_t on RAW6_*, two boards at arbitrary mountings): m/s^2,
+              rad/s, a 3-axis map (x=ay,y=-az,z=-ax) and tilt offsets give the plain log's KNEE (-m robust,
+              the hinge axes found online); --calibration on the messages' six raw counts agrees to their
+              quantisation; `estimate` on the log with the same options agrees; a planar-only map is exit 2
 
     diagnostics.py GYROGONIO WORKDIR   (the .venv's python; PYTHONPATH = the generated types)
 """
@@ -29,7 +33,7 @@ import subprocess
 import sys
 
 import lcm
-from gyrogonio_lcm import bridge_status2_t, bridge_status_t, knee2_t, knee_t, raw_cluster_t
+from gyrogonio_lcm import bridge_status2_t, bridge_status_t, knee2_t, knee_t, raw_cluster_t, raw_imu_t
 
 T0 = 1_700_000_000_000_000
 FAIL = []
@@ -79,6 +83,72 @@ def write_log(path, prefix, rate_hz, seconds, seq_of=lambda k: k, skip=lambda k:
         (th, dth), (sh, dsh) = motion(k / rate_hz)
         log.write_event(u, prefix + "_RAW_THIGH", cluster_msg(u, seq_of(k), th, dth, **kw))
         log.write_event(u + 100, prefix + "_RAW_SHANK", cluster_msg(u, seq_of(k), sh, dsh, **kw))
+    log.close()
+
+
+def rot(axis, deg):
+    r = math.radians(deg)
+    c, s_ = math.cos(r), math.sin(r)
+    m = [[1.0 if i == j else 0.0 for j in range(3)] for i in range(3)]
+    i, j = (axis + 1) % 3, (axis + 2) % 3
+    m[i][i], m[i][j], m[j][i], m[j][j] = c, -s_, s_, c
+    return m
+
+
+def mul(a, b):
+    return [[sum(a[i][k] * b[k][j] for k in range(3)) for j in range(3)] for i in range(3)]
+
+
+def in_board(m, v):  # M^T v
+    return [sum(m[k][i] * v[k] for k in range(3)) for i in range(3)]
+
+
+MOUNT = [mul(rot(0, 35.0), mul(rot(1, -20.0), rot(2, 50.0))), mul(rot(0, -60.0), mul(rot(1, 15.0), rot(2, -110.0)))]
+MAP6 = ([1, 2, 0], [1.0, -1.0, -1.0])  # x=ay, y=-az, z=-ax
+
+
+def imu_values(tilt_deg, rate_dps, mount):
+    """A board at `mount` on a segment at `tilt_deg` (world: x up, z lateral; the segment is Rz(tilt)),
+    still but for the rotation about the hinge: (ax, ay, az) in g, (gx, gy, gz) in deg/s."""
+    m = mul(rot(2, tilt_deg), mount)
+    return in_board(m, [1.0, 0.0, 0.0]) + in_board(m, [0.0, 0.0, rate_dps])
+
+
+def imu_msg(utime, seq, v, counts=None):
+    m = raw_imu_t()
+    m.utime, m.seq = utime, seq
+    m.ax_g, m.ay_g, m.az_g, m.gx_dps, m.gy_dps, m.gz_dps = v
+    m.has_raw = counts is not None
+    m.raw_counts = counts if counts is not None else [0] * 6
+    return m.encode()
+
+
+def write_log6(path, prefix, seconds, kind="plain", offset_deg=5.0):
+    """kind: plain (g, deg/s, the board's axes), odd (m/s^2, rad/s, axes such that MAP6 and the tilt
+    offset give back the plain values) or counts (raw counts: 1e6 per g, 1e3 per deg/s, offset 100)."""
+    if os.path.exists(path):
+        os.remove(path)
+    log = lcm.EventLog(path, "w", overwrite=True)
+    c, s_ = math.cos(math.radians(offset_deg)), math.sin(math.radians(offset_deg))
+    for k in range(int(seconds * 100)):
+        u = T0 + k * 10_000
+        for b, ((tilt, rate), channel) in enumerate(zip(motion(k / 100.0), ("_RAW6_THIGH", "_RAW6_SHANK"))):
+            p = imu_values(tilt, rate, MOUNT[b])
+            if kind == "odd":
+                v = []
+                for q in (p[0:3], p[3:6]):
+                    mapped = [q[0] * c + q[1] * s_, q[1] * c - q[0] * s_, q[2]]  # turned back by the offset
+                    sensor = [0.0] * 3
+                    for i in range(3):
+                        sensor[MAP6[0][i]] = MAP6[1][i] * mapped[i]
+                    v.append(sensor)
+                data = imu_msg(u, k, [x * 9.80665 for x in v[0]] + [x * math.pi / 180 for x in v[1]])
+            elif kind == "counts":
+                counts = [round(100 + 1e6 * x) for x in p[0:3]] + [round(100 + 1e3 * x) for x in p[3:6]]
+                data = imu_msg(u, k, [0.0] * 6, counts)
+            else:
+                data = imu_msg(u, k, p)
+            log.write_event(u + 100 * b, prefix + channel, data)
     log.close()
 
 
@@ -233,6 +303,52 @@ def main():
           f"input: estimate on the log with the same options agrees ({worst:.2e} deg)")
     plain_bad = bridge(g, work, "nomap", plain, ["--prefix", "I", "--map", "t_s=time"])
     check(plain_bad["rc"] == 2, "input: --map is not a bridge option (exit 2)")
+
+    # input6: the 6-axis forms of the input options on raw_imu_t
+    plain6, odd6, counts6 = (os.path.join(work, n + ".lcmlog") for n in ("plain6", "odd6", "counts6"))
+    write_log6(plain6, "S", 14)  # long enough for the online hinge identification
+    write_log6(odd6, "S", 14, kind="odd")
+    write_log6(counts6, "S", 14, kind="counts")
+    cal = os.path.join(work, "cal6.csv")
+    with open(cal, "w") as f:
+        f.write("cluster,axis,offset,scale\n")
+        for seg in ("thigh", "shank"):
+            for ax in ("ax", "ay", "az"):
+                f.write(f"{seg},{ax},100,1000000\n")
+            for ax in ("gx", "gy", "gz"):
+                f.write(f"{seg},{ax},100,1000\n")
+    six = ["--prefix", "S", "-m", "robust", "--hinge-online"]
+    opts6 = ["--accel-unit", "mps2", "--gyro-unit", "rads", "--thigh-axes", "x=ay,y=-az,z=-ax", "--shank-axes",
+             "x=ay,y=-az,z=-ax", "--thigh-tilt-offset-deg", "5", "--shank-tilt-offset-deg", "5"]
+    a6 = bridge(g, work, "plain6", plain6, six)
+    b6 = bridge(g, work, "odd6", odd6, six + opts6)
+    c6 = bridge(g, work, "counts6", counts6, six + ["--calibration", cal])
+    found = a6["knee"] and a6["knee"][-1].flags & (256 | 256 << 16) == 0  # kUncertain clear: axes found
+    check(a6["rc"] == 0 and "6-axis input" in a6["stderr"] and len(a6["knee"]) == 1400 and found,
+          f"input6: the plain 6-axis log is bridged as 6-axis, the hinge axes found online "
+          f"({len(a6['knee'])} estimates)\n{a6['stderr']}")
+    last = a6["knee"][-300:]
+    moved = max(k.knee_deg for k in last) - min(k.knee_deg for k in last) if last else 0.0
+    worst = max(abs(x.knee_deg - y.knee_deg) for x, y in zip(a6["knee"], b6["knee"])) if b6["knee"] else 1e9
+    check(b6["rc"] == 0 and len(b6["knee"]) == 1400 and worst < 1e-6 and moved > 10,
+          f"input6: m/s^2, rad/s, a 3-axis map and tilt offsets give the plain log's knee ({worst:.2e} deg; "
+          f"the knee moves over {moved:.1f} deg in the last 3 s)\n{b6['stderr']}")
+    worst = max(abs(x.knee_deg - y.knee_deg) for x, y in zip(a6["knee"], c6["knee"])) if c6["knee"] else 1e9
+    check(c6["rc"] == 0 and len(c6["knee"]) == 1400 and worst < 0.01,
+          f"input6: --calibration on the six raw counts gives the plain log's knee to their quantisation "
+          f"({worst:.2e} deg)\n{c6['stderr']}")
+    e6 = subprocess.run([g, "estimate", odd6, "-m", "robust", "--hinge-online", "--sample-rate-hz", "100"] + opts6,
+                        capture_output=True, text=True)
+    rows = e6.stdout.splitlines()[1:]
+    worst = max(abs(float(row.split(",")[1]) - k.knee_deg) for row, k in zip(rows, b6["knee"])) if rows else 1e9
+    check(e6.returncode == 0 and len(rows) == 1400 and worst <= 5e-7,
+          f"input6: estimate on the 6-axis log with the same options agrees ({worst:.2e} deg)\n{e6.stderr}")
+    bad6 = bridge(g, work, "badmap6", plain6, six + ["--thigh-axes", "x=-ay,y=ax,z=-gz"])
+    check(bad6["rc"] == 2 and "6-axis" in bad6["stderr"] and "x=-ay,y=ax,z=-gz" in bad6["stderr"],
+          f"input6: a planar-only axis map on a 6-axis stream is exit 2 naming it\n{bad6['stderr']}")
+    f6 = bridge(g, work, "f6", plain6, ["--prefix", "S", "-m", "F"])
+    check(f6["rc"] == 2 and "--thigh-hinge-axis" in f6["stderr"],
+          f"input6: method F on a 6-axis stream without stated axes is exit 2 naming the options\n{f6['stderr']}")
 
     if FAIL:
         sys.exit(f"FAIL: {len(FAIL)} check(s)")

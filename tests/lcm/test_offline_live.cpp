@@ -370,7 +370,9 @@ TEST_CASE("6-axis: estimate on a recorded raw_imu_t session equals the live brid
       publish(ch.raw6_shank, imu_msg(k, seq, sh));
       published.push_back(k);
     };
-    for (std::int64_t k = 0; k < 400; ++k) {
+    // Long enough for the online hinge identification (200 informative samples, every 4th kept) to find
+    // the axes before the restart and again after it.
+    for (std::int64_t k = 0; k < 1200; ++k) {
       pair(k, 1000 + k);
       if (k == 150) publish(ch.raw6_thigh, {0xde, 0xad, 0xbe, 0xef, 0x01});  // garbage on a raw channel
       if (k == 200) {
@@ -385,9 +387,9 @@ TEST_CASE("6-axis: estimate on a recorded raw_imu_t session equals the live brid
     // The publisher stops for 0.8 s of host time (> the 0.5 s timeout) and restarts its counter.
     const std::int64_t until = wall_utime_us() + 800'000;
     while (wall_utime_us() < until) bridge.step(20);
-    for (std::int64_t k = 480; k < 900; ++k) {
-      pair(k, k - 480);
-      if (k == 600) publish(ch.raw6_thigh, {0x00, 0x01});
+    for (std::int64_t k = 1280; k < 2600; ++k) {
+      pair(k, k - 1280);
+      if (k == 1500) publish(ch.raw6_thigh, {0x00, 0x01});
     }
     drain();
     malformed_live = bridge.counters().malformed;
@@ -431,13 +433,19 @@ TEST_CASE("6-axis: estimate on a recorded raw_imu_t session equals the live brid
                             k.thigh_rate_dps, k.shank_rate_dps, k.thigh_null_dps, k.shank_null_dps};
     for (int c = 0; c < 8; ++c) worst = std::max(worst, std::abs(std::stod(f[static_cast<std::size_t>(c) + 1]) - live[c]));
     CHECK(std::stoll(f[9]) == k.flags);
-    if (k.utime == kT0 + 480 * kPeriod) restart_row = i;
+    if (k.utime == kT0 + 1280 * kPeriod) restart_row = i;
     ++i;
   }
   CHECK(i == knees.size());
   CHECK(worst <= 5e-7);  // every value as `estimate` prints it (6 decimals) from the same double
   std::printf("6-axis offline vs live: %zu estimates, max |offline - live| %.3g\n", i, worst);
-  REQUIRE(restart_row == 400);
+  REQUIRE(restart_row == 1200);
+  // The hinge axes were found online before the restart (kUncertain clears), lost at the REINIT (the knee
+  // starts again as at the first sample) and found again.
+  constexpr std::int64_t uncertain = kUncertain | (kUncertain << kShankShift);
+  CHECK((knees[restart_row - 1].flags & uncertain) == 0);
+  CHECK((knees[restart_row].flags & uncertain) == uncertain);
+  CHECK((knees.back().flags & uncertain) == 0);
   // The restart matters: the knee run straight through (no REINIT) differs from the live bridge's.
   cli::SixAxisStepper straight(SixAxisKneeParams{}, 100.0);
   double differs = 0.0;

@@ -535,18 +535,25 @@ void run_bridge(BridgeOptions o) {
   }
   // --imu auto: the kind of the first raw message of the (first) prefix decides, for every prefix (known
   // here when the rate was measured; else the planar bridges run and hand over at a first RAW6 message).
-  const Imu imu = imu_opt == Imu::kAuto ? probe.kind : imu_opt;
+  Imu imu = imu_opt == Imu::kAuto ? probe.kind : imu_opt;
+  if (imu == Imu::kAuto) {
+    // An axis map valid for 6-axis input only (x=ay,y=-az,z=-ax) says it is 6-axis. (A planar-only map
+    // does not decide: should RAW6 come, the 6-axis bridge refuses the map by name.)
+    const InputMap m(topts);
+    if (!m.map_error(false).empty() && m.map_error(true).empty()) imu = Imu::kSixAxis;
+  }
   const Session session{in, in_url, from_log, channels, stop, t_end, end_of_log, held, topts};
-  auto say_six = [&] {
+  auto say_six = [&](bool by_map) {
     if (!o.quiet && imu_opt == Imu::kAuto)
-      fmt::print(stderr, "gyrogonio bridge: --imu auto: 6-axis input (the first raw message came on {})\n",
-                 held.empty() ? channels.front().raw6_thigh : held.front().channel);
+      fmt::print(stderr, "gyrogonio bridge: --imu auto: 6-axis input ({})\n",
+                 by_map ? std::string("the axis maps are 6-axis ones")
+                        : "the first raw message came on " + (held.empty() ? channels.front().raw6_thigh : held.front().channel));
   };
   if (imu == Imu::kSixAxis) {
-    say_six();
+    say_six(probe.kind != Imu::kSixAxis);
     serve<ImuSample<double>>(o, session);
   } else if (serve<ClusterSample<double>>(o, session, imu == Imu::kAuto)) {
-    say_six();
+    say_six(false);
     serve<ImuSample<double>>(o, session);
   }
 }
