@@ -452,6 +452,118 @@ TEST_CASE("report writes one self-contained HTML file", "[e2e][report]") {
   CHECK_THAT(html, ContainsSubstring("Paired t-tests"));
 }
 
+TEST_CASE("calibrate: a 6-axis board's az, gx and gy; --calibration reads a raw 6-axis trial", "[e2e][calibrate][six-axis]") {
+  TempDir d;
+  const std::string dir = d.path.string();
+  // Raw counts of every axis of both boards: accelerometers from ±1 g pairs (ax, ay, az), gyros from still
+  // recordings (gx, gy, gz) with one gyro scale (--gz-scale).
+  const char* cl[2] = {"thigh", "shank"};
+  const char* acc[3] = {"ax", "ay", "az"};
+  const char* gyr[3] = {"gx", "gy", "gz"};
+  const double aoff[2][3] = {{2048.0, 2010.0, 1985.0}, {1990.0, 2075.0, 2101.0}};
+  const double asc[2][3] = {{600.0, 615.0, 590.0}, {590.0, 605.0, -620.0}};
+  const double goff[2][3] = {{1800.0, 1790.0, 1810.0}, {1850.0, 1835.0, 1862.0}};
+  const double gscale = 1.1;
+  std::vector<std::string> args = {"calibrate", "-o", d / "cal6.csv", "--gz-scale", "1.1"};
+  for (int c = 0; c < 2; ++c) {
+    for (int a = 0; a < 3; ++a) {
+      for (int sgn = 0; sgn < 2; ++sgn) {
+        std::string text = std::string(cl[c]) + "_" + acc[a] + "_g\n";
+        for (int k = 0; k < 256; ++k)
+          text += std::to_string(aoff[c][a] + (sgn == 0 ? 1 : -1) * asc[c][a] + (k % 2 ? 0.5 : -0.5)) + "\n";
+        const std::string f = d / (std::string(cl[c]) + acc[a] + (sgn == 0 ? "plus" : "minus") + ".csv");
+        write_file(f, text);
+        args.push_back(std::string("--") + cl[c] + "-" + acc[a] + (sgn == 0 ? "-plus" : "-minus"));
+        args.push_back(f);
+      }
+      const std::string still = d / (std::string(cl[c]) + gyr[a] + "still.csv");
+      write_file(still, std::string(cl[c]) + "_" + gyr[a] + "_dps\n" + std::to_string(goff[c][a] - 0.25) + "\n" +
+                            std::to_string(goff[c][a] + 0.25) + "\n");
+      args.push_back(std::string("--") + cl[c] + "-" + gyr[a] + "-still");
+      args.push_back(still);
+    }
+  }
+  const Run r = run(args, dir);
+  INFO(r.err);
+  REQUIRE(r.rc == 0);
+  const auto lines = split(read_file(d / "cal6.csv"), '\n');
+  REQUIRE(lines[0] == "cluster,axis,offset,scale");
+  std::map<std::string, std::pair<double, double>> got;
+  for (std::size_t i = 1; i < lines.size(); ++i) {
+    if (lines[i].empty()) continue;
+    const auto f = split(lines[i]);
+    got[f[0] + f[1]] = {std::stod(f[2]), std::stod(f[3])};
+  }
+  CHECK(got.size() == 12);
+  for (int c = 0; c < 2; ++c) {
+    for (int a = 0; a < 3; ++a) {
+      const auto& [ao, as] = got.at(std::string(cl[c]) + acc[a]);
+      CHECK(ao == Approx(aoff[c][a]).epsilon(1e-9));
+      CHECK(as == Approx(asc[c][a]).epsilon(1e-9));
+      const auto& [go, gs] = got.at(std::string(cl[c]) + gyr[a]);
+      CHECK(go == Approx(goff[c][a]).epsilon(1e-9));
+      CHECK(gs == gscale);
+    }
+  }
+  // A simulated 6-axis knee written in those raw counts, estimated with the calibration, matches the
+  // trial in g and deg/s.
+  REQUIRE(run({"simulate", "--imu", "6axis", "--scenario", "walking", "--seed", "4", "--duration-s", "12", "--mounting",
+               "random", "-o", d / "six.csv"}, dir).rc == 0);
+  const Csv six = parse_csv(read_file(d / "six.csv"));
+  std::string raw = "t_s";
+  for (int c = 0; c < 2; ++c) {
+    for (int a = 0; a < 3; ++a) raw += std::string(",") + cl[c] + "_" + acc[a] + "_g";
+    for (int a = 0; a < 3; ++a) raw += std::string(",") + cl[c] + "_" + gyr[a] + "_dps";
+  }
+  raw += "\n";
+  char buf[64];
+  for (std::size_t k = 0; k < six.rows(); ++k) {
+    std::snprintf(buf, sizeof buf, "%.17g", six["t_s"][k]);
+    raw += buf;
+    for (int c = 0; c < 2; ++c) {
+      for (int a = 0; a < 3; ++a) {
+        std::snprintf(buf, sizeof buf, ",%.17g", aoff[c][a] + asc[c][a] * six[std::string(cl[c]) + "_" + acc[a] + "_g"][k]);
+        raw += buf;
+      }
+      for (int a = 0; a < 3; ++a) {
+        std::snprintf(buf, sizeof buf, ",%.17g", goff[c][a] + gscale * six[std::string(cl[c]) + "_" + gyr[a] + "_dps"][k]);
+        raw += buf;
+      }
+    }
+    raw += "\n";
+  }
+  write_file(d / "raw6.csv", raw);
+  REQUIRE(run({"estimate", d / "six.csv", "-m", "robust", "-o", d / "e6.csv"}, dir).rc == 0);
+  const Run rr = run({"estimate", d / "raw6.csv", "-m", "robust", "--calibration", d / "cal6.csv", "-o", d / "r6.csv"}, dir);
+  INFO(rr.err);
+  REQUIRE(rr.rc == 0);
+  const Csv eg = parse_csv(read_file(d / "e6.csv")), er = parse_csv(read_file(d / "r6.csv"));
+  REQUIRE(eg.rows() == six.rows());
+  REQUIRE(er.rows() == eg.rows());
+  double worst = 0;
+  for (std::size_t k = 0; k < eg.rows(); ++k) worst = std::max(worst, std::abs(eg["knee_deg"][k] - er["knee_deg"][k]));
+  CHECK(worst < 1e-4);
+
+  // --format sto on the 6-axis trial: OpenSim's storage format holding the CSV's angles and rates.
+  REQUIRE(run({"estimate", d / "six.csv", "-m", "robust", "-o", d / "e6.sto"}, dir).rc == 0);
+  const std::string sto = read_file(d / "e6.sto");
+  CHECK_THAT(sto, ContainsSubstring("nRows=" + std::to_string(eg.rows()) + "\n"));
+  const auto at = sto.find("endheader\n");
+  REQUIRE(at != std::string::npos);
+  std::string body = sto.substr(at + 10);
+  for (char& ch : body) ch = ch == '\t' ? ',' : ch;
+  const Csv st = parse_csv(body);
+  REQUIRE(st.rows() == eg.rows());
+  double sto_worst = 0;
+  for (std::size_t k = 0; k < eg.rows(); ++k) {
+    sto_worst = std::max(sto_worst, std::abs(st["time"][k] - eg["t_s"][k]));
+    for (const char* c : {"knee_deg", "knee_vel_dps", "thigh_tilt_deg", "shank_tilt_deg", "thigh_rate_dps",
+                          "shank_rate_dps"})
+      sto_worst = std::max(sto_worst, std::abs(st[c][k] - eg[c][k]));
+  }
+  CHECK(sto_worst == 0.0);  // the same doubles, printed with six decimals in both
+}
+
 TEST_CASE("every subcommand has complete --help with the paper's defaults", "[e2e][help]") {
   TempDir d;
   for (const char* sub : {"estimate", "eval", "summarize", "noise", "calibrate", "report"}) {

@@ -1,7 +1,8 @@
 // SPDX-License-Identifier: MIT
 // gyrogonio calibrate: the ±1 g bench calibration of section 3.1 — from static recordings with each
 // accelerometer axis pointing up (+1 g) and down (−1 g), the offset and scale of every axis, written
-// as the calibration file that --calibration accepts.
+// as the calibration file that --calibration accepts. A 6-axis board's extra axes too: az from its own
+// ±1 g pair, the gx and gy offsets from still recordings (rows az, gx, gy, written only when given).
 #include "cli/common.hpp"
 #include "io/calibration.hpp"
 #include "io/csv.hpp"
@@ -15,9 +16,10 @@
 namespace gyrogonio::cli {
 
 struct CalibrateOptions {
-  // [cluster][axis][0 = +1 g, 1 = −1 g]
-  std::string files[2][2][2];
+  // [cluster][accelerometer axis ax, ay, az][0 = +1 g, 1 = −1 g]
+  std::string files[2][3][2];
   std::string gz_still[2];
+  std::string gyro_still[2][2];  ///< [cluster][gx, gy]: 6-axis boards' other gyro axes
   double gz_scale{1.0};
   std::vector<std::string> map;
   std::string output;
@@ -28,7 +30,10 @@ struct CalibrateOptions {
 namespace {
 
 constexpr const char* kCl[2] = {"thigh", "shank"};
-constexpr const char* kAx[3] = {"ax", "ay", "gz"};
+constexpr const char* kAccel[3] = {"ax", "ay", "az"};
+constexpr io::Axis kAccelAxis[3] = {io::Axis::kAx, io::Axis::kAy, io::Axis::kAz};
+constexpr const char* kGyro[3] = {"gx", "gy", "gz"};
+constexpr io::Axis kGyroAxis[3] = {io::Axis::kGx, io::Axis::kGy, io::Axis::kGz};
 
 struct ColumnStats {
   double mean{NAN}, sd{NAN};
@@ -65,8 +70,9 @@ ColumnStats column_stats(const std::string& path, std::string column) {
 
 void run_calibrate(const CalibrateOptions& o) {
   const auto cmap = io::parse_column_map(o.map);
-  auto col = [&](int c, int a) {
-    std::string name = std::string(kCl[c]) + "_" + kAx[a] + (a < 2 ? "_g" : "_dps");
+  // The column of an accelerometer axis ("thigh_az_g") or a gyro axis ("thigh_gx_dps"), after --map.
+  auto col = [&](int c, const char* axis, bool gyro) {
+    std::string name = std::string(kCl[c]) + "_" + axis + (gyro ? "_dps" : "_g");
     for (const auto& [k, v] : cmap) {
       if (k == name) return v;
     }
@@ -75,12 +81,13 @@ void run_calibrate(const CalibrateOptions& o) {
   if (!(o.gz_scale != 0.0 && std::isfinite(o.gz_scale))) throw Error{kUsage, "--gz-scale must be finite and non-zero"};
   apply_guard([&](io::FileGuard& g) {
     for (int c = 0; c < 2; ++c) {
-      for (int a = 0; a < 2; ++a) {
+      for (int a = 0; a < 3; ++a) {
         for (int s = 0; s < 2; ++s) {
-          g.input(o.files[c][a][s], fmt::format("--{}-{}-{}", kCl[c], kAx[a], s == 0 ? "plus" : "minus"));
+          g.input(o.files[c][a][s], fmt::format("--{}-{}-{}", kCl[c], kAccel[a], s == 0 ? "plus" : "minus"));
         }
       }
       g.input(o.gz_still[c], fmt::format("--{}-gz-still", kCl[c]));
+      for (int a = 0; a < 2; ++a) g.input(o.gyro_still[c][a], fmt::format("--{}-{}-still", kCl[c], kGyro[a]));
     }
     g.input(o.config, "--config");
     g.output(o.output, "-o");
@@ -88,40 +95,49 @@ void run_calibrate(const CalibrateOptions& o) {
   io::Calibration cal;
   int calibrated = 0;
   for (int c = 0; c < 2; ++c) {
-    for (int a = 0; a < 2; ++a) {
+    for (int a = 0; a < 3; ++a) {
       const std::string& plus = o.files[c][a][0];
       const std::string& minus = o.files[c][a][1];
       if (plus.empty() != minus.empty()) {
-        throw Error{kUsage, fmt::format("--{0}-{1}-plus and --{0}-{1}-minus must be given together", kCl[c], kAx[a])};
+        throw Error{kUsage, fmt::format("--{0}-{1}-plus and --{0}-{1}-minus must be given together", kCl[c], kAccel[a])};
       }
       if (plus.empty()) continue;
-      const ColumnStats p = column_stats(plus, col(c, a));
-      const ColumnStats m = column_stats(minus, col(c, a));
+      const ColumnStats p = column_stats(plus, col(c, kAccel[a], false));
+      const ColumnStats m = column_stats(minus, col(c, kAccel[a], false));
       AxisCalibration ac;
       try {
         ac = AxisCalibration::from_plus_minus_1g(p.mean, m.mean);
       } catch (const std::invalid_argument& e) {
-        throw io::InputError(plus, 1, 1, fmt::format("{} {}: {}", kCl[c], kAx[a], e.what()));
+        throw io::InputError(plus, 1, 1, fmt::format("{} {}: {}", kCl[c], kAccel[a], e.what()));
       }
       for (const auto* s : {&p, &m}) {
         if (s->sd > o.max_sd_fraction * std::abs(ac.scale)) {
-          warn(fmt::format("{} {}: the {} g recording is not static (SD {:.4g} is {:.1f}% of 1 g)", kCl[c], kAx[a],
+          warn(fmt::format("{} {}: the {} g recording is not static (SD {:.4g} is {:.1f}% of 1 g)", kCl[c], kAccel[a],
                            s == &p ? "+1" : "-1", s->sd, 100 * s->sd / std::abs(ac.scale)));
         }
       }
       if (ac.scale < 0) warn(fmt::format("{} {}: the axis reads less at +1 g than at -1 g (negative scale): "
-                                         "swapped files or an inverted axis?", kCl[c], kAx[a]));
-      cal.at(static_cast<io::Cluster>(c), static_cast<io::Axis>(a)) = ac;
-      fmt::print(stderr, "{} {}: offset {:.6g}, scale {:.6g} per g (from {} and {} samples)\n", kCl[c], kAx[a],
+                                         "swapped files or an inverted axis?", kCl[c], kAccel[a]));
+      cal.at(static_cast<io::Cluster>(c), kAccelAxis[a]) = ac;
+      fmt::print(stderr, "{} {}: offset {:.6g}, scale {:.6g} per g (from {} and {} samples)\n", kCl[c], kAccel[a],
                  ac.offset, ac.scale, p.n, m.n);
       ++calibrated;
     }
     AxisCalibration gz{0.0, o.gz_scale};
     if (!o.gz_still[c].empty()) {
-      gz.offset = column_stats(o.gz_still[c], col(c, 2)).mean;
+      gz.offset = column_stats(o.gz_still[c], col(c, "gz", true)).mean;
       ++calibrated;
     }
     cal.at(static_cast<io::Cluster>(c), io::Axis::kGz) = gz;
+    // A 6-axis board's gx and gy: the offset from a still recording, the gyro scale of --gz-scale.
+    for (int a = 0; a < 2; ++a) {
+      if (o.gyro_still[c][a].empty()) continue;
+      const ColumnStats st = column_stats(o.gyro_still[c][a], col(c, kGyro[a], true));
+      cal.at(static_cast<io::Cluster>(c), kGyroAxis[a]) = AxisCalibration{st.mean, o.gz_scale};
+      fmt::print(stderr, "{} {}: offset {:.6g}, scale {:.6g} per deg/s (from {} samples)\n", kCl[c], kGyro[a], st.mean,
+                 o.gz_scale, st.n);
+      ++calibrated;
+    }
   }
   if (calibrated == 0) {
     throw Error{kUsage, "calibrate: give at least one pair of recordings, e.g. --thigh-ax-plus F1 --thigh-ax-minus F2"};
@@ -134,19 +150,28 @@ void setup_calibrate(CLI::App& app) {
   auto* sub = app.add_subcommand(
       "calibrate", "Offset and scale of each accelerometer axis from static +1 g / -1 g recordings (calibration file)");
   for (int c = 0; c < 2; ++c) {
-    for (int a = 0; a < 2; ++a) {
+    for (int a = 0; a < 3; ++a) {
       for (int s = 0; s < 2; ++s) {
-        sub->add_option(fmt::format("--{}-{}-{}", kCl[c], kAx[a], s == 0 ? "plus" : "minus"), o->files[c][a][s],
-                        fmt::format("Static recording (CSV) with the {} {} axis pointing {} ({} g): column {}_{}_g",
-                                    kCl[c], kAx[a], s == 0 ? "up" : "down", s == 0 ? "+1" : "-1", kCl[c], kAx[a]))
+        sub->add_option(fmt::format("--{}-{}-{}", kCl[c], kAccel[a], s == 0 ? "plus" : "minus"), o->files[c][a][s],
+                        fmt::format("Static recording (CSV) with the {} {} axis pointing {} ({} g): column {}_{}_g{}",
+                                    kCl[c], kAccel[a], s == 0 ? "up" : "down", s == 0 ? "+1" : "-1", kCl[c], kAccel[a],
+                                    a == 2 ? " (6-axis boards)" : ""))
             ->check(CLI::ExistingFile)->group("Recordings");
       }
     }
     sub->add_option(fmt::format("--{}-gz-still", kCl[c]), o->gz_still[c],
                     fmt::format("Optional still recording: its mean {}_gz_dps becomes the gyro offset", kCl[c]))
         ->check(CLI::ExistingFile)->group("Recordings");
+    for (int a = 0; a < 2; ++a) {
+      sub->add_option(fmt::format("--{}-{}-still", kCl[c], kGyro[a]), o->gyro_still[c][a],
+                      fmt::format("6-axis boards: a still recording whose mean {}_{}_dps becomes that gyro axis's "
+                                  "offset (scale: --gz-scale)", kCl[c], kGyro[a]))
+          ->check(CLI::ExistingFile)->group("Recordings");
+    }
   }
-  sub->add_option("--gz-scale", o->gz_scale, "Gyro raw units per deg/s (paper: 1.1 mV per deg/s); 1 when already in deg/s")
+  sub->add_option("--gz-scale", o->gz_scale,
+                  "Gyro raw units per deg/s (paper: 1.1 mV per deg/s), also for gx and gy when given; 1 when "
+                  "already in deg/s")
       ->capture_default_str();
   sub->add_option("--map", o->map, "Read a column from another header name: NAME=COLUMN, repeatable")->type_name("NAME=COLUMN");
   sub->add_option("--max-sd-fraction", o->max_sd_fraction, "Warn when a recording's SD exceeds this fraction of 1 g")
