@@ -76,8 +76,23 @@ def _option_values(kw: Mapping[str, Any]) -> dict[str, Any]:
     return out
 
 
-#: The extra columns of a 6-axis knee trial (docs/conventions.md); estimate() refuses such trials.
+#: The extra columns of a 6-axis knee trial (docs/conventions.md): data with all six is a 6-axis trial.
 SIX_AXIS_COLUMNS = ("thigh_az_g", "thigh_gx_dps", "thigh_gy_dps", "shank_az_g", "shank_gx_dps", "shank_gy_dps")
+
+_AXIS_OPTIONS = ("thigh_hinge_axis", "shank_hinge_axis")
+
+
+def _axis_option(name: str, v: Any) -> Any:
+    """A hinge axis given as three numbers becomes the command line's "X,Y,Z"."""
+    if isinstance(v, str):
+        return v
+    try:
+        xyz = [float(x) for x in v]
+    except TypeError:
+        raise ValueError(f"option {name}: expected \"X,Y,Z\" or three numbers") from None
+    if len(xyz) != 3:
+        raise ValueError(f"option {name}: expected three numbers, got {len(xyz)}")
+    return ",".join(repr(x) for x in xyz)
 
 
 def estimate(data: Mapping[str, Any], method: str = "F", **options: Any) -> dict[str, _np.ndarray]:
@@ -91,21 +106,40 @@ def estimate(data: Mapping[str, Any], method: str = "F", **options: Any) -> dict
         still_sigma_deg=0.1, robust_tau_motion_s=1.0, thigh_previous_null_dps=0.4, convention="included".
         The sample rate is 1 / the median step of the first 256 samples unless sample_rate_hz is given.
 
-    Returns a dict of numpy arrays with the keys of OUTPUT_COLUMNS (flags as uint32) and
-    "sample_rate_hz" (the rate used). The values equal those ``gyrogonio estimate`` prints, before
-    printing (it rounds to six decimals).
+    A 6-axis trial (data with all of SIX_AXIS_COLUMNS as well: each board's six axes, in its own axes at
+    any mounting, docs/six-axis.md) is estimated as ``gyrogonio estimate`` estimates a 6-axis file, by the
+    same code: "robust" the 6-axis knee, the other methods on each board's projection onto its hinge
+    plane; the hinge axes stated (thigh_hinge_axis, shank_hinge_axis: "X,Y,Z" or three numbers) or
+    identified over the trial (hinge_online=True: online, as the live bridge does); tau_acc_s,
+    bias_motion_tau_s, output_lead_s, align_window_s as on the command line. The sample rate is then
+    1 / the median step of the whole trial, as the CLI takes it for a 6-axis file.
 
-    Raises ValueError with the library's message for a bad parameter, an unknown option or method, or a
-    missing column.
+    Returns a dict of numpy arrays with the keys of OUTPUT_COLUMNS (flags as uint32) and
+    "sample_rate_hz" (the rate used); for a 6-axis trial also "note", the line ``gyrogonio estimate``
+    prints on stderr (the path taken and the hinge axes). The values equal those ``gyrogonio
+    estimate`` prints, before printing (it rounds to six decimals).
+
+    Raises ValueError with the library's message for a bad parameter, an unknown option or method, a
+    missing column, or some but not all of the 6-axis columns.
     """
+    opts = dict(options)
+    for k in _AXIS_OPTIONS:
+        if k in opts:
+            opts[k] = _axis_option(k, opts[k])
     six = [c for c in SIX_AXIS_COLUMNS if c in data]
     if six:
-        # The planar columns of a 6-axis trial alone would give the planar estimate without a word.
-        raise ValueError(
-            "a 6-axis trial (" + ", ".join(six) + "): estimate() reads planar trials only; run "
-            "`gyrogonio estimate FILE` (docs/six-axis.md), or evaluate() with the file's path")
+        missing = [c for c in SIX_AXIS_COLUMNS if c not in data]
+        if missing:
+            # The planar columns alone would give the planar estimate without a word.
+            raise ValueError("a 6-axis trial needs all six of " + ", ".join(SIX_AXIS_COLUMNS) + "; missing: " +
+                             ", ".join(missing) + " (has " + ", ".join(six) + ")")
+        names = ("t_s",) + tuple(c for seg in ("thigh", "shank") for c in
+                                  (f"{seg}_ax_g", f"{seg}_ay_g", f"{seg}_az_g", f"{seg}_gx_dps", f"{seg}_gy_dps",
+                                   f"{seg}_gz_dps"))
+        cols = {c: _column(data, c) for c in names}
+        return dict(_gyrogonio.estimate_six_axis(method, _option_values(opts), cols))
     cols = [_column(data, c) for c in INPUT_COLUMNS]
-    return _gyrogonio.estimate(method, _option_values(options), *cols)
+    return _gyrogonio.estimate(method, _option_values(opts), *cols)
 
 
 class KneeEstimator:

@@ -1,6 +1,6 @@
 # SPDX-License-Identifier: MIT
 # Type stubs of the gyrogonio package (the docstrings are in __init__.py).
-from typing import Any, Iterable, Mapping
+from typing import Any, Iterable, Mapping, Sequence
 
 import numpy as np
 import numpy.typing as npt
@@ -12,7 +12,7 @@ SIX_AXIS_COLUMNS: tuple[str, ...]
 
 def methods() -> list[tuple[str, str, str]]: ...
 def options() -> dict[str, str]: ...
-def estimate(data: Mapping[str, Any], method: str = "F", **options: float | int | bool | str) -> dict[str, npt.NDArray[Any]]: ...
+def estimate(data: Mapping[str, Any], method: str = "F", **options: float | int | bool | str | Sequence[float]) -> dict[str, Any]: ...
 def evaluate(trials: Iterable[Any], methods: Iterable[str] = ..., cutoffs: Iterable[Any] = ..., alpha: float = 0.01,
              ref_cutoff_hz: float = 2.5, ref_order: int = 2, velocity_diff: str = "backward", p_adjust: str = "none",
              **options: float | int | bool | str) -> dict[str, Any]: ...

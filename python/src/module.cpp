@@ -7,6 +7,7 @@
 #include <gyrogonio/methods.hpp>
 
 #include "cli/results.hpp"
+#include "cli/six_axis.hpp"
 #include "cli/tables.hpp"
 #include "io/state_json.hpp"
 #include "io/trial.hpp"
@@ -51,6 +52,8 @@ struct Config {
   bool thigh_null_given{false}, shank_null_given{false};  // methods A/D: given here, not from a sidecar
   double thigh_null_dps{std::numeric_limits<double>::quiet_NaN()};  // robust: prior null (NaN: none)
   double shank_null_dps{std::numeric_limits<double>::quiet_NaN()};
+  cli::SixAxisOptions six{};   // 6-axis trials (estimate() only): hinge axes and inclination constants
+  std::string six_given;       // the first 6-axis option given ("" none), refused by KneeEstimator
 };
 
 double as_double(const std::string& name, const Value& v) {
@@ -201,6 +204,50 @@ const std::vector<OptionInfo>& option_table() {
        "robust: knee flexion of that pose, deg"},
       {"robust_align_shank_tilt_deg", dbl([](Config& c) -> double& { return c.robust.align_shank_tilt_deg; }),
        "robust: shank tilt of that pose, deg"},
+      // 6-axis trials (estimate() on data with the six axes per board; docs/six-axis.md)
+      {"thigh_hinge_axis",
+       [](Config& c, const std::string& n, const Value& v) {
+         c.six.thigh_hinge_axis = as_string(n, v);
+         if (c.six_given.empty()) c.six_given = n;
+       },
+       "6-axis trials: the knee's hinge axis in the thigh board's axes, \"X,Y,Z\" or 3 numbers (with shank_hinge_axis; "
+       "default: identified)"},
+      {"shank_hinge_axis",
+       [](Config& c, const std::string& n, const Value& v) {
+         c.six.shank_hinge_axis = as_string(n, v);
+         if (c.six_given.empty()) c.six_given = n;
+       },
+       "6-axis trials: as thigh_hinge_axis, in the shank board's axes"},
+      {"hinge_online",
+       [](Config& c, const std::string& n, const Value& v) {
+         c.six.hinge_online = as_bool(n, v);
+         if (c.six_given.empty()) c.six_given = n;
+       },
+       "6-axis trials, method robust: identify the hinge axes online (as the live bridge does)"},
+      {"tau_acc_s",
+       [](Config& c, const std::string& n, const Value& v) {
+         c.six.incl.tau_acc_s = as_double(n, v);
+         if (c.six_given.empty()) c.six_given = n;
+       },
+       "6-axis trials: inertial-frame accelerometer low-pass time constant, s"},
+      {"bias_motion_tau_s",
+       [](Config& c, const std::string& n, const Value& v) {
+         c.six.incl.bias_motion_tau_s = as_double(n, v);
+         if (c.six_given.empty()) c.six_given = n;
+       },
+       "6-axis trials: gyro bias from the correction in motion; 0 = off, s"},
+      {"output_lead_s",
+       [](Config& c, const std::string& n, const Value& v) {
+         c.six.incl.output_lead_s = as_double(n, v);
+         if (c.six_given.empty()) c.six_given = n;
+       },
+       "6-axis trials: carry each segment's inclination this far ahead (the sensor's delay), s"},
+      {"align_window_s",
+       [](Config& c, const std::string& n, const Value& v) {
+         c.six.align_window_s = as_double(n, v);
+         if (c.six_given.empty()) c.six_given = n;
+       },
+       "6-axis trials with robust_align: the static pose at the start lasts this long, s"},
   };
   return t;
 }
@@ -347,6 +394,10 @@ class PyKneeEstimator {
 
  private:
   static AnyKneeEstimator<double> make_checked(const Config& c, double rate) {
+    if (!c.six_given.empty()) {
+      throw std::invalid_argument(c.six_given + " is for 6-axis trials, in estimate(); KneeEstimator runs the planar "
+                                  "estimators");
+    }
     if (!(rate > 0.0 && rate <= 1e6)) {
       throw std::invalid_argument("sample_rate_hz = " + std::to_string(rate) + " is out of range: 0 < sample_rate_hz <= 1e6");
     }
@@ -370,6 +421,7 @@ cli::MethodOptions method_options(const Config& c) {
   o.sample_rate_hz = c.sample_rate_hz;
   o.robust = c.robust;
   o.robust_chain = c.robust.chain == ChainModel::kNone ? "none" : c.robust.chain == ChainModel::kAnkleFixed ? "ankle" : "hip";
+  o.six = c.six;
   return o;
 }
 
@@ -411,6 +463,65 @@ io::Trial make_trial(const nb::handle& item) {
   t.true_thigh_tilt_deg = column(d, "true_thigh_tilt_deg", false, n);
   t.true_shank_tilt_deg = column(d, "true_shank_tilt_deg", false, n);
   return t;
+}
+
+/// `gyrogonio estimate` on a 6-axis trial (the columns of a 6-axis CSV as converted by its reader: the planar
+/// columns are each board's ax, ay, gz): the CLI's own code (cli::six_axis_estimate_rows), so the numbers are
+/// those it prints before printing. Returns the columns, "sample_rate_hz" and "note" (its stderr line).
+nb::dict estimate_six_axis(const std::string& method, const Options& options, const nb::dict& d) {
+  const Config c = make_config(method, options);
+  io::Trial t;
+  t.path = "<data>";
+  t.t_s = column(d, "t_s", true, static_cast<std::size_t>(-1));
+  const std::size_t n = t.t_s.size();
+  const char* names[2][6] = {{"thigh_ax_g", "thigh_ay_g", "thigh_az_g", "thigh_gx_dps", "thigh_gy_dps", "thigh_gz_dps"},
+                             {"shank_ax_g", "shank_ay_g", "shank_az_g", "shank_gx_dps", "shank_gy_dps", "shank_gz_dps"}};
+  for (int b = 0; b < 2; ++b) {
+    std::vector<double> v[6];
+    for (int k = 0; k < 6; ++k) v[k] = column(d, names[b][k], true, n);
+    auto& six = b == 0 ? t.thigh6 : t.shank6;
+    auto& flat = b == 0 ? t.thigh : t.shank;
+    for (std::size_t i = 0; i < n; ++i) {
+      six.push_back({v[0][i], v[1][i], v[2][i], v[3][i], v[4][i], v[5][i]});
+      flat.push_back({v[0][i], v[1][i], v[5][i]});
+    }
+  }
+  cli::MethodOptions mo = method_options(c);
+  cli::SixAxisEstimate e;
+  e.method = c.method;
+  e.params = &mo;
+  e.accel_cutoff_hz = c.acc.cutoff_hz;
+  e.accel_order = c.acc.order;
+  std::string note;
+  double rate = 0.0;
+  std::vector<KneeOutput<double>> rows;
+  {
+    nb::gil_scoped_release release;
+    rows = cli::six_axis_estimate_rows(t, e, note, &rate);
+  }
+  std::vector<std::vector<double>> out(8, std::vector<double>(rows.size()));
+  std::vector<std::uint32_t> flags(rows.size());
+  for (std::size_t k = 0; k < rows.size(); ++k) {
+    const KneeOutput<double>& o = rows[k];
+    out[0][k] = c.included ? 180.0 - o.knee_deg : o.knee_deg;
+    out[1][k] = c.included ? -o.knee_vel_dps : o.knee_vel_dps;
+    out[2][k] = o.thigh.tilt_deg;
+    out[3][k] = o.shank.tilt_deg;
+    out[4][k] = o.thigh.rate_dps;
+    out[5][k] = o.shank.rate_dps;
+    out[6][k] = o.thigh.null_dps;
+    out[7][k] = o.shank.null_dps;
+    flags[k] = o.flags;
+  }
+  nb::dict r;
+  std::vector<double> ts(rows.size());
+  for (std::size_t k = 0; k < rows.size(); ++k) ts[k] = rows[k].t_s;
+  r["t_s"] = owned<double, OutArray>(std::move(ts));
+  for (std::size_t i = 0; i < 8; ++i) r[kColumns[i]] = owned<double, OutArray>(std::move(out[i]));
+  r["flags"] = owned<std::uint32_t, FlagArray>(std::move(flags));
+  r["sample_rate_hz"] = rate;
+  r["note"] = note;
+  return r;
 }
 
 /// `gyrogonio eval` on the trials: (the JSON of --format json, the text tables).
@@ -487,6 +598,12 @@ NB_MODULE(_gyrogonio, m) {
       },
       nb::arg("method"), nb::arg("options"), nb::arg("t_s"), nb::arg("thigh_ax_g"), nb::arg("thigh_ay_g"),
       nb::arg("thigh_gz_dps"), nb::arg("shank_ax_g"), nb::arg("shank_ay_g"), nb::arg("shank_gz_dps"));
+  m.def(
+      "estimate_six_axis",
+      [](const std::string& method, const Options& options, const nb::dict& columns) {
+        return translate_cli_errors([&] { return estimate_six_axis(method, options, columns); });
+      },
+      nb::arg("method"), nb::arg("options"), nb::arg("columns"));
   m.def("options", [] {
     std::vector<std::pair<std::string, std::string>> v;
     for (const auto& o : option_table()) v.emplace_back(o.name, o.help);

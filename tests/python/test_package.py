@@ -205,8 +205,7 @@ def test_option_names_are_the_cli_long_options():
     # What the command line has beyond them is about files, columns and units, not the estimator.
     input_only = {"help", "output", "method", "map", "accel_unit", "gyro_unit", "thigh_axes", "shank_axes",
                   "thigh_tilt_offset_deg", "shank_tilt_offset_deg", "calibration", "config",
-                  # 6-axis knee files only (docs/six-axis.md), which estimate() refuses
-                  "hinge_online", "tau_acc_s", "bias_motion_tau_s", "output_lead_s", "align_window_s"}
+                  }
     missing = {o for o in cli - py if o not in input_only and not o.startswith(("delimiter", "units", "time",
                                                                                  "repeated", "state", "format",
                                                                                  "jobs", "thigh_hinge",
@@ -301,8 +300,10 @@ def test_evaluate_equals_cli():
 
 
 def test_six_axis_trials():
-    # A 6-axis knee trial: evaluate() reads it as `gyrogonio eval` does; estimate() refuses it instead of
-    # reading its planar columns alone.
+    # A 6-axis knee trial: evaluate() reads it as `gyrogonio eval` does; estimate() returns what
+    # `gyrogonio estimate` prints for the same file and options (robust: the 6-axis knee with the hinge
+    # axes identified over the trial, online, or stated; F and acc on the hinge-plane projections).
+    import pandas as pd
     with tempfile.TemporaryDirectory() as d:
         path = str(Path(d) / "walk6.csv")
         subprocess.run([BIN, "simulate", "--imu", "6axis", "--scenario", "walking", "--seed", "2", "--duration-s",
@@ -311,14 +312,45 @@ def test_six_axis_trials():
                             "--format", "json"], capture_output=True, text=True, check=True)
         got = gyrogonio.evaluate([path], methods=["F", "robust"], cutoffs=["none"], robust_align=True)
         assert got["json"] == __import__("json").loads(r.stdout)
-        import pandas as pd
-        trial = pd.read_csv(path)
+        trial = read_trial(path)  # Python's float(), correctly rounded as the CLI's reader
+        axes = {seg: [float(trial[f"true_{seg}_hinge_{c}"][0]) for c in "xyz"] for seg in ("thigh", "shank")}
+        stated = ["--thigh-hinge-axis", ",".join(repr(x) for x in axes["thigh"]),
+                  "--shank-hinge-axis", ",".join(repr(x) for x in axes["shank"])]
+        cases = [
+            ("robust", [], {}),
+            ("robust", ["--hinge-online"], {"hinge_online": True}),
+            ("robust", ["--robust-align", "--tau-acc-s", "2.5"], {"robust_align": True, "tau_acc_s": 2.5}),
+            ("robust", stated, {"thigh_hinge_axis": axes["thigh"], "shank_hinge_axis": axes["shank"]}),
+            ("F", [], {}),
+            ("F", ["--robust-align", "--convention", "included"], {"robust_align": True, "convention": "included"}),
+            ("B", stated, {"thigh_hinge_axis": ",".join(repr(x) for x in axes["thigh"]),
+                           "shank_hinge_axis": ",".join(repr(x) for x in axes["shank"])}),
+            ("acc", ["--sample-rate-hz", "100"], {"sample_rate_hz": 100.0}),
+        ]
+        for method, args, kw in cases:
+            want = cli_estimate(path, method, *args)
+            got = gyrogonio.estimate(trial, method=method, **kw)
+            assert len(want) == len(got["t_s"]) == len(trial["t_s"]), (method, args)
+            assert "6-axis input" in got["note"], got["note"]
+            for k, row in enumerate(want):
+                assert float(row[0]) == got["t_s"][k], (method, args, k)
+                for j, c in enumerate(COLS[1:-1], start=1):
+                    assert fixed6(got[c][k]) == row[j], (method, args, k, c, got[c][k], row[j])
+                assert int(row[-1]) == int(got["flags"][k]), (method, args, k)
+        # Some but not all of the six axes: an error naming the missing ones, not the planar estimate.
         try:
-            gyrogonio.estimate(trial, method="robust")
+            gyrogonio.estimate(pd.DataFrame(trial).drop(columns=["shank_gy_dps"]), method="robust")
         except ValueError as e:
-            assert "6-axis" in str(e) and "thigh_az_g" in str(e)
+            assert "shank_gy_dps" in str(e) and "missing" in str(e), str(e)
         else:
-            raise AssertionError("estimate() read a 6-axis trial")
+            raise AssertionError("estimate() read a trial with five of the six extra axes")
+        # The 6-axis options are for 6-axis trials: KneeEstimator (planar) refuses them.
+        try:
+            gyrogonio.KneeEstimator("robust", 100.0, hinge_online=True)
+        except ValueError as e:
+            assert "hinge_online" in str(e), str(e)
+        else:
+            raise AssertionError("KneeEstimator took a 6-axis option")
 
 
 for name, fn in list(globals().items()):
