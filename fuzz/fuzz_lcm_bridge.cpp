@@ -4,8 +4,11 @@
 // right fingerprint and a fuzzed body, messages of the wrong type (wrong fingerprint), well-formed
 // messages with fuzzed fields (utime, seq and values, including NaN and Inf), and status polls.
 // Checked: nothing crashes; every message of the wrong type counts as malformed; the received
-// counters equal the messages that decode; the status the bridge publishes decodes.
+// counters equal the messages that decode; the status the bridge publishes decodes. Either kind of
+// bridge, chosen by the first byte: planar (raw_cluster_t, raw_pair_t) or 6-axis (raw_imu_t,
+// raw_imu_pair_t, the 6-axis knee of cli/six_axis_stepper.hpp).
 #include "bridge/lcm_bridge.hpp"
+#include "cli/six_axis_stepper.hpp"
 
 #include <gyrogonio/methods.hpp>
 
@@ -14,6 +17,7 @@
 #include <cstdint>
 #include <cstdlib>
 #include <limits>
+#include <type_traits>
 #include <vector>
 
 using namespace gyrogonio;
@@ -53,12 +57,28 @@ struct StatusCatcher {
   }
 };
 
-}  // namespace
+/// The fields of a raw message: planar (ax, ay, gz) or 6-axis (all six), per cluster of a pair.
+void fill(FuzzedDataProvider& in, raw_cluster_t& c) { c.ax_g = value(in); c.ay_g = value(in); c.gz_dps = value(in); }
+void fill(FuzzedDataProvider& in, raw_imu_t& c) {
+  c.ax_g = value(in); c.ay_g = value(in); c.az_g = value(in);
+  c.gx_dps = value(in); c.gy_dps = value(in); c.gz_dps = value(in);
+}
+void fill(FuzzedDataProvider& in, raw_pair_t& p) {
+  p.thigh_ax_g = value(in); p.thigh_ay_g = value(in); p.thigh_gz_dps = value(in);
+  p.shank_ax_g = value(in); p.shank_ay_g = value(in); p.shank_gz_dps = value(in);
+}
+void fill(FuzzedDataProvider& in, raw_imu_pair_t& p) {
+  p.thigh_ax_g = value(in); p.thigh_ay_g = value(in); p.thigh_az_g = value(in);
+  p.thigh_gx_dps = value(in); p.thigh_gy_dps = value(in); p.thigh_gz_dps = value(in);
+  p.shank_ax_g = value(in); p.shank_ay_g = value(in); p.shank_az_g = value(in);
+  p.shank_gx_dps = value(in); p.shank_gy_dps = value(in); p.shank_gz_dps = value(in);
+}
 
-extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
-  FuzzedDataProvider in(data, size);
-  lcm_t* lcm = lcm_create("memq://");
-  if (lcm == nullptr) std::abort();
+template <bool kSix>
+void run(FuzzedDataProvider& in, lcm_t* lcm) {
+  using ClusterMsg = std::conditional_t<kSix, raw_imu_t, raw_cluster_t>;
+  using PairMsg = std::conditional_t<kSix, raw_imu_pair_t, raw_pair_t>;
+  using OtherCluster = std::conditional_t<kSix, raw_cluster_t, raw_imu_t>;  // the other kind's type
   {
     static const char* kMethods[] = {"A", "C", "F", "acc"};
     const Method m = parse_method(kMethods[in.ConsumeIntegralInRange<int>(0, 3)]);
@@ -67,8 +87,20 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     bp.timeout_s = in.ConsumeBool() ? 0.5 : 1e-6;
     bp.status_period_s = in.ConsumeBool() ? 1.0 : 1e-6;
     const Channels ch = Channels::from_prefix("GYROGONIO");
-    LcmBridge<AnyKneeEstimator<double>> bridge(lcm, lcm, ch, "F", AnyKneeEstimator<double>(m, KneeParams{}, bp.rate_hz),
-                                               bp, ClockMode::kLog);
+    auto make = [&] {
+      if constexpr (kSix) {
+        // The 6-axis knee (hinge axes found online), or a planar method on the projections.
+        if (in.ConsumeBool()) return cli::SixAxisStepper(SixAxisKneeParams{}, bp.rate_hz);
+        return cli::SixAxisStepper(AnyKneeEstimator<double>(m, KneeParams{}, bp.rate_hz), {0.1, 0.2, 1.0}, {0.0, -0.3, 1.0});
+      } else {
+        return AnyKneeEstimator<double>(m, KneeParams{}, bp.rate_hz);
+      }
+    };
+    using Sample = std::conditional_t<kSix, ImuSample<double>, ClusterSample<double>>;
+    LcmBridge<decltype(make()), Sample> bridge(lcm, lcm, ch, "F", make(), bp, ClockMode::kLog);
+    const std::string& raw_thigh = kSix ? ch.raw6_thigh : ch.raw_thigh;
+    const std::string& raw_shank = kSix ? ch.raw6_shank : ch.raw_shank;
+    const std::string& raw_pair = kSix ? ch.raw6_pair : ch.raw_pair;
     StatusCatcher catcher;
     lcm_subscription_t* st = lcm_subscribe(lcm, ch.status.c_str(), &StatusCatcher::on, &catcher);
     std::int64_t wrong_type = 0, thigh_ok = 0, shank_ok = 0;
@@ -82,39 +114,38 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
       if (mode == 0) {  // arbitrary bytes
         msg = in.ConsumeBytes<std::uint8_t>(in.ConsumeIntegralInRange<std::size_t>(0, 200));
       } else if (mode == 1) {  // the right fingerprint, a fuzzed body
-        msg = chan == 2 ? encode(raw_pair_t{}) : encode(raw_cluster_t{});
+        msg = chan == 2 ? encode(PairMsg{}) : encode(ClusterMsg{});
         const auto body = in.ConsumeBytes<std::uint8_t>(in.ConsumeIntegralInRange<std::size_t>(0, 120));
         msg.resize(8);
         msg.insert(msg.end(), body.begin(), body.end());
       } else if (mode == 2) {  // well-formed, fuzzed fields
         if (chan == 2) {
-          raw_pair_t p{};
+          PairMsg p{};
           p.utime = in.ConsumeIntegral<std::int64_t>();
           p.seq = in.ConsumeIntegral<std::int64_t>();
-          p.thigh_ax_g = value(in); p.thigh_ay_g = value(in); p.thigh_gz_dps = value(in);
-          p.shank_ax_g = value(in); p.shank_ay_g = value(in); p.shank_gz_dps = value(in);
+          fill(in, p);
           p.has_raw = in.ConsumeBool();
           msg = encode(p);
         } else {
-          raw_cluster_t c{};
+          ClusterMsg c{};
           c.utime = in.ConsumeBool() ? in.ConsumeIntegral<std::int64_t>()
                                      : in.ConsumeIntegralInRange<std::int64_t>(0, 100'000'000);
           c.seq = in.ConsumeBool() ? in.ConsumeIntegral<std::int64_t>() : in.ConsumeIntegralInRange<std::int64_t>(0, 10'000);
-          c.ax_g = value(in); c.ay_g = value(in); c.gz_dps = value(in);
+          fill(in, c);
           msg = encode(c);
         }
-      } else {  // the other raw type, or an output type, on a raw channel: wrong fingerprint
-        if (chan == 2) msg = encode(raw_cluster_t{});
-        else if (in.ConsumeBool()) msg = encode(raw_pair_t{});
+      } else {  // the other raw types, or an output type, on a raw channel: wrong fingerprint
+        if (chan == 2) msg = encode(ClusterMsg{});
+        else if (in.ConsumeBool()) msg = in.ConsumeBool() ? encode(PairMsg{}) : encode(OtherCluster{});
         else msg = encode(knee_t{});
         is_wrong_type = chan != 3;
       }
-      const std::string& name = chan == 0 ? ch.raw_thigh : chan == 1 ? ch.raw_shank : chan == 2 ? ch.raw_pair : ch.knee;
+      const std::string& name = chan == 0 ? raw_thigh : chan == 1 ? raw_shank : chan == 2 ? raw_pair : ch.knee;
       if (chan == 0 || chan == 1) {
-        if (decodes<raw_cluster_t>(msg)) ++(chan == 0 ? thigh_ok : shank_ok);
+        if (decodes<ClusterMsg>(msg)) ++(chan == 0 ? thigh_ok : shank_ok);
         else if (!is_wrong_type && mode != 2) is_wrong_type = true;  // undecodable: counted as malformed too
       } else if (chan == 2) {
-        if (decodes<raw_pair_t>(msg)) { ++thigh_ok; ++shank_ok; }
+        if (decodes<PairMsg>(msg)) { ++thigh_ok; ++shank_ok; }
         else is_wrong_type = true;
       }
       wrong_type += is_wrong_type;
@@ -131,6 +162,19 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
       std::abort();
     if (catcher.statuses < 1) std::abort();
     lcm_unsubscribe(lcm, st);
+  }
+}
+
+}  // namespace
+
+extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
+  FuzzedDataProvider in(data, size);
+  lcm_t* lcm = lcm_create("memq://");
+  if (lcm == nullptr) std::abort();
+  if (in.ConsumeBool()) {
+    run<true>(in, lcm);
+  } else {
+    run<false>(in, lcm);
   }
   lcm_destroy(lcm);
   return 0;
