@@ -44,7 +44,10 @@ std::string cal_file() {
 }
 
 const char* kRecordings[] = {"--thigh-ax-plus", "--thigh-ax-minus", "--thigh-ay-plus", "--thigh-ay-minus", "--thigh-gz-still",
-                             "--shank-ax-plus", "--shank-ax-minus", "--shank-ay-plus", "--shank-ay-minus", "--shank-gz-still"};
+                             "--shank-ax-plus", "--shank-ax-minus", "--shank-ay-plus", "--shank-ay-minus", "--shank-gz-still",
+                             // a 6-axis board's extra axes
+                             "--thigh-az-plus", "--thigh-az-minus", "--thigh-gx-still", "--thigh-gy-still",
+                             "--shank-az-plus", "--shank-az-minus", "--shank-gx-still", "--shank-gy-still"};
 
 std::map<std::string, Sub> table() {
   std::map<std::string, Sub> t;
@@ -234,7 +237,7 @@ TEST_CASE("class 3: every subcommand refuses every output that is one of its inp
       }
     }
   }
-  CHECK(refused == 225);  // docs/reliability.md quotes this count
+  CHECK(refused == 249);  // docs/reliability.md quotes this count
 
   // estimate TRIALS... -o DIR: an output in DIR that is an input (by its path, a symbolic link or a
   // hard link), DIR an input directory, two trials with one output name: refused, nothing written.
