@@ -12,8 +12,6 @@
 //
 // Williamson & Andrews, Med. Biol. Eng. Comput. 2001, 39, 1–9, §3 gives the protocol mirrored by
 // the scenario sets (single-segment sweep, multi-segment model, sit–stand–sit, FES standing).
-#include <gyrogonio/sample.hpp>
-
 #include <array>
 #include <cstdint>
 #include <functional>
@@ -25,7 +23,9 @@
 
 namespace gyrogonio::sim {
 
-inline constexpr double kGravity_mps2 = kStandardGravity_mps2;  ///< the library's standard gravity; accelerations are in g
+/// Standard gravity; accelerations are in g. Its own constant: the simulator shares no code with the
+/// library it is the independent truth for (not even this one).
+inline constexpr double kGravity_mps2 = 9.80665;
 
 // --- random numbers ------------------------------------------------------------------------
 
