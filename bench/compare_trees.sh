@@ -5,7 +5,8 @@
 #   bench/compare_trees.sh OLD_REV [NEW_INCLUDE_DIR]     e.g. bench/compare_trees.sh d892163
 # Builds bench/instr_count.cpp against `git archive OLD_REV include` and against include/ (or the
 # given folder), runs each method over 50 000 and 100 000 samples and prints the difference per sample
-# (so the set-up is not counted) and the ratio new / old.
+# (so the set-up is not counted; batchF: per trial-sample of its 4 trials) and the ratio new / old.
+# Built as the CLI is (-O3, no -march): in a tree with batch.hpp's AVX2 dispatch, batchF runs it here.
 set -euo pipefail
 here=$(cd "$(dirname "$0")/.." && pwd)
 old_rev=$1
@@ -23,5 +24,6 @@ printf "%-8s %14s %14s %8s\n" method old_ir/sample new_ir/sample ratio
 for m in A B C D E F acc robust batchF; do
   o1=$(ir "$work/ic_old" $m 50000); o2=$(ir "$work/ic_old" $m 100000)
   n1=$(ir "$work/ic_new" $m 50000); n2=$(ir "$work/ic_new" $m 100000)
-  python3 -c "o=($o2-$o1)/50000; n=($n2-$n1)/50000; print(f'{\"$m\":<8} {o:14.1f} {n:14.1f} {n/o:8.4f}')"
+  per=$([[ $m = batchF ]] && echo 200000 || echo 50000)  # batchF: 4 trials at once, per trial-sample
+  python3 -c "o=($o2-$o1)/$per; n=($n2-$n1)/$per; print(f'{\"$m\":<8} {o:14.1f} {n:14.1f} {n/o:8.4f}')"
 done

@@ -29,8 +29,10 @@ int main(int argc, char** argv) {
   }
   double acc = 0.0;
   if (m == "batchF") {
-    std::vector<BatchTrial<double>> trials(kBatchLanes, BatchTrial<double>{t, th, sh});
-    std::vector<std::vector<double>> knee(kBatchLanes, std::vector<double>(t.size()));
+    // Four trials in every tree (two groups of 2 SSE2 lanes, or one of 4 AVX2 lanes where the tree
+    // dispatches): bench/compare_trees.sh divides by 4 for the instructions per trial-sample.
+    std::vector<BatchTrial<double>> trials(4, BatchTrial<double>{t, th, sh});
+    std::vector<std::vector<double>> knee(4, std::vector<double>(t.size()));
     std::vector<BatchOutput<double>> outs;
     for (auto& k : knee) outs.push_back({k, {}, {}, {}, {}});
     estimate_batch<double>(Method::F, KneeParams{}, 100.0, trials, outs);

@@ -72,10 +72,12 @@ struct BatchOutput {
   std::span<Scalar> shank_tilt_deg{};
 };
 
-/// How many trials went through the lanes and how many through the scalar path.
+/// How many trials went through the lanes and how many through the scalar path, and how many lanes
+/// ran side by side (batch_lane_width).
 struct BatchStats {
   std::size_t lane_trials{0};
   std::size_t scalar_trials{0};
+  std::size_t lane_width{0};
 };
 
 namespace detail::batch {
@@ -88,16 +90,21 @@ concept has_lanes = requires {
 } && LaneNuller<typename Row::nuller> && LaneResetter<typename Row::resetter>;
 
 /// One sample's outputs of a segment, lane-wise.
-struct LaneOut {
+template <std::size_t W>
+struct alignas(kLaneAlign) LaneOut {
+  using LaneD = typename LaneTypes<W>::LaneD;
   LaneD tilt, rate, null_dps, reset_deg;
-  LaneI flags;
+  typename LaneTypes<W>::LaneI flags;
 };
 
-/// SegmentEstimator<Scalar, N, R>::update on clean samples, for kBatchLanes trials. The nulling and
-/// resetting are each policy's own lane form (`N::Lanes`, `R::Lanes`: nuller.hpp, resetter.hpp).
-template <LaneNuller N, LaneResetter R>
-class LaneSegment {
+/// SegmentEstimator<Scalar, N, R>::update on clean samples, for W trials. The nulling and
+/// resetting are each policy's own lane form (`N::Lanes<W>`, `R::Lanes<W>`: nuller.hpp, resetter.hpp).
+template <LaneNuller N, LaneResetter R, std::size_t W>
+class alignas(kLaneAlign) LaneSegment {
  public:
+  using LaneD = typename LaneTypes<W>::LaneD;
+  using LaneI = typename LaneTypes<W>::LaneI;
+  using LaneIElem = typename LaneTypes<W>::LaneIElem;
   LaneSegment(const SegmentParams& p, double rate_hz, const char* name)
       : p_(p), c_(p, rate_hz, name), nuller_(p_, c_), resetter_(p_, c_),
         gyro_range_finite_(std::isfinite(p.gyro_range_dps)), accel_range_finite_(std::isfinite(p.accel_range_g)) {}
@@ -109,13 +116,13 @@ class LaneSegment {
     acc_sum_ = gyro_sum_ = tilt_ = LaneD{};
     ref_ax_ = ref_ay_ = ref_gz_ = sdx_ = sdy_ = sdg_ = sdx2_ = sdy2_ = sdg2_ = LaneD{};
     in_motion_ = LaneI{};
-    null_ = N::Lanes::initial_null(LaneD{}, stored_null_);
+    N::template Lanes<W>::initial_null(LaneD{}, stored_null_, null_);
     nuller_.reset();
     resetter_.reset();
   }
 
   [[gnu::always_inline]] void step(const LaneD& t, const LaneD& ax, const LaneD& ay, const LaneD& gz,
-                                   LaneOut& o) noexcept {
+                                   LaneOut<W>& o) noexcept {
     const bool first = k_ == 0;
     const LaneD dt = first ? LaneD{} + c_.nominal_dt_s : t - t_prev_;
     t_prev_ = t;
@@ -135,7 +142,7 @@ class LaneSegment {
     if (p_.fast_atan2) {
       fast_atan2_lanes(my, ax, a);
     } else {
-      for (std::size_t l = 0; l < kBatchLanes; ++l) a[l] = std::atan2(my[l], ax[l]);
+      for (std::size_t l = 0; l < W; ++l) a[l] = std::atan2(my[l], ax[l]);
     }
     a = a * kDegPerRad;
     if (!first) {
@@ -167,10 +174,10 @@ class LaneSegment {
       ++init_count_;
       const double n = static_cast<double>(init_count_);
       tilt_ = acc_sum_ / n;
-      null_ = N::Lanes::initial_null(gyro_sum_ / n, stored_null_);
+      N::template Lanes<W>::initial_null(gyro_sum_ / n, stored_null_, null_);
       rate = gz - null_;
       if (init_count_ == c_.init_samples) {
-        for (std::size_t l = 0; l < kBatchLanes; ++l) {
+        for (std::size_t l = 0; l < W; ++l) {
           const bool still = detail::StillnessSums::still(init_count_, sdx_[l], sdy_[l], sdg_[l], sdx2_[l], sdy2_[l],
                                                           sdg2_[l], p_);
           in_motion_[l] = still ? 0 : static_cast<LaneIElem>(kInitInMotion);
@@ -202,31 +209,40 @@ class LaneSegment {
  private:
   SegmentParams p_;
   SegmentCoefficients c_;
-  typename N::Lanes nuller_;
-  typename R::Lanes resetter_;
+  // Aligned members: the policies' lanes are moved with aligned loads in the AVX2 dispatch.
+  alignas(kLaneAlign) typename N::template Lanes<W> nuller_;
+  alignas(kLaneAlign) typename R::template Lanes<W> resetter_;
   bool gyro_range_finite_, accel_range_finite_;  // |x| >= inf never holds: skip the compares
   std::size_t k_{0};
   long init_count_{0}, since_init_{0};
-  LaneD t_prev_{}, acc_prev_{}, acc_sum_{}, gyro_sum_{}, tilt_{}, null_{}, stored_null_{};
+  alignas(kLaneAlign) LaneD t_prev_{}, acc_prev_{}, acc_sum_{}, gyro_sum_{}, tilt_{}, null_{}, stored_null_{};
   LaneD ref_ax_{}, ref_ay_{}, ref_gz_{}, sdx_{}, sdy_{}, sdg_{}, sdx2_{}, sdy2_{}, sdg2_{};
   LaneI in_motion_{};  // kInitInMotion per lane once the window has ended
 };
 
 /// Input columns and output columns of one chunk of samples, lane-major per sample.
+template <std::size_t W>
 struct Chunk {
+  using LaneD = typename LaneTypes<W>::LaneD;
   static constexpr std::size_t kSamples = 64;  // 12 columns x 64 x 64 B = 48 KB: stays in L1/L2
-  std::vector<LaneD> t, tax, tay, tgz, sax, say, sgz;
-  std::vector<LaneD> knee, vel, thigh_tilt, shank_tilt;
-  std::vector<LaneI> flags;
+  LaneVector<LaneD> t, tax, tay, tgz, sax, say, sgz;
+  LaneVector<LaneD> knee, vel, thigh_tilt, shank_tilt;
+  LaneVector<typename LaneTypes<W>::LaneI> flags;
   Chunk()
       : t(kSamples), tax(kSamples), tay(kSamples), tgz(kSamples), sax(kSamples), say(kSamples), sgz(kSamples),
         knee(kSamples), vel(kSamples), thigh_tilt(kSamples), shank_tilt(kSamples), flags(kSamples) {}
 };
 
-/// Methods A–F on kBatchLanes clean trials at a time.
-template <class Scalar, LaneNuller N, LaneResetter R>
-class LaneKnee {
+/// Methods A–F on W clean trials at a time.
+template <class Scalar, LaneNuller N, LaneResetter R, std::size_t W>
+class alignas(kLaneAlign) LaneKnee {
  public:
+  static constexpr std::size_t kWidth = W;
+  using LaneD = typename LaneTypes<W>::LaneD;
+  using LaneI = typename LaneTypes<W>::LaneI;
+  using LaneIElem = typename LaneTypes<W>::LaneIElem;
+  using Chunk = batch::Chunk<W>;
+  using LaneSos = batch::LaneSos<W>;
   LaneKnee(const KneeParams& p, double rate_hz)
       : thigh_((p.validate(rate_hz), p.thigh), rate_hz, "thigh"), shank_(p.shank, rate_hz, "shank"),
         thigh_null_(p.thigh.previous_null_dps), shank_null_(p.shank.previous_null_dps),
@@ -235,7 +251,7 @@ class LaneKnee {
         velocity_filter_(velocity_lowpass_ ? LaneSos(butterworth_lowpass(2, p.velocity_lowpass_hz, rate_hz))
                                            : LaneSos{}) {}
 
-  /// Estimates up to kBatchLanes trials, each written to its output. Returns a bit per lane whose
+  /// Estimates up to W trials, each written to its output. Returns a bit per lane whose
   /// trial turned out not to be clean (the file comment): its output must be recomputed by the scalar path.
   /// Lanes never mix, so such a lane's values do not reach the others.
   std::uint32_t run(std::span<const BatchTrial<Scalar>* const> trials,
@@ -243,7 +259,7 @@ class LaneKnee {
     dirty_ = 0;
     std::size_t n_max = 0;
     LaneD tn{}, sn{};
-    for (std::size_t l = 0; l < kBatchLanes; ++l) {
+    for (std::size_t l = 0; l < W; ++l) {
       const BatchTrial<Scalar>* tr = l < trials.size() ? trials[l] : nullptr;
       n_max = std::max(n_max, tr ? tr->t_s.size() : std::size_t{0});
       tn[l] = tr && tr->thigh_previous_null_dps ? *tr->thigh_previous_null_dps : thigh_null_;
@@ -251,7 +267,7 @@ class LaneKnee {
     }
     thigh_.reset(tn);
     shank_.reset(sn);
-    LaneOut th{}, sh{};
+    LaneOut<W> th{}, sh{};
     for (std::size_t k0 = 0; k0 < n_max; k0 += Chunk::kSamples) {
       const std::size_t m = std::min(Chunk::kSamples, n_max - k0);
       load(trials, k0, m);
@@ -284,10 +300,9 @@ class LaneKnee {
   // Transposes samples [k0, k0 + m) of every lane's trial into the chunk; lanes past their end
   // repeat their last sample at the nominal rate (clean input whose outputs are discarded).
   void load(std::span<const BatchTrial<Scalar>* const> trials, std::size_t k0, std::size_t m) noexcept {
-    // Lane l of sample j is element j * kBatchLanes + l. Stores through double* (a GCC vector
+    // Lane l of sample j is element j * W + l. Stores through double* (a GCC vector
     // aliases its element type) avoid a read-modify-write of the whole vector per element.
-    constexpr std::size_t W = kBatchLanes;
-    auto col = [](std::vector<LaneD>& v) { return reinterpret_cast<double*>(v.data()); };
+    auto col = [](LaneVector<LaneD>& v) { return reinterpret_cast<double*>(v.data()); };
     double* const ct = col(ch_.t);
     double* const c0 = col(ch_.tax);
     double* const c1 = col(ch_.tay);
@@ -295,11 +310,11 @@ class LaneKnee {
     double* const c3 = col(ch_.sax);
     double* const c4 = col(ch_.say);
     double* const c5 = col(ch_.sgz);
-    std::array<std::size_t, kBatchLanes> n{};
-    std::array<const double*, kBatchLanes> tp{};
-    std::array<const ClusterSample<Scalar>*, kBatchLanes> ap{}, bp{};
+    std::array<std::size_t, W> n{};
+    std::array<const double*, W> tp{};
+    std::array<const ClusterSample<Scalar>*, W> ap{}, bp{};
     std::size_t n_min = ~std::size_t{0};
-    for (std::size_t l = 0; l < kBatchLanes; ++l) {
+    for (std::size_t l = 0; l < W; ++l) {
       const BatchTrial<Scalar>* tr = l < trials.size() ? trials[l] : nullptr;
       n[l] = tr ? tr->t_s.size() : 0;
       n_min = std::min(n_min, n[l]);
@@ -323,11 +338,11 @@ class LaneKnee {
     std::size_t j = 0;
     for (; j < m && k0 + j < n_min; ++j) {
       const std::size_t k = k0 + j;
-      for (std::size_t l = 0; l < kBatchLanes; ++l) put(j * W + l, tp[l][k], ap[l][k], bp[l][k]);
+      for (std::size_t l = 0; l < W; ++l) put(j * W + l, tp[l][k], ap[l][k], bp[l][k]);
     }
     for (; j < m; ++j) {
       const std::size_t k = k0 + j;
-      for (std::size_t l = 0; l < kBatchLanes; ++l) {
+      for (std::size_t l = 0; l < W; ++l) {
         const std::size_t e = j * W + l;
         if (k < n[l]) {
           put(e, tp[l][k], ap[l][k], bp[l][k]);
@@ -367,21 +382,21 @@ class LaneKnee {
       prev_t_ = t;
     }
     if (any(bad)) {
-      for (std::size_t l = 0; l < kBatchLanes; ++l) dirty_ |= bad[l] ? 1u << l : 0u;
+      for (std::size_t l = 0; l < W; ++l) dirty_ |= bad[l] ? 1u << l : 0u;
     }
   }
 
   void store(std::span<const BatchTrial<Scalar>* const> trials, std::span<const BatchOutput<Scalar>* const> outs,
              std::size_t k0, std::size_t m) const noexcept {
-    for (std::size_t l = 0; l < trials.size() && l < kBatchLanes; ++l) {
+    for (std::size_t l = 0; l < trials.size() && l < W; ++l) {
       const std::size_t n = trials[l]->t_s.size();
       if (k0 >= n) continue;
       const std::size_t e = std::min(m, n - k0);
       const BatchOutput<Scalar>& o = *outs[l];
-      auto put = [&](std::span<Scalar> dst, const std::vector<LaneD>& src) {
+      auto put = [&](std::span<Scalar> dst, const LaneVector<LaneD>& src) {
         if (dst.empty()) return;
         const double* s = reinterpret_cast<const double*>(src.data()) + l;
-        for (std::size_t j = 0; j < e; ++j) dst[k0 + j] = static_cast<Scalar>(s[j * kBatchLanes]);
+        for (std::size_t j = 0; j < e; ++j) dst[k0 + j] = static_cast<Scalar>(s[j * W]);
       };
       put(o.knee_deg, ch_.knee);
       put(o.knee_vel_dps, ch_.vel);
@@ -389,16 +404,16 @@ class LaneKnee {
       put(o.shank_tilt_deg, ch_.shank_tilt);
       if (!o.flags.empty()) {
         const auto* f = reinterpret_cast<const LaneIElem*>(ch_.flags.data()) + l;
-        for (std::size_t j = 0; j < e; ++j) o.flags[k0 + j] = static_cast<std::uint32_t>(f[j * kBatchLanes]);
+        for (std::size_t j = 0; j < e; ++j) o.flags[k0 + j] = static_cast<std::uint32_t>(f[j * W]);
       }
     }
   }
 
-  LaneSegment<N, R> thigh_, shank_;
+  LaneSegment<N, R, W> thigh_, shank_;
   double thigh_null_, shank_null_, nominal_dt_s_, max_gap_s_;
   bool velocity_lowpass_;
   std::uint32_t dirty_{0};
-  LaneD prev_t_{};
+  alignas(kLaneAlign) LaneD prev_t_{};
   LaneSos velocity_filter_;
   Chunk ch_{};
 };
@@ -420,14 +435,14 @@ void run_scalar(Method m, const KneeParams& p, double rate_hz, const BatchTrial<
   }
 }
 
-/// Runs the trials in groups of kBatchLanes; appends to `dirty` the positions of those that were
-/// not clean.
-template <class Scalar, LaneNuller N, LaneResetter R>
-void run_lanes(const KneeParams& p, double rate_hz, std::span<const BatchTrial<Scalar>* const> trials,
-               std::span<const BatchOutput<Scalar>* const> outs, std::vector<std::size_t>& dirty) {
-  LaneKnee<Scalar, N, R> lanes(p, rate_hz);
-  for (std::size_t g = 0; g < trials.size(); g += kBatchLanes) {
-    const std::size_t w = std::min(kBatchLanes, trials.size() - g);
+/// Runs the trials in groups of W through `lanes`; appends to `dirty` the positions of those that
+/// were not clean.
+template <class Scalar, class Lanes>
+void run_groups(Lanes& lanes, std::span<const BatchTrial<Scalar>* const> trials,
+                std::span<const BatchOutput<Scalar>* const> outs, std::vector<std::size_t>& dirty) {
+  constexpr std::size_t W = Lanes::kWidth;
+  for (std::size_t g = 0; g < trials.size(); g += W) {
+    const std::size_t w = std::min(W, trials.size() - g);
     const std::uint32_t d = lanes.run(trials.subspan(g, w), outs.subspan(g, w));
     for (std::size_t l = 0; l < w; ++l) {
       if (d & (1u << l)) dirty.push_back(g + l);
@@ -435,7 +450,52 @@ void run_lanes(const KneeParams& p, double rate_hz, std::span<const BatchTrial<S
   }
 }
 
+#if GYROGONIO_BATCH_DISPATCH
+/// run_groups at 4 lanes, generated for AVX2: `flatten` inlines every call made here (recursively)
+/// so that the whole lane loop is compiled for AVX2 inside a build whose baseline is SSE2. Without
+/// FMA: no a·b + c is contracted, so each lane computes exactly what the 2-lane and the scalar code
+/// compute. Only called where the CPU has AVX2 (batch_lane_width). The lanes are built outside (their
+/// parameter checks need no AVX2 and would only grow this function).
+template <class Scalar, class Lanes>
+[[gnu::target("avx2"), gnu::flatten]] void run_groups_avx2(Lanes& lanes,
+                                                          std::span<const BatchTrial<Scalar>* const> trials,
+                                                          std::span<const BatchOutput<Scalar>* const> outs,
+                                                          std::vector<std::size_t>& dirty) {
+  run_groups<Scalar>(lanes, trials, outs, dirty);
+}
+#endif
+
+/// The lanes of W trials for method <N, R>, run over every group (AVX2 code where W is 4 in a
+/// portable build).
+template <class Scalar, LaneNuller N, LaneResetter R, std::size_t W = kBatchLanes>
+void run_lanes(const KneeParams& p, double rate_hz, std::span<const BatchTrial<Scalar>* const> trials,
+               std::span<const BatchOutput<Scalar>* const> outs, std::vector<std::size_t>& dirty) {
+  LaneKnee<Scalar, N, R, W> lanes(p, rate_hz);
+#if GYROGONIO_BATCH_DISPATCH
+  if constexpr (W == 4) {
+    run_groups_avx2<Scalar>(lanes, trials, outs, dirty);
+    return;
+  }
+#endif
+  run_groups<Scalar>(lanes, trials, outs, dirty);
+}
+
 }  // namespace detail::batch
+
+/// Which lanes estimate_batch runs. kBest: the widest this build can use on this CPU (in a portable
+/// x86-64 build, 4 AVX2 lanes where the CPU has AVX2, else the baseline); kBaseline: the lanes of the
+/// build's own target (kBatchLanes), e.g. to compare the two (the results are the same bytes).
+enum class BatchIsa { kBest, kBaseline };
+
+/// The number of lanes estimate_batch runs with `isa` on this CPU.
+inline std::size_t batch_lane_width(BatchIsa isa = BatchIsa::kBest) noexcept {
+#if GYROGONIO_BATCH_DISPATCH
+  if (isa == BatchIsa::kBest && __builtin_cpu_supports("avx2")) return 4;
+#else
+  (void)isa;
+#endif
+  return kBatchLanes;
+}
 
 /// True for the methods the lanes carry (every row of the method table whose null and reset
 /// policies have a lane form: A–F); any other runs on the scalar path.
@@ -445,14 +505,14 @@ inline bool batch_lanes_support(Method m) noexcept {
 
 /// Estimates every trial with method `m` (all at `sample_rate_hz`, with the same parameters except
 /// each trial's optional stored nulls), writing each trial's results to the matching output.
-/// Clean trials of methods A–F run kBatchLanes at a time in lock-step; the others, and every other
-/// method, run on the scalar path. `extra` (AccelOnlyParams, then any further parameters) is passed
+/// Clean trials of methods A–F run batch_lane_width(isa) at a time in lock-step; the others, and
+/// every other method, run on the scalar path. `extra` (AccelOnlyParams, then any further parameters) is passed
 /// on to AnyKneeEstimator for those methods. Results equal AnyKneeEstimator<Scalar>(m, p, rate,
 /// extra...) fed each trial's samples in order, within kBatchToleranceDeg (bit-identical without FP
 /// contraction) and with identical flags. Throws std::invalid_argument for bad parameters or
 /// mismatched lengths. Independent calls may run concurrently (no shared state).
 template <class Scalar, class... Extra>
-BatchStats estimate_batch(Method m, const KneeParams& p, double sample_rate_hz,
+BatchStats estimate_batch(BatchIsa isa, Method m, const KneeParams& p, double sample_rate_hz,
                           std::span<const BatchTrial<Scalar>> trials, std::span<const BatchOutput<Scalar>> outputs,
                           const Extra&... extra) {
   static_assert(std::is_floating_point_v<Scalar>, "estimate_batch needs a floating-point Scalar");
@@ -475,6 +535,7 @@ BatchStats estimate_batch(Method m, const KneeParams& p, double sample_rate_hz,
     }
   }
   BatchStats stats;
+  stats.lane_width = batch_lane_width(isa);
   std::vector<std::size_t> clean;  // until the lanes find otherwise (checked as they load)
   for (std::size_t i = 0; i < trials.size(); ++i) {
     if (batch_lanes_support(m) && trials[i].t_s.size() > 0) {
@@ -500,6 +561,12 @@ BatchStats estimate_batch(Method m, const KneeParams& p, double sample_rate_hz,
     visit_method(m, [&](auto tag) {
       using Row = MethodRow<decltype(tag)::value>;
       if constexpr (has_lanes<Row>) {
+#if GYROGONIO_BATCH_DISPATCH
+        if (stats.lane_width == 4) {
+          run_lanes<Scalar, typename Row::nuller, typename Row::resetter, 4>(p, sample_rate_hz, ts, os, dirty);
+          return;
+        }
+#endif
         run_lanes<Scalar, typename Row::nuller, typename Row::resetter>(p, sample_rate_hz, ts, os, dirty);
       }
     });
@@ -508,6 +575,14 @@ BatchStats estimate_batch(Method m, const KneeParams& p, double sample_rate_hz,
   stats.lane_trials = tp.size() - dirty.size();
   stats.scalar_trials += dirty.size();
   return stats;
+}
+
+/// estimate_batch with the widest lanes this CPU runs (BatchIsa::kBest).
+template <class Scalar, class... Extra>
+BatchStats estimate_batch(Method m, const KneeParams& p, double sample_rate_hz,
+                          std::span<const BatchTrial<Scalar>> trials, std::span<const BatchOutput<Scalar>> outputs,
+                          const Extra&... extra) {
+  return estimate_batch<Scalar>(BatchIsa::kBest, m, p, sample_rate_hz, trials, outputs, extra...);
 }
 
 }  // namespace gyrogonio

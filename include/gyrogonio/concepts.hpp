@@ -4,7 +4,7 @@
 /// The contracts the estimators are composed by, as C++20 concepts: a gyro-null policy (`Nuller`),
 /// an integrator-reset policy (`Resetter`), their lane forms for the batch path (`LaneNuller`,
 /// `LaneResetter`), a segment tilt estimator and a knee estimator. A class that satisfies `Nuller`
-/// and `Resetter` plugs into SegmentEstimator (segment.hpp); one that also carries a `Lanes` class
+/// and `Resetter` plugs into SegmentEstimator (segment.hpp); one that also carries a `Lanes<W>` template
 /// satisfying the lane concepts runs on the batch path (batch.hpp) too, with no edit elsewhere.
 
 #include "gyrogonio/detail/lanes.hpp"
@@ -61,31 +61,38 @@ concept Resetter = std::copy_constructible<R> &&
                    };
 
 #if GYROGONIO_HAS_LANES
-/// A Nuller whose nested `Lanes` runs it on kBatchLanes clean trials at once:
-///   Lanes::initial_null(start_mean, stored)   static; stored = each lane's previous-day null
+/// A Nuller whose nested class template `Lanes<W>` runs it on W clean trials at once (W = 2, 4, 8;
+/// batch.hpp instantiates kBatchLanes and, in a portable x86-64 build, 4 for its AVX2 dispatch):
+///   Lanes<W>::initial_null(start_mean, stored, null&)   static; stored = each lane's previous-day null
 ///   push(acc_tilt, gyro)   check(null&, flags&)   reset()
+/// Lanes cross every call by reference (a wide vector's by-value ABI depends on the target).
+template <class N, std::size_t W>
+concept LaneNullerOf =
+    std::constructible_from<typename N::template Lanes<W>, const SegmentParams&, const SegmentCoefficients&> &&
+    requires(typename N::template Lanes<W> l, const typename detail::batch::LaneTypes<W>::LaneD& v,
+             typename detail::batch::LaneTypes<W>::LaneD& out, typename detail::batch::LaneTypes<W>::LaneI& flags) {
+      { N::template Lanes<W>::initial_null(v, v, out) } noexcept;
+      { l.push(v, v) } noexcept;
+      { l.check(out, flags) } noexcept;
+      { l.reset() } noexcept;
+    };
 template <class N>
-concept LaneNuller = Nuller<N> && requires { typename N::Lanes; } &&
-                     std::constructible_from<typename N::Lanes, const SegmentParams&, const SegmentCoefficients&> &&
-                     requires(typename N::Lanes l, const detail::batch::LaneD& v, detail::batch::LaneD& out,
-                              detail::batch::LaneI& flags) {
-                       { N::Lanes::initial_null(v, v) } noexcept -> std::same_as<detail::batch::LaneD>;
-                       { l.push(v, v) } noexcept;
-                       { l.check(out, flags) } noexcept;
-                       { l.reset() } noexcept;
-                     };
+concept LaneNuller = Nuller<N> && LaneNullerOf<N, kBatchLanes> && LaneNullerOf<N, 4>;
 
-/// A Resetter whose nested `Lanes` runs it on kBatchLanes clean trials at once:
+/// A Resetter whose nested class template `Lanes<W>` runs it on W clean trials at once:
 ///   push(acc_tilt, gyro_tilt, first)   check(samples, tilt&, correction&, flags&)   reset()
+template <class R, std::size_t W>
+concept LaneResetterOf =
+    std::constructible_from<typename R::template Lanes<W>, const SegmentParams&, const SegmentCoefficients&> &&
+    requires(typename R::template Lanes<W> l, const typename detail::batch::LaneTypes<W>::LaneD& v,
+             typename detail::batch::LaneTypes<W>::LaneD& out, typename detail::batch::LaneTypes<W>::LaneI& flags,
+             std::size_t k, bool first) {
+      { l.push(v, v, first) } noexcept;
+      { l.check(k, out, out, flags) } noexcept;
+      { l.reset() } noexcept;
+    };
 template <class R>
-concept LaneResetter = Resetter<R> && requires { typename R::Lanes; } &&
-                       std::constructible_from<typename R::Lanes, const SegmentParams&, const SegmentCoefficients&> &&
-                       requires(typename R::Lanes l, const detail::batch::LaneD& v, detail::batch::LaneD& out,
-                                detail::batch::LaneI& flags, std::size_t k, bool first) {
-                         { l.push(v, v, first) } noexcept;
-                         { l.check(k, out, out, flags) } noexcept;
-                         { l.reset() } noexcept;
-                       };
+concept LaneResetter = Resetter<R> && LaneResetterOf<R, kBatchLanes> && LaneResetterOf<R, 4>;
 #endif
 
 /// One segment's tilt estimator (SegmentEstimator, AccelOnlySegmentEstimator, RobustSegmentEstimator):

@@ -6,7 +6,7 @@
 /// whenever the accelerometer tilt is still (eqs. 6–7; methods C, F).
 ///
 /// A policy is a plain class the SegmentEstimator owns and calls, no virtual calls; the contract is
-/// the concept `Nuller` (concepts.hpp). Its nested class `Lanes` is the same policy on kBatchLanes
+/// the concept `Nuller` (concepts.hpp). Its nested class template `Lanes<W>` is the same policy on W
 /// trials at once for the batch path (concept `LaneNuller`): a new policy is this one file.
 
 #include "gyrogonio/detail/lanes.hpp"
@@ -42,10 +42,16 @@ class PreviousDayNuller {
 
 #if GYROGONIO_HAS_LANES
   /// The lane form: each lane's stored null (one per trial) throughout.
-  class Lanes : detail::batch::LaneTypes {
+  template <std::size_t W>
+  class alignas(detail::batch::kLaneAlign) Lanes {
    public:
+    using LaneD = typename detail::batch::LaneTypes<W>::LaneD;
+    using LaneI = typename detail::batch::LaneTypes<W>::LaneI;
+    using LaneIElem = typename detail::batch::LaneTypes<W>::LaneIElem;
     Lanes(const SegmentParams&, const SegmentCoefficients&) {}
-    static LaneD initial_null(const LaneD& /*start_mean_dps*/, const LaneD& stored_dps) noexcept { return stored_dps; }
+    static void initial_null(const LaneD& /*start_mean_dps*/, const LaneD& stored_dps, LaneD& null_dps) noexcept {
+      null_dps = stored_dps;
+    }
     void push(const LaneD&, const LaneD&) noexcept {}
     void check(LaneD&, LaneI&) noexcept {}
     void reset() noexcept {}
@@ -73,11 +79,15 @@ class StartOfTrialNuller {
 
 #if GYROGONIO_HAS_LANES
   /// The lane form: the start-of-trial mean, never re-estimated.
-  class Lanes : detail::batch::LaneTypes {
+  template <std::size_t W>
+  class alignas(detail::batch::kLaneAlign) Lanes {
    public:
+    using LaneD = typename detail::batch::LaneTypes<W>::LaneD;
+    using LaneI = typename detail::batch::LaneTypes<W>::LaneI;
+    using LaneIElem = typename detail::batch::LaneTypes<W>::LaneIElem;
     Lanes(const SegmentParams&, const SegmentCoefficients&) {}
-    static LaneD initial_null(const LaneD& start_mean_dps, const LaneD& /*stored_dps*/) noexcept {
-      return start_mean_dps;
+    static void initial_null(const LaneD& start_mean_dps, const LaneD& /*stored_dps*/, LaneD& null_dps) noexcept {
+      null_dps = start_mean_dps;
     }
     void push(const LaneD&, const LaneD&) noexcept {}
     void check(LaneD&, LaneI&) noexcept {}
@@ -164,13 +174,17 @@ class AutoNuller {
 #if GYROGONIO_HAS_LANES
   /// The lane form of check(): the same two-pass SD and mean, summed newest to oldest as above, so
   /// every lane's decision and null equal the scalar ones bit for bit (lanes carry clean samples only).
-  class Lanes : detail::batch::LaneTypes {
+  template <std::size_t W>
+  class alignas(detail::batch::kLaneAlign) Lanes {
    public:
+    using LaneD = typename detail::batch::LaneTypes<W>::LaneD;
+    using LaneI = typename detail::batch::LaneTypes<W>::LaneI;
+    using LaneIElem = typename detail::batch::LaneTypes<W>::LaneIElem;
     Lanes(const SegmentParams& p, const SegmentCoefficients& c)
         : sigma_deg_(p.still_sigma_deg), window_(static_cast<std::size_t>(c.null_samples)), acc_(window_),
           gyro_(window_) {}
-    static LaneD initial_null(const LaneD& start_mean_dps, const LaneD& /*stored_dps*/) noexcept {
-      return start_mean_dps;
+    static void initial_null(const LaneD& start_mean_dps, const LaneD& /*stored_dps*/, LaneD& null_dps) noexcept {
+      null_dps = start_mean_dps;
     }
     [[gnu::always_inline]] void push(const LaneD& acc_tilt_deg, const LaneD& gyro_dps) noexcept {
       acc_.push(acc_tilt_deg);
@@ -190,7 +204,7 @@ class AutoNuller {
         ss += d * d;
       });
       LaneD sd = ss / n;
-      for (std::size_t l = 0; l < kBatchLanes; ++l) sd[l] = std::sqrt(sd[l]);
+      for (std::size_t l = 0; l < W; ++l) sd[l] = std::sqrt(sd[l]);
       const LaneI still = sd < sigma_deg_;
       if (!detail::batch::any(still)) return;
       LaneD g = LaneD{};
@@ -206,7 +220,7 @@ class AutoNuller {
    private:
     double sigma_deg_;
     std::size_t window_;
-    detail::batch::LaneRing acc_, gyro_;
+    detail::batch::LaneRing<W> acc_, gyro_;
   };
 #endif
 

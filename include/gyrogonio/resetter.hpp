@@ -5,8 +5,8 @@
 /// against the low-passed accelerometer tilt (eqs. 8–9; methods D–F).
 ///
 /// A policy is a plain class the SegmentEstimator owns and calls, no virtual calls; the contract is
-/// the concept `Resetter` (concepts.hpp). Its nested class `Lanes` is the same policy on kBatchLanes
-/// trials at once for the batch path (concept `LaneResetter`): a new policy is this one file.
+/// the concept `Resetter` (concepts.hpp). Its nested class template `Lanes<W>` is the same policy on
+/// W trials at once for the batch path (concept `LaneResetter`): a new policy is this one file.
 
 #include "gyrogonio/butterworth.hpp"
 #include "gyrogonio/detail/lanes.hpp"
@@ -37,8 +37,12 @@ class NoResetter {
 
 #if GYROGONIO_HAS_LANES
   /// The lane form: nothing to do.
-  class Lanes : detail::batch::LaneTypes {
+  template <std::size_t W>
+  class alignas(detail::batch::kLaneAlign) Lanes {
    public:
+    using LaneD = typename detail::batch::LaneTypes<W>::LaneD;
+    using LaneI = typename detail::batch::LaneTypes<W>::LaneI;
+    using LaneIElem = typename detail::batch::LaneTypes<W>::LaneIElem;
     Lanes(const SegmentParams&, const SegmentCoefficients&) {}
     void push(const LaneD&, const LaneD&, bool) noexcept {}
     void check(std::size_t, LaneD&, LaneD&, LaneI&) noexcept {}
@@ -146,8 +150,12 @@ class AutoResetter {
 #if GYROGONIO_HAS_LANES
   /// The lane form of push(), check() and apply() on clean samples: the same filter recursion and
   /// sums in the same order, so every lane's decision and correction equal the scalar ones.
-  class Lanes : detail::batch::LaneTypes {
+  template <std::size_t W>
+  class alignas(detail::batch::kLaneAlign) Lanes {
    public:
+    using LaneD = typename detail::batch::LaneTypes<W>::LaneD;
+    using LaneI = typename detail::batch::LaneTypes<W>::LaneI;
+    using LaneIElem = typename detail::batch::LaneTypes<W>::LaneIElem;
     Lanes(const SegmentParams& p, const SegmentCoefficients& c)
         : threshold_deg_(p.reset_threshold_deg), literal_(p.reset_rule == ResetRule::kLiteral),
           window_(static_cast<std::size_t>(c.reset_samples)), gd_(static_cast<std::size_t>(c.group_delay_samples)),
@@ -204,8 +212,8 @@ class AutoResetter {
     double threshold_deg_;
     bool literal_;
     std::size_t window_, gd_;
-    detail::batch::LaneSos filter_;
-    detail::batch::LaneRing gyro_tilt_, acc_lp_;
+    detail::batch::LaneSos<W> filter_;
+    detail::batch::LaneRing<W> gyro_tilt_, acc_lp_;
   };
 #endif
 

@@ -13,6 +13,7 @@
 
 #include <cmath>
 #include <cstdint>
+#include <cstring>
 #include <limits>
 #include <numbers>
 #include <random>
@@ -201,4 +202,60 @@ TEST_CASE("the batch path writes only the outputs asked for", "[batch]") {
   CHECK(st.lane_trials == 1);
   MethodB<double> e(KneeParams{}, kRate);
   for (std::size_t k = 0; k < 400; ++k) CHECK(knee[k] == e.update(d.t[k], d.thigh[k], d.shank[k]).knee_deg);
+}
+
+TEMPLATE_TEST_CASE("the AVX2 lanes of a portable build give the baseline lanes' bytes", "[batch][dispatch]", float,
+                   double) {
+  using S = TestType;
+  CHECK(batch_lane_width(BatchIsa::kBaseline) == kBatchLanes);
+  if (batch_lane_width(BatchIsa::kBest) == kBatchLanes) {
+    SKIP("this build or CPU has one lane width only (GYROGONIO_BATCH_DISPATCH " << GYROGONIO_BATCH_DISPATCH << ")");
+  }
+  CHECK(batch_lane_width(BatchIsa::kBest) == 4);
+  std::mt19937 rng(11);
+  // 11 trials: two groups of 4 and a partial one, and 5 of 2 and a partial one; lengths that end
+  // inside and at the edge of a chunk.
+  std::vector<TrialData<S>> data;
+  for (std::size_t n : {2000, 64, 65, 1, 49, 1500, 128, 3000, 700, 129, 10}) data.push_back(make_trial<S>(rng, n));
+  const bool fast = GENERATE(false, true);
+  const double vel_lp = GENERATE(0.0, 10.0);
+  KneeParams p;
+  p.thigh.fast_atan2 = p.shank.fast_atan2 = fast;
+  p.velocity_lowpass_hz = vel_lp;
+  p.thigh.gyro_range_dps = 40.0;
+  CAPTURE(fast, vel_lp);
+  for (Method m : kAllMethods) {
+    if (!batch_lanes_support(m)) continue;
+    CAPTURE(method_name(m));
+    std::vector<BatchTrial<S>> trials;
+    std::vector<Results<S>> wide, base;
+    for (std::size_t i = 0; i < data.size(); ++i) {
+      BatchTrial<S> tr{data[i].t, data[i].thigh, data[i].shank};
+      if (i % 3 == 0) tr.thigh_previous_null_dps = 0.1 * static_cast<double>(i);
+      trials.push_back(tr);
+      wide.emplace_back(data[i].t.size());
+      base.emplace_back(data[i].t.size());
+    }
+    std::vector<BatchOutput<S>> wo, bo;
+    for (auto& r : wide) wo.push_back(r.view());
+    for (auto& r : base) bo.push_back(r.view());
+    const BatchStats sw = estimate_batch<S>(BatchIsa::kBest, m, p, kRate, trials, wo);
+    const BatchStats sb = estimate_batch<S>(BatchIsa::kBaseline, m, p, kRate, trials, bo);
+    CHECK(sw.lane_width == 4);
+    CHECK(sb.lane_width == kBatchLanes);
+    CHECK(sw.lane_trials == data.size());
+    CHECK(sb.lane_trials == data.size());
+    for (std::size_t i = 0; i < data.size(); ++i) {
+      CAPTURE(i);
+      // The same bytes: compared as bits, so that even a NaN or a signed zero would have to agree.
+      auto same = [](const std::vector<S>& a, const std::vector<S>& b) {
+        return a.size() == b.size() && std::memcmp(a.data(), b.data(), a.size() * sizeof(S)) == 0;
+      };
+      CHECK(same(wide[i].knee, base[i].knee));
+      CHECK(same(wide[i].vel, base[i].vel));
+      CHECK(same(wide[i].thigh, base[i].thigh));
+      CHECK(same(wide[i].shank, base[i].shank));
+      CHECK(wide[i].flags == base[i].flags);
+    }
+  }
 }

@@ -97,10 +97,16 @@ class MedianOfThreeNuller {
     n_ = s.n;
   }
 
-  class Lanes : detail::batch::LaneTypes {
+  template <std::size_t W>
+  class Lanes {
    public:
+    using LaneD = typename detail::batch::LaneTypes<W>::LaneD;
+    using LaneI = typename detail::batch::LaneTypes<W>::LaneI;
+    using LaneIElem = typename detail::batch::LaneTypes<W>::LaneIElem;
     Lanes(const SegmentParams&, const SegmentCoefficients&) {}
-    static LaneD initial_null(const LaneD& start_mean_dps, const LaneD&) noexcept { return start_mean_dps; }
+    static void initial_null(const LaneD& start_mean_dps, const LaneD&, LaneD& null_dps) noexcept {
+      null_dps = start_mean_dps;
+    }
     void push(const LaneD&, const LaneD& gyro_dps) noexcept {
       g_[0] = g_[1];
       g_[1] = g_[2];
@@ -109,7 +115,7 @@ class MedianOfThreeNuller {
     }
     void check(LaneD& null_dps, LaneI& flags) noexcept {
       if (n_ < 3) return;
-      for (std::size_t l = 0; l < kBatchLanes; ++l) null_dps[l] = median(g_[0][l], g_[1][l], g_[2][l]);
+      for (std::size_t l = 0; l < W; ++l) null_dps[l] = median(g_[0][l], g_[1][l], g_[2][l]);
       flags |= static_cast<LaneIElem>(kNullUpdated);
     }
     void reset() noexcept { n_ = 0; }

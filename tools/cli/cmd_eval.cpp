@@ -38,13 +38,14 @@ struct EvalOptions {
 };
 
 namespace {
-/// Trials per worker group on the batch path: a multiple of kBatchLanes, at most 8 (kBatchLanes when
-/// wider; longest-first sorting within a group keeps the lanes' padding small), fewer when there are
-/// too few trials to give every thread a group of that size.
+/// Trials per worker group on the batch path: a multiple of the lanes' width (batch_lane_width), at
+/// most 8 (the width when wider; longest-first sorting within a group keeps the lanes' padding small),
+/// fewer when there are too few trials to give every thread a group of that size.
 std::size_t eval_group_size(std::size_t n, int jobs) {
-  const std::size_t most = std::max<std::size_t>(8, kBatchLanes);
+  const std::size_t w = batch_lane_width();
+  const std::size_t most = std::max<std::size_t>(8, w);
   const std::size_t share = (n + job_threads(jobs) - 1) / job_threads(jobs);
-  return std::max<std::size_t>((std::min(share, most) + kBatchLanes - 1) / kBatchLanes * kBatchLanes, 1);
+  return std::max<std::size_t>((std::min(share, most) + w - 1) / w * w, 1);
 }
 }  // namespace
 

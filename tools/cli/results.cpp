@@ -233,6 +233,7 @@ void run_lanes(std::span<const std::optional<Evaluation>> ev, Method m, std::spa
     if (stats != nullptr) {
       stats->lane_trials += b.lane_trials;
       stats->scalar_trials += b.scalar_trials;
+      stats->lane_width = b.lane_width;
     }
   }
 }

@@ -12,6 +12,7 @@
 #include <algorithm>
 #include <array>
 #include <cstddef>
+#include <new>
 #include <type_traits>
 #include <vector>
 
@@ -23,7 +24,8 @@
 
 namespace gyrogonio {
 
-/// Number of trials one group of lanes carries: as many doubles as the widest vector unit the
+/// Number of trials one group of lanes carries in the build's own target (batch.hpp may run 4 AVX2
+/// lanes instead where the CPU has them: batch_lane_width): as many doubles as the widest vector unit the
 /// headers are compiled for holds, at least 2 (more would spill registers: measured in bench/),
 /// or GYROGONIO_BATCH_LANES (2, 4 or 8).
 #if defined(GYROGONIO_BATCH_LANES)
@@ -37,20 +39,73 @@ inline constexpr std::size_t kBatchLanes = 2;
 #endif
 static_assert(kBatchLanes == 2 || kBatchLanes == 4 || kBatchLanes == 8, "GYROGONIO_BATCH_LANES: 2, 4 or 8");
 
+/// 1 where batch.hpp also carries 4 AVX2 lanes chosen at run time: an x86-64 build whose own lanes
+/// are 2 (no -mavx), with GCC or Clang, unless GYROGONIO_NO_BATCH_DISPATCH is defined.
+#if GYROGONIO_HAS_LANES && defined(__x86_64__) && !defined(__AVX__) && !defined(GYROGONIO_BATCH_LANES) && \
+    !defined(GYROGONIO_NO_BATCH_DISPATCH)
+#define GYROGONIO_BATCH_DISPATCH 1
+#else
+#define GYROGONIO_BATCH_DISPATCH 0
+#endif
+
 #if GYROGONIO_HAS_LANES
 namespace detail::batch {
 
-using LaneD = double __attribute__((vector_size(kBatchLanes * sizeof(double))));
-using LaneF = float __attribute__((vector_size(kBatchLanes * sizeof(float))));
-using LaneI = decltype(LaneD{} < LaneD{});  // 64-bit lane masks: all ones or zero
-using LaneIElem = std::remove_cvref_t<decltype(LaneI{}[0])>;
-
-/// The lane types by their short names, for a policy's `Lanes` class to inherit.
-struct LaneTypes {
-  using LaneD = batch::LaneD;
-  using LaneI = batch::LaneI;
-  using LaneIElem = batch::LaneIElem;
+/// The lane types of a group of W trials (W = 2, 4 or 8 doubles: SSE2, AVX, AVX-512). The batch path
+/// is written for any W so that one portable build can carry both its baseline width and, where the
+/// CPU has AVX2, a wider one chosen at run time (batch.hpp). A policy's `Lanes<W>` takes its names
+/// from here.
+template <std::size_t W>
+struct LaneTypes;
+template <>
+struct LaneTypes<2> {
+  static constexpr std::size_t kLanes = 2;
+  using LaneD = double __attribute__((vector_size(16)));
+  using LaneF = float __attribute__((vector_size(8)));
+  using LaneI = decltype(LaneD{} < LaneD{});  // 64-bit lane masks: all ones or zero
+  using LaneIElem = std::remove_cvref_t<decltype(LaneI{}[0])>;
 };
+template <>
+struct LaneTypes<4> {
+  static constexpr std::size_t kLanes = 4;
+  using LaneD = double __attribute__((vector_size(32)));
+  using LaneF = float __attribute__((vector_size(16)));
+  using LaneI = decltype(LaneD{} < LaneD{});
+  using LaneIElem = std::remove_cvref_t<decltype(LaneI{}[0])>;
+};
+template <>
+struct LaneTypes<8> {
+  static constexpr std::size_t kLanes = 8;
+  using LaneD = double __attribute__((vector_size(64)));
+  using LaneF = float __attribute__((vector_size(32)));
+  using LaneI = decltype(LaneD{} < LaneD{});
+  using LaneIElem = std::remove_cvref_t<decltype(LaneI{}[0])>;
+};
+
+/// Every object and buffer holding lanes is aligned to this: code compiled for AVX2 inside a build
+/// that is not (batch.hpp's dispatch) moves 32-byte lanes with aligned loads, while GCC gives such a
+/// vector type only 16-byte alignment outside an AVX build (so std::allocator would not align it).
+inline constexpr std::size_t kLaneAlign = 64;
+
+/// std::allocator with kLaneAlign alignment, for the lanes' buffers.
+template <class T>
+struct LaneAllocator {
+  using value_type = T;
+  LaneAllocator() = default;
+  template <class U>
+  LaneAllocator(const LaneAllocator<U>&) noexcept {}  // NOLINT: rebinding converts implicitly
+  T* allocate(std::size_t n) {
+    return static_cast<T*>(::operator new(n * sizeof(T), std::align_val_t{kLaneAlign}));
+  }
+  void deallocate(T* p, std::size_t) noexcept { ::operator delete(p, std::align_val_t{kLaneAlign}); }
+  template <class U>
+  bool operator==(const LaneAllocator<U>&) const noexcept {
+    return true;
+  }
+};
+template <class T>
+using LaneVector = std::vector<T, LaneAllocator<T>>;
+
 /// True if any lane of the mask is set: shuffle-and-or folds, no per-lane extraction.
 template <class M>  // a template so that only the branch for this width is instantiated
 [[gnu::always_inline]] inline bool any(const M& m) noexcept {
@@ -66,29 +121,38 @@ template <class M>  // a template so that only the branch for this width is inst
   }
 }
 
-[[gnu::noinline]] inline void wrap_slow(LaneD& a) noexcept {
-  for (std::size_t l = 0; l < kBatchLanes; ++l) a[l] = wrap_deg(a[l]);
+/// Number of lanes of a lane vector.
+template <class V>
+inline constexpr std::size_t lanes_of = sizeof(V) / sizeof(double);
+
+template <class V>
+[[gnu::noinline]] inline void wrap_slow(V& a) noexcept {
+  for (std::size_t l = 0; l < lanes_of<V>; ++l) a[l] = wrap_deg(a[l]);
 }
 
 /// wrap_deg lane-wise: the in-range lanes are returned unchanged (as the scalar function does) and
 /// the rare others go through the scalar function itself.
-[[gnu::always_inline]] inline void wrap_lanes(LaneD& a) noexcept {
-  const LaneI out = (a < -180.0) | (a >= 180.0);
+template <class V>
+[[gnu::always_inline]] inline void wrap_lanes(V& a) noexcept {
+  const auto out = (a < -180.0) | (a >= 180.0);
   if (__builtin_expect(any(out), 0)) wrap_slow(a);
 }
 
 /// The value the scalar path would produce after rounding through Scalar (identity for double).
-template <class Scalar>
-inline void round_through(LaneD& v) noexcept {
+template <class Scalar, class V>
+[[gnu::always_inline]] inline void round_through(V& v) noexcept {
   if constexpr (std::is_same_v<Scalar, float>) {
+    using LaneF = typename LaneTypes<lanes_of<V>>::LaneF;
     const LaneF f = __builtin_convertvector(v, LaneF);
-    v = __builtin_convertvector(f, LaneD);
+    v = __builtin_convertvector(f, V);
   }
 }
 
 /// SosFilter<double> over lanes: the same DF2T recursion, in the same order.
-class LaneSos {
+template <std::size_t W>
+class alignas(kLaneAlign) LaneSos {
  public:
+  using LaneD = typename LaneTypes<W>::LaneD;
   LaneSos() = default;
   explicit LaneSos(const Sos& sos) : sos_(sos), zi_(sosfilt_zi(sos)) {}
   void reset(const LaneD& x0) noexcept {
@@ -101,17 +165,19 @@ class LaneSos {
   int sections() const noexcept { return sos_.n_sections; }
 
  private:
+  alignas(kLaneAlign) std::array<std::array<LaneD, 2>, 4> state_{};
   Sos sos_{};
   std::array<std::array<double, 2>, 4> zi_{};
-  std::array<std::array<LaneD, 2>, 4> state_{};
 };
 
 /// A history shared by all lanes: one head, one fill count (lanes run in step).
+template <std::size_t W>
 class LaneRing {
  public:
+  using LaneD = typename LaneTypes<W>::LaneD;
   LaneRing() = default;
   explicit LaneRing(std::size_t capacity) : buf_(capacity == 0 ? 1 : capacity) {}
-  void push(const LaneD& v) noexcept {
+  [[gnu::always_inline]] void push(const LaneD& v) noexcept {
     head_ = head_ + 1 == buf_.size() ? 0 : head_ + 1;
     buf_[head_] = v;
     if (size_ < buf_.size()) ++size_;
@@ -119,7 +185,7 @@ class LaneRing {
   std::size_t index(std::size_t i) const noexcept { return head_ >= i ? head_ - i : head_ + buf_.size() - i; }
   const LaneD& back(std::size_t i) const noexcept { return buf_[index(i)]; }
   std::size_t size() const noexcept { return size_; }
-  std::vector<LaneD>& data() noexcept { return buf_; }
+  LaneVector<LaneD>& data() noexcept { return buf_; }
   /// f(back(0)), f(back(1)), ..., f(back(n − 1)) in that order, n <= capacity.
   template <class F>
   [[gnu::always_inline]] void for_newest(std::size_t n, F&& f) const noexcept {
@@ -131,7 +197,7 @@ class LaneRing {
   void clear() noexcept { size_ = 0; }
 
  private:
-  std::vector<LaneD> buf_{LaneD{}};
+  LaneVector<LaneD> buf_ = LaneVector<LaneD>(1);
   std::size_t head_{0};
   std::size_t size_{0};
 };
