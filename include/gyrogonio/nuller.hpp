@@ -102,10 +102,19 @@ class StartOfTrialNuller {
 /// still_sigma_deg, the null becomes the mean gyro output over the same window.
 /// A window is used only when every sample in it had finite accelerometer and gyro values and no
 /// time gap lies inside it.
-class AutoNuller {
+///
+/// `Sums` (params.hpp): kTwoPass makes two passes over the window at every check (the SD of a tilt
+/// near 90° over 0.1° is cancellation-prone as Σx² − (Σx)²). kRunning (AutoNuller) also keeps
+/// Σ(x − a) and Σ(x − a)² about an anchor a near the window's values, updated as samples enter and
+/// leave; a check whose running variance exceeds still_sigma_deg² by more than its rounding-error
+/// bound is decided "not still" in O(1) (last_sd_deg() from the running sums, within 1e-9°), and
+/// every other check (still, or too close to call) runs the two passes, which re-anchor the sums at
+/// the window's mean. The decision and the null are those of kTwoPass.
+template <WindowSums Sums = WindowSums::kRunning>
+class BasicAutoNuller {
  public:
-  AutoNuller() = default;
-  AutoNuller(const SegmentParams& p, const SegmentCoefficients& c)
+  BasicAutoNuller() = default;
+  BasicAutoNuller(const SegmentParams& p, const SegmentCoefficients& c)
       : sigma_deg_(p.still_sigma_deg), window_(static_cast<std::size_t>(c.null_samples)),
         acc_(window_), gyro_(window_) {}
 
@@ -115,6 +124,22 @@ class AutoNuller {
     if (!(acc_ok && gyro_ok)) {
       invalidate();
       return;
+    }
+    if constexpr (Sums == WindowSums::kRunning) {
+      if (acc_.size() == 0) {  // a new window: anchored at its first value
+        anchor_ = acc_tilt_deg;
+        s1_ = s2_ = y2max_ = 0.0;
+        updates_ = 0;
+      } else if (acc_.size() == window_) {
+        const double yo = acc_.oldest() - anchor_;
+        s1_ -= yo;
+        s2_ -= yo * yo;
+      }
+      const double y = acc_tilt_deg - anchor_;
+      s1_ += y;
+      s2_ += y * y;
+      y2max_ = y * y > y2max_ ? y * y : y2max_;
+      ++updates_;
     }
     acc_.push(acc_tilt_deg);
     gyro_.push(gyro_dps);
@@ -128,16 +153,43 @@ class AutoNuller {
   bool check(double& null_dps) noexcept {
     if (acc_.size() < window_) return false;
     const double n = static_cast<double>(window_);
-    // Two passes: the SD of a tilt near 90° over 0.1° is cancellation-prone as Σx² − (Σx)².
+    // The population SD's divisor, N (eq. 6), in both the running and the two-pass variance.
+    const double sd_divisor = n;
+    if constexpr (Sums == WindowSums::kRunning) {
+      if (updates_ < kMaxUpdates) {
+        const double var = (s2_ - s1_ * (s1_ / n)) / sd_divisor;
+        const double margin = variance_error_bound();
+        // NaN fails every comparison: it falls through to the two passes.
+        if (var - sigma_deg_ * sigma_deg_ > margin) {
+          const double sd = std::sqrt(var);
+          if (margin <= 2e-9 * sd) {  // the SD's error <= margin / (2 sd) <= 1e-9°
+            last_sd_deg_ = sd;
+            return false;
+          }
+        }
+      }
+    }
     double mean = 0.0;
     for (std::size_t i = 0; i < window_; ++i) mean += acc_.back(i);
     mean /= n;
     double ss = 0.0;
+    [[maybe_unused]] double s1 = 0.0, y2max = 0.0;
     for (std::size_t i = 0; i < window_; ++i) {
       const double d = acc_.back(i) - mean;
       ss += d * d;
+      if constexpr (Sums == WindowSums::kRunning) {
+        s1 += d;
+        y2max = d * d > y2max ? d * d : y2max;
+      }
     }
-    last_sd_deg_ = std::sqrt(ss / n);
+    if constexpr (Sums == WindowSums::kRunning) {  // re-anchored at the mean: exact sums again
+      anchor_ = mean;
+      s1_ = s1;
+      s2_ = ss;
+      y2max_ = y2max;
+      updates_ = 0;
+    }
+    last_sd_deg_ = std::sqrt(ss / sd_divisor);
     if (!(last_sd_deg_ < sigma_deg_)) return false;
     double g = 0.0;
     for (std::size_t i = 0; i < window_; ++i) g += gyro_.back(i);
@@ -153,7 +205,8 @@ class AutoNuller {
   /// The accelerometer-tilt SD found at the last check with a full window, in degrees.
   double last_sd_deg() const noexcept { return last_sd_deg_; }
 
-  /// Everything that changes: the two windows (null_window_s long) and the last SD.
+  /// Everything that changes: the two windows (null_window_s long) and the last SD. (The running
+  /// sums are not part of it: they are rebuilt by the two passes at the first check after set_state.)
   struct State {
     detail::Ring<double> acc_tilt_deg{1}, gyro_dps{1};
     double last_sd_deg{0.0};
@@ -169,6 +222,7 @@ class AutoNuller {
     acc_ = s.acc_tilt_deg;
     gyro_ = s.gyro_dps;
     last_sd_deg_ = s.last_sd_deg;
+    updates_ = kMaxUpdates;  // the running sums are unknown: the next check runs the two passes
   }
 
 #if GYROGONIO_HAS_LANES
@@ -225,11 +279,34 @@ class AutoNuller {
 #endif
 
  private:
+  /// Updates of the running sums after which a check re-sums them (bounds their drift; 1 000 samples
+  /// is 10 s at 100 Hz, and a pass over 45 samples per 1 000 costs nothing).
+  static constexpr long kMaxUpdates = 1000;
+
+  /// A bound on |running variance − two-pass variance|. With u = 2^-53, k updates since the sums
+  /// were exact, N = window and Y² the largest (x − a)² entered since: each update rounds twice
+  /// within (N + 1)·Y², the re-sum N times within N·Y², giving ((2k + N)(N + 1)·3/N + N + 8)·u·Y²
+  /// for both sums and the formula, and the two-pass mean of values up to X = |a| + Y in size errs
+  /// by at most N·u·X (its square enters the two-pass variance). Doubled for safety.
+  double variance_error_bound() const noexcept {
+    constexpr double u = 0x1p-53;
+    const double n = static_cast<double>(window_), k = static_cast<double>(updates_);
+    const double x = std::abs(anchor_) + std::sqrt(y2max_);
+    return 2.0 * (((2.0 * k + n) * (n + 1.0) * 3.0 / n + n + 8.0) * u * y2max_ + 3.0 * (n * u * x) * (n * u * x));
+  }
+
   double sigma_deg_{0.1};
   std::size_t window_{45};
   detail::Ring<double> acc_{45};
   detail::Ring<double> gyro_{45};
   double last_sd_deg_{0.0};
+  // kRunning only: the sums over the window about anchor_, the largest square entered since they
+  // were exact, and how many updates ago that was.
+  double anchor_{0.0}, s1_{0.0}, s2_{0.0}, y2max_{0.0};
+  long updates_{kMaxUpdates};
 };
+
+/// Methods C and F's nuller: running sums screening the two-pass checks (WindowSums::kRunning).
+using AutoNuller = BasicAutoNuller<>;
 
 }  // namespace gyrogonio

@@ -27,6 +27,18 @@ enum class ResetRule : std::uint8_t {
   kLiteral,
 };
 
+/// How the auto-nuller (eqs. 6–7) and the auto-resetter (eq. 8) evaluate their windows at a check.
+/// Both give the same decisions, nulls and corrections (tests/lib/test_window_sums.cpp).
+enum class WindowSums : std::uint8_t {
+  /// Running sums updated at each sample screen each check in O(1); only a check the screen cannot
+  /// decide with a rounding-error bound (still, near the threshold, a reset) runs the two-pass sums
+  /// below, which then give the null, the correction and the SD. AutoNuller's default.
+  kRunning,
+  /// A pass over the window at every check, as the paper describes it: the reference, and
+  /// AutoResetter's default (a running sum of its differences costs more than it saves).
+  kTwoPass,
+};
+
 /// Parameters of one segment (thigh or shank). Defaults are Williamson & Andrews 2001 at any rate:
 /// their 50, 45, 30 and 10 samples at 100 Hz become seconds here.
 struct SegmentParams {

@@ -18,6 +18,7 @@
 #include <array>
 #include <cstddef>
 #include <stdexcept>
+#include <vector>
 
 namespace gyrogonio {
 
@@ -63,13 +64,24 @@ class NoResetter {
 /// next checks see corrected values; kLiteral does not, and is unstable (see ResetRule).
 /// After a non-finite accelerometer sample or a gap, the filter restarts in steady state at the next
 /// valid tilt and no check is made until the window again holds only valid samples.
-class AutoResetter {
+///
+/// `Sums` (params.hpp): kTwoPass (AutoResetter) sums the window at every check. kRunning also keeps
+/// each sample's difference as it enters and their running sum; a check whose running mean lies
+/// below λ by more than its rounding-error bound, with every difference in the window inside
+/// ±179° (so wrap_deg leaves it as it is), makes no reset in O(1). Every other check runs the pass,
+/// which also re-sums the running sum exactly; so does a reset's change of the history. The
+/// decision and the correction are those of kTwoPass. kRunning is not the default: its per-sample
+/// update costs more than the pass it saves (bench/compare_trees.sh: method D 1 837 instructions per
+/// knee sample with kTwoPass, 1 959 with kRunning; docs/speed.md).
+template <WindowSums Sums = WindowSums::kTwoPass>
+class BasicAutoResetter {
  public:
-  AutoResetter() = default;
-  AutoResetter(const SegmentParams& p, const SegmentCoefficients& c)
+  BasicAutoResetter() = default;
+  BasicAutoResetter(const SegmentParams& p, const SegmentCoefficients& c)
       : threshold_deg_(p.reset_threshold_deg), literal_(p.reset_rule == ResetRule::kLiteral),
         window_(static_cast<std::size_t>(c.reset_samples)), gd_(static_cast<std::size_t>(c.group_delay_samples)),
-        filter_(c.accel_filter), gyro_tilt_(window_ + gd_), acc_lp_(window_) {}
+        filter_(c.accel_filter), gyro_tilt_(window_ + gd_), acc_lp_(window_),
+        diff_(Sums == WindowSums::kRunning ? window_ : 1, 0.0) {}
 
   void push(double acc_tilt_deg, bool acc_ok, double gyro_tilt_deg) noexcept {
     gyro_tilt_.push(gyro_tilt_deg);
@@ -86,6 +98,20 @@ class AutoResetter {
     last_lp_deg_ = filter_.update(acc_tilt_deg);
     acc_lp_.push(last_lp_deg_);
     ++valid_run_;
+    if constexpr (Sums == WindowSums::kRunning) {
+      // This sample's difference, as the check's pass will form it (unless a reset changes the history).
+      const double d = gyro_tilt_.size() > gd_ ? gyro_tilt_.back(gd_) - last_lp_deg_ : 0.0;
+      sum_ += d - diff_[pos_];
+      diff_[pos_] = d;
+      pos_ = pos_ + 1 == window_ ? 0 : pos_ + 1;
+      const double ad = std::abs(d);
+      if (!(ad < kMaxDiffDeg)) {
+        updates_ = kMaxUpdates;  // wraps or is huge: the sum is re-made by the next check's pass
+      } else {
+        max_diff_ = ad > max_diff_ ? ad : max_diff_;
+        ++updates_;
+      }
+    }
   }
 
   void invalidate() noexcept {
@@ -98,10 +124,22 @@ class AutoResetter {
   bool check(double& correction_deg) noexcept {
     // The delayed gyro-tilt window must lie inside the valid accelerometer run as well.
     if (valid_run_ < window_ + gd_ || gyro_tilt_.size() < window_ + gd_) return false;
+    const double n = static_cast<double>(window_);
+    if constexpr (Sums == WindowSums::kRunning) {
+      // The window's differences are the last window_ entered (valid_run_ >= window_), all within
+      // ±kMaxDiffDeg since the sum was exact.
+      if (updates_ < kMaxUpdates && std::abs(sum_) / n < threshold_deg_ - sum_error_bound()) return false;
+    }
     double sum = 0.0;
     for (std::size_t i = 0; i < window_; ++i) sum += wrap_deg(gyro_tilt_.back(i + gd_) - acc_lp_.back(i));
-    const double mean = sum / static_cast<double>(window_);
-    if (!(std::abs(mean) > threshold_deg_)) return false;
+    const double mean = sum / n;
+    if (!(std::abs(mean) > threshold_deg_)) {
+      // Re-made only when the screen could not be used; a reset re-makes it in apply().
+      if constexpr (Sums == WindowSums::kRunning) {
+        if (updates_ >= kMaxUpdates) resum();
+      }
+      return false;
+    }
     correction_deg = mean;
     return true;
   }
@@ -113,6 +151,7 @@ class AutoResetter {
       return;
     }
     for (std::size_t i = 0; i < gyro_tilt_.size(); ++i) gyro_tilt_.back(i) -= correction_deg;
+    if constexpr (Sums == WindowSums::kRunning) resum();  // the window's differences changed
   }
 
   void reset() noexcept {
@@ -123,7 +162,8 @@ class AutoResetter {
   /// The low-passed accelerometer tilt of the last valid sample, in degrees.
   double filtered_accel_tilt_deg() const noexcept { return last_lp_deg_; }
 
-  /// Everything that changes: the filter's state, the two windows and the run counters.
+  /// Everything that changes: the filter's state, the two windows and the run counters. (The running
+  /// sum is not part of it: the first check after set_state re-makes it.)
   struct State {
     std::array<std::array<double, 2>, 4> filter{};
     detail::Ring<double> gyro_tilt_deg{1}, acc_lp_deg{1};
@@ -145,6 +185,7 @@ class AutoResetter {
     valid_run_ = s.valid_run;
     restart_ = s.restart;
     last_lp_deg_ = s.last_lp_deg;
+    updates_ = kMaxUpdates;  // the running sum is unknown: the next check runs the pass
   }
 
 #if GYROGONIO_HAS_LANES
@@ -218,6 +259,38 @@ class AutoResetter {
 #endif
 
  private:
+  /// kRunning: differences at or beyond this (or not finite) send the next check to the pass (wrap_deg
+  /// changes only those beyond ±180°); so does a sum updated this many times since it was exact.
+  static constexpr double kMaxDiffDeg = 179.0;
+  static constexpr long kMaxUpdates = 1000;
+
+  /// A bound on |running sum − the pass's sum| / N. With u = 2^-53, k updates since the sum was exact,
+  /// N = window and D the largest |difference| entered since (<= kMaxDiffDeg): each update rounds
+  /// twice within (N + 1)·D, and both the pass and the re-sum round N times within N·D. Doubled.
+  double sum_error_bound() const noexcept {
+    constexpr double u = 0x1p-53;
+    const double n = static_cast<double>(window_), k = static_cast<double>(updates_);
+    return 2.0 * (2.0 * k * (n + 1.0) + 2.0 * n * n) * u * max_diff_ / n;
+  }
+
+  /// kRunning: the window's differences and their sum from the history as it is now (after the pass
+  /// or a reset), in the slots the next pushes overwrite oldest first.
+  void resum() noexcept {
+    updates_ = 0;
+    max_diff_ = 0.0;
+    sum_ = 0.0;
+    std::size_t slot = pos_;
+    for (std::size_t i = 0; i < window_; ++i) {
+      slot = slot == 0 ? window_ - 1 : slot - 1;  // newest first
+      const double d = gyro_tilt_.back(i + gd_) - acc_lp_.back(i);
+      diff_[slot] = d;
+      sum_ += d;
+      const double ad = std::abs(d);
+      if (!(ad < kMaxDiffDeg)) updates_ = kMaxUpdates;
+      max_diff_ = ad > max_diff_ ? ad : max_diff_;
+    }
+  }
+
   double threshold_deg_{1.0};
   bool literal_{false};
   std::size_t window_{30};
@@ -228,6 +301,15 @@ class AutoResetter {
   std::size_t valid_run_{0};
   bool restart_{true};
   double last_lp_deg_{0.0};
+  // kRunning only: each entered difference (a ring over the window), their sum, the largest
+  // |difference| and the updates since the sum was exact.
+  std::vector<double> diff_ = std::vector<double>(1, 0.0);
+  std::size_t pos_{0};
+  double sum_{0.0}, max_diff_{0.0};
+  long updates_{kMaxUpdates};
 };
+
+/// Methods D–F's resetter: the pass over the window at every check (WindowSums::kTwoPass).
+using AutoResetter = BasicAutoResetter<>;
 
 }  // namespace gyrogonio

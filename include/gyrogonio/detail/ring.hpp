@@ -21,6 +21,8 @@ class Ring {
   /// i-th most recent value: 0 is the newest. Precondition: i < size().
   const T& back(std::size_t i) const noexcept { return buf_[index(i)]; }
   T& back(std::size_t i) noexcept { return buf_[index(i)]; }
+  /// The value the next push() overwrites (the oldest). Precondition: size() == capacity().
+  const T& oldest() const noexcept { return buf_[head_ + 1 == buf_.size() ? 0 : head_ + 1]; }
   std::size_t size() const noexcept { return size_; }
   std::size_t capacity() const noexcept { return buf_.size(); }
   void clear() noexcept { size_ = 0; }
