@@ -106,10 +106,11 @@ class StartOfTrialNuller {
 /// `Sums` (params.hpp): kTwoPass makes two passes over the window at every check (the SD of a tilt
 /// near 90° over 0.1° is cancellation-prone as Σx² − (Σx)²). kRunning (AutoNuller) also keeps
 /// Σ(x − a) and Σ(x − a)² about an anchor a near the window's values, updated as samples enter and
-/// leave; a check whose running variance exceeds still_sigma_deg² by more than its rounding-error
-/// bound is decided "not still" in O(1) (last_sd_deg() from the running sums, within 1e-9°), and
-/// every other check (still, or too close to call) runs the two passes, which re-anchor the sums at
-/// the window's mean. The decision and the null are those of kTwoPass.
+/// leave; a check whose running variance lies above (below) still_sigma_deg² by more than its
+/// rounding-error bound is decided "not still" in O(1) ("still", with eq. 7's pass over the gyro
+/// window), last_sd_deg() then from the running sums within 1e-9°; every other check (too close to
+/// call, or its sums too old) runs the two passes, which re-anchor the sums at the window's mean.
+/// The decision and the null are those of kTwoPass.
 template <WindowSums Sums = WindowSums::kRunning>
 class BasicAutoNuller {
  public:
@@ -159,12 +160,18 @@ class BasicAutoNuller {
       if (updates_ < kMaxUpdates) {
         const double var = (s2_ - s1_ * (s1_ / n)) / sd_divisor;
         const double margin = variance_error_bound();
-        // NaN fails every comparison: it falls through to the two passes.
-        if (var - sigma_deg_ * sigma_deg_ > margin) {
-          const double sd = std::sqrt(var);
-          if (margin <= 2e-9 * sd) {  // the SD's error <= margin / (2 sd) <= 1e-9°
+        // NaN fails every comparison: it falls through to the two passes. Either way the SD is
+        // taken from the running sums only if its error, <= margin / (2 SD), is <= 1e-9°.
+        const double sd = std::sqrt(var);
+        if (margin <= 2e-9 * sd) {
+          if (var - sigma_deg_ * sigma_deg_ > margin) {  // certainly not still
             last_sd_deg_ = sd;
             return false;
+          }
+          if (sigma_deg_ * sigma_deg_ - var > margin) {  // certainly still: eq. (7)'s mean only
+            last_sd_deg_ = sd;
+            null_dps = gyro_mean(n);
+            return true;
           }
         }
       }
@@ -191,9 +198,7 @@ class BasicAutoNuller {
     }
     last_sd_deg_ = std::sqrt(ss / sd_divisor);
     if (!(last_sd_deg_ < sigma_deg_)) return false;
-    double g = 0.0;
-    for (std::size_t i = 0; i < window_; ++i) g += gyro_.back(i);
-    null_dps = g / n;
+    null_dps = gyro_mean(n);
     return true;
   }
 
@@ -279,15 +284,22 @@ class BasicAutoNuller {
 #endif
 
  private:
-  /// Updates of the running sums after which a check re-sums them (bounds their drift; 1 000 samples
-  /// is 10 s at 100 Hz, and a pass over 45 samples per 1 000 costs nothing).
-  static constexpr long kMaxUpdates = 1000;
+  /// Updates of the running sums after which a check re-sums them (bounds their drift and the
+  /// anchor's distance; 200 samples is 2 s at 100 Hz, a pass over 45 samples per 200 costs little).
+  static constexpr long kMaxUpdates = 200;
 
   /// A bound on |running variance − two-pass variance|. With u = 2^-53, k updates since the sums
   /// were exact, N = window and Y² the largest (x − a)² entered since: each update rounds twice
   /// within (N + 1)·Y², the re-sum N times within N·Y², giving ((2k + N)(N + 1)·3/N + N + 8)·u·Y²
   /// for both sums and the formula, and the two-pass mean of values up to X = |a| + Y in size errs
   /// by at most N·u·X (its square enters the two-pass variance). Doubled for safety.
+  /// Eq. (7): the window's mean gyro output, summed newest to oldest.
+  double gyro_mean(double n) const noexcept {
+    double g = 0.0;
+    for (std::size_t i = 0; i < window_; ++i) g += gyro_.back(i);
+    return g / n;
+  }
+
   double variance_error_bound() const noexcept {
     constexpr double u = 0x1p-53;
     const double n = static_cast<double>(window_), k = static_cast<double>(updates_);

@@ -239,3 +239,35 @@ TEST_CASE("running-sum windows after set_state re-make their sums", "[window_sum
     }
   }
 }
+
+TEST_CASE("running-sum windows decide as the two-pass windows at the stillness threshold itself", "[window_sums]") {
+  // Windows whose population SD lies within a few ulps of still_sigma_deg, far from and near the
+  // anchor: only the rounding-error bound keeps the running sums from deciding these on their own.
+  SegmentParams p;
+  const SegmentCoefficients c(p, 100.0);
+  std::size_t still = 0, checks = 0;
+  for (double centre : {0.0, 1.0, 45.0, 89.9, 90.0, -120.0, 179.99, 1000.0, -3.0e4}) {
+    for (int k = -60; k <= 60; ++k) {
+      BasicAutoNuller<WindowSums::kRunning> run(p, c);
+      BasicAutoNuller<WindowSums::kTwoPass> two(p, c);
+      // Alternating ±s about the centre: population SD s·sqrt(1 − 1/N²) for an odd window.
+      const double n = static_cast<double>(c.null_samples);
+      const double s = p.still_sigma_deg / std::sqrt(1.0 - 1.0 / (n * n)) * (1.0 + k * 1e-15);
+      for (long i = 0; i < 3 * c.null_samples + k % 7; ++i) {
+        const double x = centre + ((i % 2) ? s : -s) + (i < 10 ? 5.0 : 0.0);  // the anchor off the window
+        run.push(x, 0.01 * static_cast<double>(i), true, true);
+        two.push(x, 0.01 * static_cast<double>(i), true, true);
+        double nr = -1.0, nt = -1.0;
+        const bool dr = run.check(nr), dt = two.check(nt);
+        REQUIRE(dr == dt);
+        REQUIRE(same_bits(nr, nt));
+        REQUIRE(std::abs(run.last_sd_deg() - two.last_sd_deg()) <= 1e-9);
+        ++checks;
+        still += dt ? 1 : 0;
+      }
+    }
+  }
+  INFO("checks " << checks << ", still " << still);
+  CHECK(still > 0);
+  CHECK(still < checks);
+}
