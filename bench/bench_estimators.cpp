@@ -18,6 +18,7 @@
 #include "gyrogonio/methods.hpp"
 #include "gyrogonio/nuller.hpp"
 #include "gyrogonio/resetter.hpp"
+#include "gyrogonio/robust.hpp"
 
 #include <benchmark/benchmark.h>
 
@@ -355,6 +356,13 @@ void BM_Acc(benchmark::State& state) {
   run_knee<AccelOnlyKneeEstimator<S>, S>(state, e);
 }
 
+/// `robust` (robust/knee.hpp) through its static type, default parameters.
+template <class S>
+void BM_Robust(benchmark::State& state) {
+  RobustKneeEstimator<S> e(KneeParams{}, kRate);
+  run_knee<RobustKneeEstimator<S>, S>(state, e);
+}
+
 /// Method F through AnyKneeEstimator (the CLI's runtime choice): the cost of the variant.
 template <class S>
 void BM_AnyF(benchmark::State& state) {
@@ -364,9 +372,9 @@ void BM_AnyF(benchmark::State& state) {
   run_knee<AnyKneeEstimator<S>, S>(state, e);
 }
 
-/// The lock-step batch path: one iteration estimates one group of kBatchLanes trials of 2^10
-/// samples (10 s each) held in memory; time per knee sample. range(0): method index A..F,
-/// range(1): 1 = fast_atan2.
+/// The lock-step batch path: one iteration estimates one group of lanes (batch_lane_width trials)
+/// of 2^10 samples (10 s each) held in memory; time per knee sample. range(0): method index A..F,
+/// range(1): 1 = fast_atan2, range(2): 1 = BatchIsa::kBaseline (the build's own lanes, no AVX2 dispatch).
 template <class S>
 void BM_Batch(benchmark::State& state) {
   constexpr std::size_t kTrials = 128, kLen = std::size_t{1} << 10;
@@ -384,21 +392,24 @@ void BM_Batch(benchmark::State& state) {
   KneeParams p;
   p.thigh.fast_atan2 = p.shank.fast_atan2 = state.range(1) != 0;
   const Method m = static_cast<Method>(state.range(0));
+  const BatchIsa isa = state.range(2) != 0 ? BatchIsa::kBaseline : BatchIsa::kBest;
+  const std::size_t w = batch_lane_width(isa);
+  state.counters["lanes"] = static_cast<double>(w);
   Yardstick ys;
   std::vector<double> calls, yard;
   std::size_t g = 0;
   for (auto _ : state) {
     const auto t0 = Clock::now();
-    const auto st = estimate_batch<S>(m, p, kRate, std::span(trials).subspan(g, kBatchLanes),
-                                      std::span<const BatchOutput<S>>(outs).subspan(g, kBatchLanes));
+    const auto st = estimate_batch<S>(isa, m, p, kRate, std::span(trials).subspan(g, w),
+                                      std::span<const BatchOutput<S>>(outs).subspan(g, w));
     const auto t1 = Clock::now();
     benchmark::DoNotOptimize(st);
     benchmark::ClobberMemory();
-    calls.push_back(std::chrono::duration<double, std::nano>(t1 - t0).count() / (kBatchLanes * kLen));
-    yard.push_back(ys.block(kBatchLanes * kLen / 4));
-    g = (g + kBatchLanes) % kTrials;
+    calls.push_back(std::chrono::duration<double, std::nano>(t1 - t0).count() / static_cast<double>(w * kLen));
+    yard.push_back(ys.block(w * kLen / 4));
+    g = (g + w) % kTrials;
   }
-  state.SetItemsProcessed(static_cast<std::int64_t>(state.iterations() * kBatchLanes * kLen));
+  state.SetItemsProcessed(static_cast<std::int64_t>(state.iterations() * w * kLen));
   report(state, calls, yard, 1.0);
 }
 
@@ -427,14 +438,19 @@ BENCHMARK(BM_Method<MethodF, float>)->Name("method/F/float")->ArgName("fast")->A
 BENCHMARK(BM_Acc<double>)->Name("method/acc/double")->ArgName("fast")->Arg(0)->Arg(1);
 BENCHMARK(BM_Acc<float>)->Name("method/acc/float")->ArgName("fast")->Arg(0);
 BENCHMARK(BM_AnyF<double>)->Name("any/F/double")->ArgName("fast")->Arg(0)->Arg(1);
+BENCHMARK(BM_Robust<double>)->Name("method/robust/double");
 BENCHMARK(BM_Batch<double>)
     ->Name("batch/double")
-    ->ArgNames({"method", "fast"})
-    ->Args({static_cast<int>(Method::B), 1})
-    ->Args({static_cast<int>(Method::C), 1})
-    ->Args({static_cast<int>(Method::E), 1})
-    ->Args({static_cast<int>(Method::F), 1})
-    ->Args({static_cast<int>(Method::F), 0});
-BENCHMARK(BM_Batch<float>)->Name("batch/float")->ArgNames({"method", "fast"})->Args({static_cast<int>(Method::F), 1});
+    ->ArgNames({"method", "fast", "baseline"})
+    ->Args({static_cast<int>(Method::B), 1, 0})
+    ->Args({static_cast<int>(Method::C), 1, 0})
+    ->Args({static_cast<int>(Method::E), 1, 0})
+    ->Args({static_cast<int>(Method::F), 1, 0})
+    ->Args({static_cast<int>(Method::F), 1, 1})
+    ->Args({static_cast<int>(Method::F), 0, 0});
+BENCHMARK(BM_Batch<float>)
+    ->Name("batch/float")
+    ->ArgNames({"method", "fast", "baseline"})
+    ->Args({static_cast<int>(Method::F), 1, 0});
 
 BENCHMARK_MAIN();

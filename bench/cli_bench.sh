@@ -99,6 +99,8 @@ j1_s=$(median "${j1[@]}") j2_s=$(median "${j2[@]}")
 j1, j2 = $j1_s, $j2_s
 print(f'eval on $trials trials of $trial_rows rows: --jobs 1 {j1:.2f} s, --jobs 2 {j2:.2f} s, speed-up {j1 / j2:.2f}x')
 print(f'GOAL eval --jobs 2 >= 1.8x --jobs 1: {j1 / j2:.2f}x -> ' + ('MET' if j1 / j2 >= 1.8 else 'NOT MET'))
+import json
+print(json.dumps({'jobs1_s': j1, 'jobs2_s': j2, 'trials': $trials, 'trial_rows': $trial_rows}))
 "
 
 # --- 4: peak RSS of estimate as the input grows -----------------------------------------------

@@ -6,6 +6,8 @@
 # Builds bench/instr_count.cpp against `git archive OLD_REV include` and against include/ (or the
 # given folder), runs each method over 50 000 and 100 000 samples and prints the difference per sample
 # (so the set-up is not counted; batchF: per trial-sample of its 4 trials) and the ratio new / old.
+# Counted inside instr_count's estimate_all() only: the estimator, not the synthesis of the trial
+# (before 2026-12-22 the synthesis' ~770 instructions per sample were in every figure).
 # Built as the CLI is (-O3, no -march): in a tree with batch.hpp's AVX2 dispatch, batchF runs it here.
 set -euo pipefail
 here=$(cd "$(dirname "$0")/.." && pwd)
@@ -19,7 +21,11 @@ for tree in old new; do
   inc=$([[ $tree = old ]] && echo "$work/old/include" || echo "$new_inc")
   g++ -std=c++20 -O3 -DNDEBUG -I "$inc" -I /usr/include/eigen3 "$here/bench/instr_count.cpp" -o "$work/ic_$tree"
 done
-ir() { valgrind --tool=callgrind --callgrind-out-file=/dev/null "$@" 2>&1 | grep -o "Collected : [0-9]*" | grep -o "[0-9]*$"; }
+# Only inside estimate_all (instr_count.cpp): the trial's synthesis is not counted.
+ir() {
+  valgrind --tool=callgrind --callgrind-out-file=/dev/null '--toggle-collect=estimate_all*' "$@" 2>&1 |
+    grep -o "Collected : [0-9]*" | grep -o "[0-9]*$"
+}
 printf "%-8s %14s %14s %8s\n" method old_ir/sample new_ir/sample ratio
 for m in A B C D E F acc robust batchF; do
   o1=$(ir "$work/ic_old" $m 50000); o2=$(ir "$work/ic_old" $m 100000)

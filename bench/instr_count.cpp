@@ -12,6 +12,30 @@
 #include <string>
 #include <vector>
 
+/// The estimator over the whole trial, and nothing else: bench/compare_trees.sh counts the
+/// instructions inside this function only (callgrind --toggle-collect), so the trial's synthesis
+/// (sin, cos, fmod per sample) is not counted.
+[[gnu::noinline]] double estimate_all(const std::string& m, const std::vector<double>& t,
+                                      const std::vector<gyrogonio::ClusterSample<double>>& th,
+                                      const std::vector<gyrogonio::ClusterSample<double>>& sh) {
+  using namespace gyrogonio;
+  double acc = 0.0;
+  if (m == "batchF") {
+    // Four trials in every tree (two groups of 2 SSE2 lanes, or one of 4 AVX2 lanes where the tree
+    // dispatches): bench/compare_trees.sh divides by 4 for the instructions per trial-sample.
+    std::vector<BatchTrial<double>> trials(4, BatchTrial<double>{t, th, sh});
+    std::vector<std::vector<double>> knee(4, std::vector<double>(t.size()));
+    std::vector<BatchOutput<double>> outs;
+    for (auto& k : knee) outs.push_back({k, {}, {}, {}, {}});
+    estimate_batch<double>(Method::F, KneeParams{}, 100.0, trials, outs);
+    for (auto& k : knee) acc += k.back();
+  } else {
+    AnyKneeEstimator<double> e(parse_method(m), KneeParams{}, 100.0);
+    for (std::size_t k = 0; k < t.size(); ++k) acc += e.update(t[k], th[k], sh[k]).knee_deg;
+  }
+  return acc;
+}
+
 int main(int argc, char** argv) {
   if (argc != 3) return 2;
   const std::string m = argv[1];
@@ -27,20 +51,7 @@ int main(int argc, char** argv) {
     th[static_cast<std::size_t>(k)] = {std::cos(a), -std::sin(a), 0.4 + 30.0 * std::cos(1.1 * s)};
     sh[static_cast<std::size_t>(k)] = {std::cos(b), -std::sin(b), -0.2 + 80.0 * std::cos(2.3 * s)};
   }
-  double acc = 0.0;
-  if (m == "batchF") {
-    // Four trials in every tree (two groups of 2 SSE2 lanes, or one of 4 AVX2 lanes where the tree
-    // dispatches): bench/compare_trees.sh divides by 4 for the instructions per trial-sample.
-    std::vector<BatchTrial<double>> trials(4, BatchTrial<double>{t, th, sh});
-    std::vector<std::vector<double>> knee(4, std::vector<double>(t.size()));
-    std::vector<BatchOutput<double>> outs;
-    for (auto& k : knee) outs.push_back({k, {}, {}, {}, {}});
-    estimate_batch<double>(Method::F, KneeParams{}, 100.0, trials, outs);
-    for (auto& k : knee) acc += k.back();
-  } else {
-    AnyKneeEstimator<double> e(parse_method(m), KneeParams{}, 100.0);
-    for (std::size_t k = 0; k < t.size(); ++k) acc += e.update(t[k], th[k], sh[k]).knee_deg;
-  }
+  const double acc = estimate_all(m, t, th, sh);
   std::printf("%s %.9f\n", m.c_str(), acc);
   return 0;
 }
