@@ -50,11 +50,10 @@ struct Row {
 class SegmentReader {
  public:
   SegmentReader(const std::string& path, const io::TrialOptions& t)
-      : csv_(path, io::CsvOptions{t.delimiter, t.units_row}), time_unit_(t.time_unit), repeated_(t.repeated_time) {
+      : csv_(path, io::CsvOptions{t.delimiter, t.units_row}), opts_(t) {
     if (csv_.units_row_line() > 0) {
-      warn(fmt::format("{}:{}: skipped a units row under the header ('{}'){}", csv_.path(), csv_.units_row_line(),
-                       csv_.units_row_text(),
-                       t.units_row == io::UnitsRow::kSkip ? "" : " (not a number in any column; --units-row says so)"));
+      stats_.units_row = fmt::format("{}:{}", csv_.path(), csv_.units_row_line());
+      stats_.units_row_text = csv_.units_row_text();
     }
     auto col = [&](const char* name) { return csv_.find_column(name); };
     cols_ = {col("t_s"), col("ax_g"), col("ay_g"), col("az_g"), col("gx_dps"), col("gy_dps"), col("gz_dps")};
@@ -88,9 +87,10 @@ class SegmentReader {
       if (read_row(r)) return true;
     }
   }
-  /// Rows dropped for a repeated time, and where the first was ("file:line:column").
-  std::size_t repeated() const noexcept { return repeated_count_; }
-  const std::string& first_repeated() const noexcept { return first_repeated_; }
+  /// The reading warnings so far (a skipped units row, dropped repeated times), in the knee reader's words.
+  void warn_reading() const {
+    for (const auto& w : io::describe(stats_, opts_)) warn(w);
+  }
 
  private:
   bool read_row(Row& r) {
@@ -111,14 +111,14 @@ class SegmentReader {
                                                               : ""));
     }
     // Divided, not multiplied by 1e-3: the quotient is the correctly rounded number of seconds.
-    if (time_unit_ == io::TimeUnit::kMs) r.t_s /= 1e3;
-    else if (time_unit_ == io::TimeUnit::kUs) r.t_s /= 1e6;
+    if (opts_.time_unit == io::TimeUnit::kMs) r.t_s /= 1e3;
+    else if (opts_.time_unit == io::TimeUnit::kUs) r.t_s /= 1e6;
     if (have_last_ && r.t_s == last_t_) {
-      if (repeated_ == io::RepeatedTime::kError) {
+      if (opts_.repeated_time == io::RepeatedTime::kError) {
         csv_.fail(csv_.column(tc), fmt::format("t_s: time must increase strictly: {} after {} (a repeated time "
                                                "stamp: --repeated-time drop drops such rows)", fields_[tc], last_t_));
       }
-      if (repeated_count_++ == 0) first_repeated_ = fmt::format("{}:{}:{}", csv_.path(), csv_.line(), csv_.column(tc));
+      if (stats_.repeated_time++ == 0) stats_.first_repeated_time = fmt::format("{}:{}:{}", csv_.path(), csv_.line(), csv_.column(tc));
       return false;
     }
     if (std::isfinite(r.t_s)) {
@@ -144,12 +144,10 @@ class SegmentReader {
 
  private:
   io::CsvReader csv_;
-  io::TimeUnit time_unit_;
-  io::RepeatedTime repeated_;
+  io::TrialOptions opts_;
+  io::InputStats stats_;  ///< only the reading fields: units row, repeated times
   double last_t_{0.0};
   bool have_last_{false};
-  std::size_t repeated_count_{0};
-  std::string first_repeated_;
   std::array<int, 7> cols_{};
   std::array<int, 5> ref_{};
   std::vector<std::string_view> fields_;
@@ -240,12 +238,6 @@ std::vector<OutRow> estimate_rows(const std::string& method, const InclinationPa
   return out;
 }
 
-void warn_repeated(const SegmentReader& r) {
-  if (r.repeated() == 0) return;
-  warn(fmt::format("{}: {} row(s) whose time repeats the previous row's were dropped, first here "
-                   "(--repeated-time error refuses them)", r.first_repeated(), r.repeated()));
-}
-
 double rate_of(const std::vector<Row>& rows, double given, const std::string& path) {
   if (given > 0.0) return given;
   std::vector<double> t;
@@ -307,7 +299,7 @@ void run_segment(const SegmentOptions& o) {
   }
   out.write({buf.data(), buf.size()});
   out.commit();
-  warn_repeated(reader);
+  reader.warn_reading();
   if (faults > 0) {
     warn(fmt::format("{}: {} row(s) with a non-finite value or a time that did not increase (flagged, held)",
                      o.input, faults));
@@ -340,7 +332,7 @@ void run_eval_segment(const SegmentEvalOptions& o) {
       Row row;
       while (reader.next(row)) rows.push_back(row);
       if (rows.empty()) throw io::InputError(path, 2, 1, "no data rows after the header");
-      warn_repeated(reader);
+      reader.warn_reading();
       const double rate = rate_of(rows, o.sample_rate_hz, path);
       std::vector<std::string> methods = o.methods;
       if (methods.empty()) {
