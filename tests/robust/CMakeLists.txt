@@ -22,12 +22,14 @@ if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
 endif()
 
 # The rule of tests/shared_data.hpp, on the real-data test itself: with the shared folder absent it
-# skips (Catch2's exit code 4), unless GYROGONIO_REQUIRE_SHARED is set, when it fails.
+# skips, unless GYROGONIO_REQUIRE_SHARED is set, when it fails. Both are asserted on the output, so
+# that this test passes (it checks the skip) rather than being counted as a skipped test itself.
 if(TARGET test_robust)
   add_test(NAME shared_data_absent_skips COMMAND test_robust "[real]")
   set_tests_properties(shared_data_absent_skips PROPERTIES
     ENVIRONMENT "GYROGONIO_SHARED_DIR=${CMAKE_CURRENT_BINARY_DIR}/no-such-shared;GYROGONIO_REQUIRE_SHARED="
-    SKIP_RETURN_CODE 4)
+    PASS_REGULAR_EXPRESSION "broad_02_slow_rotation.csv not present"
+    FAIL_REGULAR_EXPRESSION "FAILED")
   add_test(NAME shared_data_absent_fails_when_required COMMAND test_robust "[real]")
   set_tests_properties(shared_data_absent_fails_when_required PROPERTIES
     ENVIRONMENT "GYROGONIO_SHARED_DIR=${CMAKE_CURRENT_BINARY_DIR}/no-such-shared;GYROGONIO_REQUIRE_SHARED=1"
