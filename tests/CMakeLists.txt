@@ -44,7 +44,7 @@ endif()
 if(TARGET gyrogonio)
   add_test(NAME readme_outputs
            COMMAND python3 ${CMAKE_CURRENT_SOURCE_DIR}/readme/check_readme.py $<TARGET_FILE:gyrogonio>
-                   ${PROJECT_SOURCE_DIR} README.md docs/six-axis.md)
+                   ${PROJECT_SOURCE_DIR} README.md docs/six-axis.md docs/cli.md)
 endif()
 
 # Every figure table of README and docs/robust.md under a `<!-- table-of: COMMAND -->` comment is what

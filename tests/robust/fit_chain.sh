@@ -9,7 +9,7 @@
 #      by at most 1.5 cm between 100 Hz and 1 kHz (issue 16: it was 0.51 m at 100 Hz, 0.30 m at
 #      1 kHz, when the differentiated gyro's noise, which grows with the rate, biased the fit);
 #   2. the shipped pendulum (thigh still): the thigh's distances are kept, the shank's
-#      knee-to-cluster distance is fitted to within 2 cm;
+#      knee-to-cluster distance is fitted to within 2 cm of the one in data/manifest.txt;
 #   3. quiet standing cannot be fitted (exit 3, says so); --robust-chain none and --passes 0 are
 #      usage errors (exit 2); --format json marks what was kept.
 # Usage: fit_chain.sh GYROGONIO DATA_DIR WORK_DIR
@@ -57,7 +57,10 @@ echo "$text"
 [[ $(echo "$text" | grep -- '--thigh-length-m') == *"kept (its segment hardly moves)"* ]] || fail "pendulum: thigh not kept"
 p=$(echo "$text" | awk '$1 == "options:"')
 ks=$(awk -v l="$(opt "$p" shank-length-m)" -v c="$(opt "$p" shank-cluster-m)" 'BEGIN { printf "%.4f", l - c }')
-near "$ks" 0.23 0.02 || fail "pendulum: knee to shank cluster $ks, simulated 0.23"
+# the simulated distance, from the command line in the data's manifest that wrote the trial
+ks_true=$(awk '/ -o pendulum\.csv$/ { for (i = 1; i < NF; ++i) { if ($i == "--shank-length-m") l = $(i + 1); if ($i == "--shank-cluster-m") c = $(i + 1) } }
+               END { if (l == "" || c == "") exit 1; printf "%.4f", l - c }' "$data/manifest.txt") || fail "pendulum: not in $data/manifest.txt"
+near "$ks" "$ks_true" 0.02 || fail "pendulum: knee to shank cluster $ks, simulated $ks_true"
 
 json=$("$g" fit-chain "$trial" --format json)
 [[ $json == *'"shank-length-m": {"value_m": 0.430000, "fitted": false}'* ]] || fail "json: $json"

@@ -4,8 +4,11 @@
 
 #include <catch2/catch_test_macros.hpp>
 
+#include <cstdint>
 #include <filesystem>
 #include <fstream>
+#include <map>
+#include <set>
 #include <sstream>
 #include <string>
 #include <vector>
@@ -117,4 +120,36 @@ TEST_CASE("data/ regenerates from its manifest byte for byte", "[sim][repro][dat
   }
   CHECK(n >= 20);
   CHECK(bytes <= 5u * 1024u * 1024u);
+}
+
+TEST_CASE("data/ is a subset of the evaluation set, with the measured sensors", "[sim][repro][data]") {
+  // Issue 15: nothing shipped was tuned on. Every line of data/manifest.txt is, parameter for
+  // parameter, the evaluation set's trial of the same name, and none shares a seed with the tuning set.
+  std::map<std::string, std::string> evaluation;
+  for (const auto& e : gs::scenario_set("evaluation")) evaluation[e.file] = gs::command_line(e.config, e.file);
+  std::set<std::uint64_t> tuning;
+  for (const auto& e : gs::scenario_set("tuning")) tuning.insert(e.config.seed);
+  std::ifstream f(std::filesystem::path(GYROGONIO_SOURCE_DIR) / "data" / "manifest.txt");
+  int n = 0;
+  for (std::string line; std::getline(f, line);) {
+    if (line.empty() || line[0] == '#') continue;
+    const auto [c, out] = parse_line(line);
+    CAPTURE(out);
+    REQUIRE(evaluation.count(out) == 1);
+    CHECK(gs::command_line(c, out) == evaluation.at(out));
+    CHECK(tuning.count(c.seed) == 0);
+    // the measured model's errors (tools/sim/config.cpp, docs/sensor-models.md), not the hand-set ones
+    const gs::SimConfig measured = gs::with_sensor_model(c, "broad");
+    CHECK(gs::command_line(measured, out) == gs::command_line(c, out));
+    CHECK(gs::command_line(gs::with_sensor_model(c, "paper"), out) != gs::command_line(c, out));
+    ++n;
+  }
+  CHECK(n == 25);
+}
+
+TEST_CASE("--sensor-model paper restores the hand-set errors over a measured model", "[sim][repro]") {
+  const gs::SimConfig defaults;
+  const gs::SimConfig broad = gs::with_sensor_model(defaults, "broad");
+  CHECK(gs::command_line(broad, "x.csv") != gs::command_line(defaults, "x.csv"));
+  CHECK(gs::command_line(gs::with_sensor_model(broad, "paper"), "x.csv") == gs::command_line(defaults, "x.csv"));
 }

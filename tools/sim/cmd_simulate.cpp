@@ -203,7 +203,7 @@ void setup_simulate(CLI::App& app) {
       "Sets: 'paper' (8 sweeps, 6 model sit-stands, 6 able-bodied and 6 FES sit-stand-sit, quiet standing\n"
       "with and without FES, stand-to-sit, pendulum, walking, a 600 s trial), also named 'tuning' (every\n"
       "default was chosen on it); 'evaluation' (the same scenarios, other seeds, legs drawn from adult\n"
-      "anthropometry: the documented figures come from it); 'shipped' (the data/ subset of 'paper').\n"
+      "anthropometry: the documented figures come from it); 'shipped' (the data/ subset of 'evaluation').\n"
       "Accelerations are derived analytically from the chain kinematics; per-cluster constants (nulls,\n"
       "offsets, scale errors, misalignment) are drawn from the seed, each effect from its own stream.";
   CLI::App* sub = app.add_subcommand("simulate", "Simulate thigh/shank accelerometer + gyro trials with ground truth");

@@ -187,7 +187,19 @@ const std::vector<std::pair<std::string, std::string>>& sensor_models() {
 }
 
 SimConfig with_sensor_model(SimConfig c, std::string_view name) {
-  if (name == "paper") return c;
+  if (name == "paper") {
+    // The hand-set defaults, written back over whatever model c carried (a set's measured sensors).
+    const SimConfig d;
+    c.accel_noise_g = d.accel_noise_g;
+    c.gyro_noise_dps = d.gyro_noise_dps;
+    c.gyro_null_dps = d.gyro_null_dps;
+    c.gyro_between_days_dps = d.gyro_between_days_dps;
+    c.gyro_rw_dps_per_sqrt_s = d.gyro_rw_dps_per_sqrt_s;
+    c.gyro_thermal_dps = d.gyro_thermal_dps;
+    c.accel_offset_g = d.accel_offset_g;
+    c.gyro_scale_error = d.gyro_scale_error;
+    return c;
+  }
   if (name != "broad") throw std::invalid_argument(fmt::format("--sensor-model: unknown '{}' (paper | broad)", name));
   // `scripts/measure-sensor-model --table preset ../shared/real-data/broad-6axis`, three significant
   // digits; the test sensor_model_preset fails when the measurement and these values part.
@@ -289,14 +301,17 @@ const std::vector<std::pair<std::string, std::string>>& set_names() {
       {"paper", "the paper's protocol plus the harder scenarios (the tuning set under its first name)"},
       {"tuning", "the same trials as 'paper': every default of robust was chosen on these"},
       {"evaluation", "the same scenarios, other seeds, every leg drawn from adult anthropometry: report on these"},
-      {"shipped", "the data/ subset of 'paper'"}};
+      {"shipped", "the data/ subset of 'evaluation': measured sensors, held-out seeds and legs"}};
   return v;
 }
 
 std::vector<SetEntry> scenario_set(std::string_view name) {
-  const bool evaluation = name == "evaluation";
-  const bool paper = name == "paper" || name == "tuning" || evaluation;
-  if (!paper && name != "shipped")
+  // "shipped" (data/) is the evaluation set less three able-bodied and three FES trials and the
+  // 600 s trial: nothing shipped was tuned on, and its sensors are the measured ones (issue 15).
+  const bool shipped = name == "shipped";
+  const bool evaluation = name == "evaluation" || shipped;
+  const bool paper = name == "paper" || name == "tuning" || name == "evaluation";
+  if (!paper && !shipped)
     throw std::invalid_argument(fmt::format("set: unknown '{}' (paper | tuning | evaluation | shipped)", name));
   // The evaluation set shares no seed with the tuning set (whose seeds are below 1000).
   const std::uint64_t base = evaluation ? 10000 : 0;

@@ -271,7 +271,7 @@ struct SetEntry {
 };
 /// "paper" (= "tuning"): the paper's protocol plus the harder scenarios, the set every default was
 /// chosen on; "evaluation": the same scenarios with other seeds and anthropometric bodies, the set
-/// the documented figures come from; "shipped": the data/ subset of "paper".
+/// the documented figures come from; "shipped": the data/ subset of "evaluation".
 std::vector<SetEntry> scenario_set(std::string_view name);
 /// The names scenario_set accepts, each with a line for --help.
 const std::vector<std::pair<std::string, std::string>>& set_names();
