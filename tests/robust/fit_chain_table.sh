@@ -29,13 +29,18 @@ row() {  # LABEL TRIAL "TRUE GEOMETRY OPTIONS" [EXTRA OPTIONS...]
 geo="--thigh-length-m 0.50 --thigh-cluster-m 0.26 --thigh-offset-m 0.05 --shank-cluster-m 0.15 --shank-offset-m -0.03"
 # shellcheck disable=SC2086
 "$g" simulate --scenario walking --seed 4 --gyro-range-dps 400 --rate-hz 100 $geo -o "$work/walking_geo.csv"
-# the shipped trials' geometry (data/manifest.txt)
-shipped="--thigh-length-m 0.45 --shank-length-m 0.43 --thigh-cluster-m 0.2 --thigh-offset-m 0.04 --shank-cluster-m 0.2 --shank-offset-m 0.03"
+# a shipped trial's simulated geometry: the six options of its command line in data/manifest.txt
+geometry_of() {  # FILE.csv
+  awk -v f="$1" '$NF == f && $(NF - 1) == "-o" {
+    for (i = 1; i < NF; ++i) if ($i ~ /^--(thigh|shank)-(length|cluster|offset)-m$/) { printf "%s%s %s", sep, $i, $(i + 1); sep = " " }
+    found = 1 } END { exit !found }' "$data/manifest.txt" || { echo "fit_chain_table.sh: $1 not in $data/manifest.txt" >&2; exit 1; }
+}
 echo "| trial | default geometry | fitted | true geometry |"
 echo "|---|---|---|---|"
 row "walking, thigh 0.50 m, clusters 0.26 / 0.15 m, offsets 5 / −3 cm (seed 4, gyro ±400 °/s)" \
     "$work/walking_geo.csv" "$geo"
-row "shipped \`walking.csv\` (the defaults' lengths, offsets 4 / 3 cm)" "$data/walking.csv" "$shipped"
-row "shipped \`pendulum.csv\` (thigh still: the shank's distances fitted)" "$data/pendulum.csv" "$shipped"
+row "shipped \`walking.csv\` (thigh 0.49 m, clusters 0.24 m above the knee / 0.29 m above the ankle, offsets 3 / 4 cm)" \
+    "$data/walking.csv" "$(geometry_of walking.csv)"
+row "shipped \`pendulum.csv\` (thigh still: the shank's distances fitted)" "$data/pendulum.csv" "$(geometry_of pendulum.csv)"
 row "shipped \`stand_to_sit.csv\`, \`--robust-chain ankle\` (shank nearly still: the thigh's fitted)" \
-    "$data/stand_to_sit.csv" "$shipped" --robust-chain ankle
+    "$data/stand_to_sit.csv" "$(geometry_of stand_to_sit.csv)" --robust-chain ankle

@@ -147,7 +147,7 @@ TEST_CASE("data/ is a subset of the evaluation set, with the measured sensors", 
   CHECK(n == 25);
 }
 
-TEST_CASE("--sensor-model paper restores the hand-set errors over a measured model", "[sim][repro]") {
+TEST_CASE("the paper sensor model restores the hand-set errors over a measured model", "[sim][repro]") {
   const gs::SimConfig defaults;
   const gs::SimConfig broad = gs::with_sensor_model(defaults, "broad");
   CHECK(gs::command_line(broad, "x.csv") != gs::command_line(defaults, "x.csv"));
