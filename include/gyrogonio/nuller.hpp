@@ -11,6 +11,7 @@
 
 #include "gyrogonio/detail/lanes.hpp"
 #include "gyrogonio/detail/ring.hpp"
+#include "gyrogonio/detail/running_moments.hpp"
 #include "gyrogonio/params.hpp"
 
 #include <cmath>
@@ -288,11 +289,6 @@ class BasicAutoNuller {
   /// anchor's distance; 200 samples is 2 s at 100 Hz, a pass over 45 samples per 200 costs little).
   static constexpr long kMaxUpdates = 200;
 
-  /// A bound on |running variance − two-pass variance|. With u = 2^-53, k updates since the sums
-  /// were exact, N = window and Y² the largest (x − a)² entered since: each update rounds twice
-  /// within (N + 1)·Y², the re-sum N times within N·Y², giving ((2k + N)(N + 1)·3/N + N + 8)·u·Y²
-  /// for both sums and the formula, and the two-pass mean of values up to X = |a| + Y in size errs
-  /// by at most N·u·X (its square enters the two-pass variance). Doubled for safety.
   /// Eq. (7): the window's mean gyro output, summed newest to oldest.
   double gyro_mean(double n) const noexcept {
     double g = 0.0;
@@ -300,11 +296,9 @@ class BasicAutoNuller {
     return g / n;
   }
 
+  /// detail::running_variance_error_bound (running_moments.hpp) for this window's sums.
   double variance_error_bound() const noexcept {
-    constexpr double u = 0x1p-53;
-    const double n = static_cast<double>(window_), k = static_cast<double>(updates_);
-    const double x = std::abs(anchor_) + std::sqrt(y2max_);
-    return 2.0 * (((2.0 * k + n) * (n + 1.0) * 3.0 / n + n + 8.0) * u * y2max_ + 3.0 * (n * u * x) * (n * u * x));
+    return detail::running_variance_error_bound(static_cast<double>(window_), static_cast<double>(updates_), anchor_, y2max_);
   }
 
   double sigma_deg_{0.1};

@@ -23,6 +23,9 @@ class Ring {
   T& back(std::size_t i) noexcept { return buf_[index(i)]; }
   /// The value the next push() overwrites (the oldest). Precondition: size() == capacity().
   const T& oldest() const noexcept { return buf_[head_ + 1 == buf_.size() ? 0 : head_ + 1]; }
+  /// Storage position of back(0); with data(), for walking several rings of equal capacity in step.
+  std::size_t head() const noexcept { return head_; }
+  const T* data() const noexcept { return buf_.data(); }
   std::size_t size() const noexcept { return size_; }
   std::size_t capacity() const noexcept { return buf_.size(); }
   void clear() noexcept { size_ = 0; }

@@ -4,9 +4,13 @@
 /// Sliding-window statistics for the robust method's rest detector: gyro mean and SD, the
 /// specific-force SD and the least-squares slope of the accelerometer tilt over the last
 /// rest_window_s. Storage is allocated once; statistics are computed in two passes at each check
-/// (every rest_check_period_s), so there is no running-sum cancellation to manage.
+/// (every rest_check_period_s). Running sums of the gyro and the two accelerometer axes screen a
+/// check first (certainly_moving()): a window whose running variance is above the rest threshold by
+/// more than its rounding-error bound is one the two passes would also call moving, so the check
+/// skips them (issue 18: during motion most checks end there).
 
 #include "gyrogonio/detail/ring.hpp"
+#include "gyrogonio/detail/running_moments.hpp"
 #include "gyrogonio/sample.hpp"
 
 #include <algorithm>
@@ -29,6 +33,20 @@ class RestWindow {
   explicit RestWindow(std::size_t n) : n_(n < 3 ? 3 : n), t_(n_), gz_(n_), ax_(n_), ay_(n_), tilt_(n_) {}
 
   void push(double t_s, double gz, double ax, double ay, double acc_tilt_deg) noexcept {
+    if (t_.size() == 0) {  // a new window: the sums anchored at its first values
+      mg_.start(gz);
+      mx_.start(ax);
+      my_.start(ay);
+      updates_ = 0;
+    } else if (t_.size() == n_) {
+      mg_.remove(gz_.oldest());
+      mx_.remove(ax_.oldest());
+      my_.remove(ay_.oldest());
+    }
+    mg_.add(gz);
+    mx_.add(ax);
+    my_.add(ay);
+    ++updates_;
     t_.push(t_s);
     gz_.push(gz);
     ax_.push(ax);
@@ -43,6 +61,18 @@ class RestWindow {
     tilt_.clear();
   }
   bool full() const noexcept { return t_.size() >= n_; }
+
+  /// True when stats() would certainly give gyro_sd_dps >= gyro_threshold or accel_sd_g >=
+  /// accel_threshold (the rest test fails): decided in O(1) from the running sums, with a margin of
+  /// four times their rounding-error bound. False means "cannot tell": run stats(). Precondition:
+  /// full(). NaN in the sums or thresholds gives false.
+  bool certainly_moving(double gyro_threshold, double accel_threshold) const noexcept {
+    if (updates_ >= kMaxUpdates) return false;  // the sums are old (or unknown after set_state)
+    const double n = static_cast<double>(n_), k = static_cast<double>(updates_);
+    if (mg_.variance(n) - gyro_threshold * gyro_threshold > 4.0 * mg_.error_bound(n, k)) return true;
+    return mx_.variance(n) + my_.variance(n) - accel_threshold * accel_threshold >
+           4.0 * (mx_.error_bound(n, k) + my_.error_bound(n, k));
+  }
 
   /// The five windows, as plain data.
   struct State {
@@ -59,11 +89,61 @@ class RestWindow {
     ax_ = s.ax_g;
     ay_ = s.ay_g;
     tilt_ = s.tilt_deg;
+    updates_ = kMaxUpdates;  // the running sums are not part of the state: the next stats() rebuilds them
   }
   std::size_t capacity() const noexcept { return n_; }
 
-  /// Precondition: full().
+  /// Precondition: full(). Two passes over the window, newest sample first; the five windows are
+  /// pushed together, so they are walked in step by storage position (the same order and the same
+  /// operations as indexing each by back(i), without the per-element index arithmetic).
   RestStats stats() const noexcept {
+    const std::size_t h = t_.head();
+    if (gz_.head() != h || ax_.head() != h || ay_.head() != h || tilt_.head() != h) return stats_indexed();
+    const double *t = t_.data(), *gz = gz_.data(), *ax = ax_.data(), *ay = ay_.data(), *tl = tilt_.data();
+    // newest first: positions h, h-1, ..., 0, then n-1, ..., h+1
+    const auto walk = [&](auto&& f) {
+      for (std::size_t k = h + 1; k-- > 0;) f(k);
+      for (std::size_t k = n_; k-- > h + 1;) f(k);
+    };
+    const double n = static_cast<double>(n_);
+    const double t0 = t[h];
+    double mt = 0, mg = 0, mx = 0, my = 0, mtl = 0;
+    walk([&](std::size_t k) {
+      mt += t[k] - t0;
+      mg += gz[k];
+      mx += ax[k];
+      my += ay[k];
+      mtl += tl[k];
+    });
+    mt /= n;
+    mg /= n;
+    mx /= n;
+    my /= n;
+    mtl /= n;
+    double sg = 0, sa = 0, stt = 0, sty = 0;
+    // ... and the screen's sums about these means, as RunningMoments::add would sum them.
+    RunningMoments g{mg}, x{mx}, y{my};
+    walk([&](std::size_t k) {
+      const double dg = gz[k] - mg, dx = ax[k] - mx, dy = ay[k] - my;
+      const double dt = t[k] - t0 - mt, dl = tl[k] - mtl;
+      sg += dg * dg;
+      sa += dx * dx + dy * dy;
+      stt += dt * dt;
+      sty += dt * dl;
+      g.add_deviation(dg);
+      x.add_deviation(dx);
+      y.add_deviation(dy);
+    });
+    mg_ = g;
+    mx_ = x;
+    my_ = y;
+    updates_ = 0;
+    return finish(n, mg, sg, sa, stt, sty);
+  }
+
+ private:
+  /// The same statistics by index, for windows whose storage is not in step (a hand-made State).
+  RestStats stats_indexed() const noexcept {
     const double n = static_cast<double>(n_);
     double mt = 0, mg = 0, mx = 0, my = 0, mtl = 0;
     for (std::size_t i = 0; i < n_; ++i) {
@@ -87,6 +167,19 @@ class RestWindow {
       stt += dt * dt;
       sty += dt * dl;
     }
+    mg_.start(mg);
+    mx_.start(mx);
+    my_.start(my);
+    for (std::size_t i = 0; i < n_; ++i) {
+      mg_.add(gz_.back(i));
+      mx_.add(ax_.back(i));
+      my_.add(ay_.back(i));
+    }
+    updates_ = 0;
+    return finish(n, mg, sg, sa, stt, sty);
+  }
+
+  static RestStats finish(double n, double mg, double sg, double sa, double stt, double sty) noexcept {
     RestStats s;
     s.gyro_mean_dps = mg;
     s.gyro_sd_dps = std::sqrt(sg / n);
@@ -95,9 +188,15 @@ class RestWindow {
     return s;
   }
 
- private:
+  /// Updates of the running sums after which the screen stops trusting them until stats() re-sums
+  /// (bounds their drift; 200 samples is 2 s at 100 Hz, one check in 20 at the default period).
+  static constexpr long kMaxUpdates = 200;
+
   std::size_t n_{3};
   Ring<double> t_{3}, gz_{3}, ax_{3}, ay_{3}, tilt_{3};
+  // The screen's sums (a cache of the windows, rebuilt by stats(): mutable so that stats() stays const).
+  mutable RunningMoments mg_, mx_, my_;
+  mutable long updates_{kMaxUpdates};
 };
 
 }  // namespace gyrogonio::detail

@@ -308,7 +308,12 @@ class RobustSegmentEstimator {
       // Specific force rotated into the near-inertial frame (x up when the tilt is right).
       const double c = std::cos(theta_g_deg_ * kRadPerDeg), sn = std::sin(theta_g_deg_ * kRadPerDeg);
       const double ix = c * fx - sn * fy, iy = sn * fx + c * fy;
-      const double k = -std::expm1(-dt / tau);
+      if (dt != memo_dt_ || tau != memo_tau_) {  // the same step and τ as last time: the same gain
+        memo_dt_ = dt;
+        memo_tau_ = tau;
+        memo_k_ = -std::expm1(-dt / tau);
+      }
+      const double k = memo_k_;
       lp_x_ += k * (ix - lp_x_);
       lp_y_ += k * (iy - lp_y_);
     }
@@ -410,6 +415,11 @@ class RobustSegmentEstimator {
       leave_rest();
       return false;
     }
+    // In O(1) where the window certainly moves (the two passes would find the same): most checks in motion.
+    if (rest_.certainly_moving(gyro_threshold(), accel_threshold())) {
+      leave_rest();
+      return false;
+    }
     const detail::RestStats st = rest_.stats();
     // Mean rate corrected by the accelerometer's own slope: postural sway at rest is not bias.
     const double rest_bias = st.gyro_mean_dps - st.accel_tilt_slope_dps;
@@ -422,7 +432,7 @@ class RobustSegmentEstimator {
     }
     // The noise follows the rest windows slowly (a minimum over windows would be biased low and
     // make the thresholds shrink).
-    const double gn = -std::expm1(-p_.rest_check_period_s / kNoiseTau_s);
+    const double gn = noise_gain_;
     gyro_noise_dps_ += gn * (st.gyro_sd_dps - gyro_noise_dps_);
     accel_noise_g_ += gn * (st.accel_sd_g - accel_noise_g_);
     if (!at_rest_) {
@@ -435,7 +445,7 @@ class RobustSegmentEstimator {
       }
     }
     rest_gyro_mean_ = st.gyro_mean_dps;
-    const double g = -std::expm1(-p_.rest_check_period_s / p_.rest_null_tau_s);
+    const double g = rest_null_gain_;
     null_ = converged_ ? clamp_null(null_ + g * (rest_bias - null_)) : null_ + g * (rest_bias - null_);
     if (t_s - rest_since_s_ >= p_.trusted_rest_s) {
       trusted_null_ = null_;
@@ -453,6 +463,13 @@ class RobustSegmentEstimator {
 
   RobustParams p_;
   RobustLimits lim_;
+  // Gains of the rest test's two low-passes (per check), fixed by the parameters.
+  double noise_gain_{-std::expm1(-p_.rest_check_period_s / kNoiseTau_s)};
+  double rest_null_gain_{-std::expm1(-p_.rest_check_period_s / p_.rest_null_tau_s)};
+  // The correction's gain for the last (dt, τ): a cache, not state (NaN: nothing cached).
+  double memo_dt_{std::numeric_limits<double>::quiet_NaN()};
+  double memo_tau_{std::numeric_limits<double>::quiet_NaN()};
+  double memo_k_{0.0};
   double nominal_dt_s_;
   long init_samples_;
   long check_samples_;
