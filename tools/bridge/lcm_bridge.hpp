@@ -169,19 +169,15 @@ class LcmBridge {
     if (t_s - check_t0_ < at) return;
     ++check_stage_;
     try {
-      for (auto& f : check_.findings(status2_.prefix)) {
+      for (auto& f : check_.findings_by_kind(status2_.prefix)) {
         // The rate finding is about a CSV's time column: the bridge's times are the messages' utime.
-        if (f.find("time column") != std::string::npos) continue;
-        // One warning per kind: the text after "PREFIX: " up to its first number or colon names the kind.
-        const auto colon = f.find(": ");
-        const std::size_t b = colon == std::string::npos ? 0 : colon + 2;
-        const auto e = f.find_first_of(":0123456789", b);
-        std::string kind = f.substr(b, e == std::string::npos ? std::string::npos : e - b);
+        if (f.kind == io::PlausibilityCheck::Kind::kSampleRate) continue;
+        // One warning per kind and bridge run (the check restarts at every re-initialisation).
         bool seen = false;
-        for (const auto& k : plausibility_kinds_) seen = seen || k == kind;
+        for (const auto k : plausibility_kinds_) seen = seen || k == f.kind;
         if (seen) continue;
-        plausibility_kinds_.push_back(std::move(kind));
-        plausibility_new_.push_back(std::move(f));
+        plausibility_kinds_.push_back(f.kind);
+        plausibility_new_.push_back(std::move(f.text));
       }
     } catch (...) {
       // Out of memory while describing a finding: the estimates go on without the warning.
@@ -399,7 +395,8 @@ class LcmBridge {
   bool check_started_{false};
   int check_stage_{0};  ///< 0: nothing asked yet, 1: the start window's findings taken, 2: all taken
   double check_t0_{0.0};
-  std::vector<std::string> plausibility_kinds_, plausibility_new_;
+  std::vector<io::PlausibilityCheck::Kind> plausibility_kinds_;
+  std::vector<std::string> plausibility_new_;
 };
 
 }  // namespace gyrogonio::bridge

@@ -82,14 +82,20 @@ void PlausibilityCheck::add(double t_s, const ClusterSample<double>& thigh, cons
 
 std::vector<std::string> PlausibilityCheck::findings(const std::string& what) const {
   std::vector<std::string> out;
+  for (auto& f : findings_by_kind(what)) out.push_back(std::move(f.text));
+  return out;
+}
+
+std::vector<PlausibilityCheck::Finding> PlausibilityCheck::findings_by_kind(const std::string& what) const {
+  std::vector<Finding> out;
   if (!any_) return out;
   if (steps_ > 0) {
     const double rate = static_cast<double>(steps_) / sum_dt_;
     if (rate < kLowRateHz) {
-      out.push_back(fmt::format(
+      out.push_back({Kind::kSampleRate, fmt::format(
           "{}: the time column gives {:.4g} samples/s, not a rate a knee sensor records at: in milliseconds? "
           "--time-unit ms reads it as {:.4g} Hz{}",
-          what, rate, rate * 1e3, rate < 0.1 ? fmt::format(", --time-unit us as {:.4g} Hz", rate * 1e6) : ""));
+          what, rate, rate * 1e3, rate < 0.1 ? fmt::format(", --time-unit us as {:.4g} Hz", rate * 1e6) : "")});
     }
   }
   constexpr std::size_t kMinSamples = 5;
@@ -114,8 +120,9 @@ std::vector<std::string> PlausibilityCheck::findings(const std::string& what) co
       } else if (worst > kAccelNormLowG / g && worst < kAccelNormHighG / g) {
         hint = "g read as m/s^2? --accel-unit g";
       }
-      out.push_back(fmt::format("{}: the accelerometer magnitude over the first {} s is {} (at rest it is 1 g): {}",
-                                what, kStartWindowS, norms, hint));
+      out.push_back({Kind::kAccelMagnitude,
+                     fmt::format("{}: the accelerometer magnitude over the first {} s is {} (at rest it is 1 g): {}",
+                                 what, kStartWindowS, norms, hint)});
     }
   }
   // Gyro against accelerometer: size and sign; a large rate while still.
@@ -148,7 +155,7 @@ std::vector<std::string> PlausibilityCheck::findings(const std::string& what) co
                            "(by t = {:.4g} s; ratio {:.3g}, expected 1): {}",
                            found.empty() ? "" : "; ", kNames[k], gyro, acc, s.best_t, ratio, hint);
     }
-    if (!found.empty()) out.push_back(fmt::format("{}: gyro implausible for its unit or axes: {}", what, found));
+    if (!found.empty()) out.push_back({Kind::kGyro, fmt::format("{}: gyro implausible for its unit or axes: {}", what, found)});
   }
   // Tilt at rest at the start.
   {
@@ -169,9 +176,10 @@ std::vector<std::string> PlausibilityCheck::findings(const std::string& what) co
                            kNames[k]);
     }
     if (!found.empty()) {
-      out.push_back(fmt::format("{}: segment tilt at rest over the first {} s implausible: {}; a board mounted "
-                                "turned by 90 deg reads its x axis as y (e.g. x=ay,y=-ax,z=gz)",
-                                what, kStartWindowS, found));
+      out.push_back({Kind::kRestTilt,
+                     fmt::format("{}: segment tilt at rest over the first {} s implausible: {}; a board mounted "
+                                 "turned by 90 deg reads its x axis as y (e.g. x=ay,y=-ax,z=gz)",
+                                 what, kStartWindowS, found)});
     }
   }
   return out;

@@ -44,8 +44,16 @@ class PlausibilityCheck {
 
   /// Feeds one sample (time in seconds as read). Non-finite values are skipped.
   void add(double t_s, const ClusterSample<double>& thigh, const ClusterSample<double>& shank) noexcept;
-  /// One line per implausible finding (empty when all is plausible or too little was seen to tell).
-  /// `what` names the input in the messages ("trial.csv").
+  /// What a finding is about: one per kind at most.
+  enum class Kind { kSampleRate, kAccelMagnitude, kGyro, kRestTilt };
+  struct Finding {
+    Kind kind;
+    std::string text;  ///< "WHAT: ..." with the option to check
+  };
+  /// The implausible findings (empty when all is plausible or too little was seen to tell), one per
+  /// kind. `what` names the input in the messages ("trial.csv").
+  std::vector<Finding> findings_by_kind(const std::string& what) const;
+  /// The same, the texts only.
   std::vector<std::string> findings(const std::string& what) const;
 
  private:
