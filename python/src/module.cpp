@@ -531,9 +531,10 @@ std::pair<std::string, std::string> evaluate(const nb::list& trials, const std::
                                              const std::string& velocity_diff, const std::string& p_adjust) {
   if (!(alpha > 0.0 && alpha < 1.0)) throw std::invalid_argument("alpha = " + std::to_string(alpha) + " must be in (0, 1)");
   const Config c = make_config("F", options);
-  cli::EvalSettings s;
-  for (const auto& m : methods) s.methods.push_back(parse_method(m));
-  if (s.methods.empty()) throw std::invalid_argument("methods: no method given");
+  std::vector<Method> ms;
+  for (const auto& m : methods) ms.push_back(parse_method(m));
+  if (ms.empty()) throw std::invalid_argument("methods: no method given");
+  std::vector<double> cuts;
   for (const auto& x : cutoffs) {
     double v = 0.0;
     if (x != "none" && x != "0") {
@@ -541,29 +542,42 @@ std::pair<std::string, std::string> evaluate(const nb::list& trials, const std::
       v = std::stod(x, &used);
       if (used != x.size() || !(v > 0.0) || !std::isfinite(v)) throw std::invalid_argument("cutoffs: '" + x + "' is neither 'none' nor a positive frequency in Hz");
     }
-    s.cutoffs.push_back(v);
+    cuts.push_back(v);
   }
-  s.params = method_options(c);
-  s.ref_cutoff_hz = ref_cutoff_hz;
-  s.ref_order = ref_order;
+  const cli::MethodOptions params = method_options(c);
   if (velocity_diff != "backward" && velocity_diff != "central") {
     throw std::invalid_argument("velocity_diff '" + velocity_diff + "': expected backward or central");
   }
-  s.velocity_diff = velocity_diff == "central" ? VelocityDiff::kCentral : VelocityDiff::kBackward;
-  const cli::PAdjust padj = cli::parse_p_adjust(p_adjust);
+  const EvalParams s = cli::eval_params(
+      std::move(ms), std::move(cuts), params,
+      {ref_cutoff_hz, ref_order, velocity_diff == "central" ? VelocityDiff::kCentral : VelocityDiff::kBackward});
+  const PAdjust padj = cli::parse_p_adjust(p_adjust);
   std::vector<io::Trial> loaded;
   for (const auto& item : trials) {
     loaded.push_back(make_trial(item));
-    cli::prepare_six_axis_trial(loaded.back(), s.params);  // a 6-axis file: as `gyrogonio eval` reads it
+    cli::prepare_six_axis_trial(loaded.back(), params);  // a 6-axis file: as `gyrogonio eval` reads it
   }
-  std::vector<cli::TrialResult> results(loaded.size());
+  // The checks `gyrogonio eval` makes before the library's; the first failing trial's error is raised.
+  std::vector<EvalTrial> views;
+  std::vector<std::size_t> view_of(loaded.size());
   std::vector<std::exception_ptr> errors(loaded.size());
+  for (std::size_t k = 0; k < loaded.size(); ++k) {
+    try {
+      views.push_back(cli::eval_trial(loaded[k], s, params));
+      view_of[k] = views.size() - 1;
+    } catch (...) {
+      errors[k] = std::current_exception();
+    }
+  }
+  std::vector<TrialResult> results(views.size());
+  std::vector<std::exception_ptr> lib_errors(views.size());
   {
     nb::gil_scoped_release release;
-    cli::evaluate_trials(loaded, s, results, errors);
+    evaluate_trials(views, s, results, lib_errors);
   }
-  for (const auto& e : errors) {
-    if (e) std::rethrow_exception(e);
+  for (std::size_t k = 0; k < loaded.size(); ++k) {
+    if (!errors[k]) errors[k] = lib_errors[view_of[k]];
+    if (errors[k]) std::rethrow_exception(errors[k]);
   }
   cli::sort_results(results);
   return {cli::render(results, alpha, cli::Format::kJson, padj), cli::render(results, alpha, cli::Format::kText, padj)};

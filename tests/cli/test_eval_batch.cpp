@@ -140,22 +140,24 @@ TEST_CASE("evaluate_trials: clean trials go through the lanes, results equal eva
   std::vector<gyrogonio::io::Trial> trials;
   for (const auto& p : gyrogonio::cli::expand_inputs({dir.path.string()})) trials.push_back(gyrogonio::io::load_trial(p, topts));
   REQUIRE(trials.size() == 10);
-  gyrogonio::cli::EvalSettings s;
-  s.methods = gyrogonio::cli::parse_methods({"A", "B", "C", "D", "E", "F", "acc"});
-  s.cutoffs = {0.0, 5.0};
   for (bool fast : {false, true}) {
-    s.params.seg.fast_atan2 = fast;
-    std::vector<gyrogonio::cli::TrialResult> got(trials.size());
+    gyrogonio::cli::MethodOptions params;
+    params.seg.fast_atan2 = fast;
+    const gyrogonio::EvalParams s =
+        gyrogonio::cli::eval_params(gyrogonio::cli::parse_methods({"A", "B", "C", "D", "E", "F", "acc"}), {0.0, 5.0}, params);
+    std::vector<gyrogonio::EvalTrial> views;
+    for (const auto& t : trials) views.push_back(gyrogonio::cli::eval_trial(t, s, params));
+    std::vector<gyrogonio::TrialResult> got(trials.size());
     std::vector<std::exception_ptr> errors(trials.size());
     gyrogonio::BatchStats stats;
-    gyrogonio::cli::evaluate_trials(trials, s, got, errors, &stats);
+    gyrogonio::evaluate_trials(views, s, got, errors, &stats);
     // Six methods; the NaN-cell and gap copies run on the scalar path, the eight others in lanes.
     CHECK(stats.lane_trials == 6 * 8);
     CHECK(stats.scalar_trials == 6 * 2);
     for (std::size_t i = 0; i < trials.size(); ++i) {
       INFO(trials[i].path);
       REQUIRE(!errors[i]);
-      const auto want = gyrogonio::cli::evaluate_trial(trials[i], s);
+      const auto want = gyrogonio::evaluate_trial(views[i], s);
       CHECK(gyrogonio::cli::to_json_line(got[i]) == gyrogonio::cli::to_json_line(want));
     }
   }

@@ -428,7 +428,7 @@ TEST_CASE("AtomicOutput never leaves a partial file over an existing one", "[io]
 
 TEST_CASE("results lines round-trip exactly", "[cli][results]") {
   TempDir d;
-  cli::TrialResult r;
+  gyrogonio::TrialResult r;
   r.trial = "dir/with \"quote\".csv";
   r.samples = 1234;
   r.rate_hz = 100.0;
@@ -436,9 +436,9 @@ TEST_CASE("results lines round-trip exactly", "[cli][results]") {
   std::mt19937_64 rng{7};
   std::uniform_real_distribution<double> u(0, 50);
   for (const char* name : {"A", "F", "acc@2.5", "gonio"}) {
-    cli::RowResult row;
+    gyrogonio::RowResult row;
     row.row = name;
-    for (int k = 0; k < cli::kMetricCount; ++k) cli::set_metric(row, k, k == 5 ? NAN : u(rng));
+    for (int k = 0; k < gyrogonio::kMetricCount; ++k) gyrogonio::set_metric(row, k, k == 5 ? NAN : u(rng));
     r.rows.push_back(row);
   }
   write_file(d / "r.jsonl", cli::to_json_line(r) + "\n\n" + cli::to_json_line(r) + "\n");
@@ -449,7 +449,7 @@ TEST_CASE("results lines round-trip exactly", "[cli][results]") {
   REQUIRE(back[0].rows.size() == r.rows.size());
   for (std::size_t i = 0; i < r.rows.size(); ++i) {
     CHECK(back[1].rows[i].row == r.rows[i].row);
-    for (int k = 0; k < 5; ++k) CHECK(cli::metric(back[1].rows[i], k) == cli::metric(r.rows[i], k));
+    for (int k = 0; k < 5; ++k) CHECK(gyrogonio::metric(back[1].rows[i], k) == gyrogonio::metric(r.rows[i], k));
     CHECK(std::isnan(back[1].rows[i].vel_true));
   }
   write_file(d / "bad.jsonl", "{\"trial\":1}\n");

@@ -72,13 +72,9 @@ void run_eval(const EvalOptions& o) {
   if (o.ref_order < 1 || o.ref_order > 8) {
     throw Error{kUsage, fmt::format("--ref-order {} is out of range: 1 to 8", o.ref_order)};
   }
-  EvalSettings s;
-  s.methods = parse_methods(o.methods);
-  s.cutoffs = parse_cutoffs(o.cutoffs);
-  s.params = o.params;
-  s.ref_cutoff_hz = o.ref_cutoff_hz;
-  s.ref_order = o.ref_order;
-  s.velocity_diff = o.velocity_diff == "central" ? VelocityDiff::kCentral : VelocityDiff::kBackward;
+  const EvalParams s = eval_params(parse_methods(o.methods), parse_cutoffs(o.cutoffs), o.params,
+                                   {o.ref_cutoff_hz, o.ref_order,
+                                    o.velocity_diff == "central" ? VelocityDiff::kCentral : VelocityDiff::kBackward});
   const PAdjust p_adjust = parse_p_adjust(o.p_adjust);
   io::TrialOptions topts = o.in.to_trial_options(true);
   topts.accel_range_g = o.params.seg.accel_range_g;
@@ -91,15 +87,16 @@ void run_eval(const EvalOptions& o) {
     g.output(o.output, "-o");
   });
   std::vector<TrialResult> results(paths.size());
+  std::vector<std::vector<std::string>> warnings(paths.size());
   std::vector<std::exception_ptr> trial_errors(paths.size());
   if (o.no_batch) {
     parallel_for(paths.size(), o.jobs, !o.no_progress, [&](std::size_t i) {
       try {
         io::Trial t = io::load_trial(paths[i], topts);
         refuse_short_trial(t, o.params.seg.init_window_s);
-        prepare_six_axis_trial(t, s.params);
-        results[i] = evaluate_trial(t, s);
-        results[i].warnings = io::describe(t.stats, topts);
+        prepare_six_axis_trial(t, o.params);
+        results[i] = evaluate_trial(eval_trial(t, s, o.params), s);
+        warnings[i] = io::describe(t.stats, topts);
       } catch (...) {
         trial_errors[i] = std::current_exception();
       }
@@ -112,27 +109,40 @@ void run_eval(const EvalOptions& o) {
                         [&](std::size_t b, std::size_t e) {
       std::vector<std::exception_ptr> errors(e - b);
       std::vector<io::Trial> trials;
+      std::vector<EvalTrial> views;
       std::vector<std::size_t> at;
       for (std::size_t i = b; i < e; ++i) {
         try {
           io::Trial t = io::load_trial(paths[i], topts);
           refuse_short_trial(t, o.params.seg.init_window_s);
+          prepare_six_axis_trial(t, o.params);
           trials.push_back(std::move(t));
-          prepare_six_axis_trial(trials.back(), s.params);
           at.push_back(i);
         } catch (...) {
           errors[i - b] = std::current_exception();
         }
       }
-      std::vector<TrialResult> group(trials.size());
+      // The views point into `trials`, which no longer grows.
       std::vector<std::exception_ptr> failed(trials.size());
-      evaluate_trials(trials, s, group, failed);
+      std::vector<std::size_t> view_of(trials.size());  // trials[k] is views[view_of[k]] unless it failed
       for (std::size_t k = 0; k < trials.size(); ++k) {
+        try {
+          views.push_back(eval_trial(trials[k], s, o.params));
+          view_of[k] = views.size() - 1;
+        } catch (...) {
+          failed[k] = std::current_exception();
+        }
+      }
+      std::vector<TrialResult> group(views.size());
+      std::vector<std::exception_ptr> lib_failed(views.size());
+      evaluate_trials(views, s, group, lib_failed);
+      for (std::size_t k = 0; k < trials.size(); ++k) {
+        if (!failed[k]) failed[k] = lib_failed[view_of[k]];
         if (failed[k]) {
           errors[at[k] - b] = failed[k];
         } else {
-          results[at[k]] = std::move(group[k]);
-          results[at[k]].warnings = io::describe(trials[k].stats, topts);
+          results[at[k]] = std::move(group[view_of[k]]);
+          warnings[at[k]] = io::describe(trials[k].stats, topts);
         }
       }
       for (std::size_t i = b; i < e; ++i) trial_errors[i] = errors[i - b];
@@ -156,7 +166,7 @@ void run_eval(const EvalOptions& o) {
   }
   for (std::size_t i = 0; i < paths.size(); ++i) {
     if (trial_errors[i]) continue;
-    for (const auto& w : results[i].warnings) warn(w);
+    for (const auto& w : warnings[i]) warn(w);
   }
   if (!skipped.empty()) {
     std::vector<TrialResult> kept;

@@ -7,7 +7,8 @@
 #include "cli/tables.hpp"
 #include "io/output.hpp"
 
-#include <gyrogonio/eval.hpp>
+#include <gyrogonio/eval/noise.hpp>
+#include <gyrogonio/eval/stats.hpp>
 
 #include <fmt/format.h>
 #include <fmt/ranges.h>
@@ -35,14 +36,13 @@ struct NoiseOptions {
 
 namespace {
 
-constexpr int kSignals = 3;  // goniometer, gyro integral, accelerometer
+constexpr int kSignals = kNoiseSignals;  // goniometer, gyro integral, accelerometer (NoiseSignal)
 constexpr const char* kSignalNames[kSignals] = {"Gonio", "Gyro integral", "Accel"};
 constexpr const char* kSignalKeys[kSignals] = {"gonio", "gyro", "accel"};
 
 struct NoiseResult {
   bool fes{false};
-  // [quantity 0 angle / 1 velocity][signal][cutoff]
-  std::vector<double> v[2][kSignals];
+  NoiseResiduals figures;  ///< the library's (eval/noise.hpp)
   std::vector<std::string> warnings;
 };
 
@@ -119,20 +119,7 @@ void run_noise(const NoiseOptions& o) {
     }
     if (!(rate > 5.0)) throw Error{kUsage, fmt::format("{}: the 2.5 Hz residual needs a sample rate above 5 Hz", t.path)};
     const KneeParams kp = o.params.knee_params(t.thigh_previous_null_dps, t.shank_previous_null_dps, rate);
-    const Series g = run_method(t, gyro, kp, rate);
-    const Series a = run_method(t, Method::Acc, kp, rate, AccelOnlyParams{0.0, 2});
-    std::vector<double> gonio, gonio_vel;
-    if (t.has_reference()) {
-      gonio = t.ref_knee_deg;
-      gonio_vel = difference_velocity(t.t_s, gonio);
-    }
-    const std::vector<double>* x[2][kSignals] = {{&gonio, &g.knee_deg, &a.knee_deg},
-                                                 {&gonio_vel, &g.knee_vel_dps, &a.knee_vel_dps}};
-    for (int q = 0; q < 2; ++q) {
-      for (int s = 0; s < kSignals; ++s) {
-        for (double c : cut) r.v[q][s].push_back(x[q][s]->empty() ? NAN : hf_residual_rms(*x[q][s], rate, c));
-      }
-    }
+    r.figures = noise_residuals(trial_view(t, rate), gyro, kp, cut);
   });
   for (const auto& r : res) {
     for (const auto& w : r.warnings) warn(w);
@@ -160,7 +147,7 @@ void run_noise(const NoiseOptions& o) {
         for (int f = 0; f < 2; ++f) {
           std::vector<double> vals;
           for (const auto& r : res) {
-            if (r.fes == (f == 1)) vals.push_back(r.v[q][s][ci]);
+            if (r.fes == (f == 1)) vals.push_back(r.figures.residual_rms[q][s][ci]);
           }
           const MeanSd m = mean_sd(vals);
           const int dec = q == 0 ? 3 : 2;

@@ -438,10 +438,7 @@ figcaption{font-size:12px;color:#555})";
 void run_report(const ReportOptions& o) {
   const Convention conv = parse_convention(o.convention);
   if (o.output == "-") throw Error{kUsage, "report: -o must name an .html file"};
-  EvalSettings s;
-  s.methods = parse_methods(o.methods);
-  s.cutoffs = parse_cutoffs(o.cutoffs);
-  s.params = o.params;
+  const EvalParams s = eval_params(parse_methods(o.methods), parse_cutoffs(o.cutoffs), o.params);
   // Trials without a reference (IMU only) are plotted without error panels and left out of the tables.
   io::TrialOptions topts = o.in.to_trial_options(false);
   topts.accel_range_g = o.params.seg.accel_range_g;
@@ -458,9 +455,9 @@ void run_report(const ReportOptions& o) {
   std::vector<std::string> figures(paths.size());
   parallel_for(paths.size(), o.jobs, true, [&](std::size_t i) {
     io::Trial t = io::load_trial(paths[i], topts);
-    prepare_six_axis_trial(t, s.params);  // 6-axis: the hinge-plane projections
+    prepare_six_axis_trial(t, o.params);  // 6-axis: the hinge-plane projections
     has_ref[i] = t.has_reference() ? 1 : 0;
-    if (t.has_reference()) results[i] = evaluate_trial(t, s);
+    if (t.has_reference()) results[i] = evaluate_trial(eval_trial(t, s, o.params), s);
     warnings[i] = io::describe(t.stats, topts);
     if (static_cast<int>(i) >= o.max_plots) return;
     const double rate = trial_rate(t, o.params);
@@ -472,9 +469,10 @@ void run_report(const ReportOptions& o) {
       figures[i] = figures_for(t, plotted, kp, rate, robust ? o.params.robust_params(rate) : RobustParams{}, conv);
       return;
     }
-    const Series e = run_method(t, Method::E, kp, rate);
-    const Series f = run_method(t, Method::F, kp, rate);
-    const Series a = run_method(t, Method::Acc, kp, rate, AccelOnlyParams{0.0, 2});
+    const EvalTrial view = trial_view(t, rate);
+    const KneeSeries e = run_method(view, Method::E, kp, rate);
+    const KneeSeries f = run_method(view, Method::F, kp, rate);
+    const KneeSeries a = run_method(view, Method::Acc, kp, rate, AccelOnlyParams{0.0, 2});
     const std::size_t n = t.size();
     std::vector<double> ref(n), acc(n), me(n), mf(n), da(n), de(n), df(n);
     for (std::size_t k = 0; k < n; ++k) {

@@ -164,8 +164,7 @@ void add_input_options(CLI::App* app, InputOptions& o) {
       ->check(CLI::ExistingFile)->group(g);
 }
 
-KneeParams MethodOptions::knee_params(std::optional<double> thigh_sidecar, std::optional<double> shank_sidecar,
-                                      double rate_hz) const {
+KneeParams MethodOptions::resolve_knee(std::optional<double> thigh_sidecar, std::optional<double> shank_sidecar) const {
   KneeParams p;
   p.thigh = seg;
   p.shank = seg;
@@ -179,6 +178,12 @@ KneeParams MethodOptions::knee_params(std::optional<double> thigh_sidecar, std::
   p.thigh.previous_null_dps = !std::isnan(thigh_previous_null_dps) ? thigh_previous_null_dps : thigh_sidecar.value_or(0.0);
   p.shank.previous_null_dps = !std::isnan(shank_previous_null_dps) ? shank_previous_null_dps : shank_sidecar.value_or(0.0);
   p.velocity_lowpass_hz = velocity_lowpass_hz;
+  return p;
+}
+
+KneeParams MethodOptions::knee_params(std::optional<double> thigh_sidecar, std::optional<double> shank_sidecar,
+                                      double rate_hz) const {
+  KneeParams p = resolve_knee(thigh_sidecar, shank_sidecar);
   try {
     p.validate(rate_hz);
   } catch (const std::invalid_argument& e) {
@@ -187,7 +192,7 @@ KneeParams MethodOptions::knee_params(std::optional<double> thigh_sidecar, std::
   return p;
 }
 
-RobustParams MethodOptions::robust_params(double rate_hz) const {
+RobustParams MethodOptions::resolve_robust() const {
   RobustParams r = robust;
   if (robust_chain == "none") {
     r.chain = ChainModel::kNone;
@@ -198,6 +203,11 @@ RobustParams MethodOptions::robust_params(double rate_hz) const {
   } else {
     throw Error{kUsage, "--robust-chain '" + robust_chain + "': expected none, hip or ankle"};
   }
+  return r;
+}
+
+RobustParams MethodOptions::robust_params(double rate_hz) const {
+  RobustParams r = resolve_robust();
   try {
     r.validate(rate_hz);
   } catch (const std::invalid_argument& e) {

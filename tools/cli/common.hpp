@@ -63,11 +63,15 @@ struct MethodOptions {
   /// from the trial's sidecar, else 0. Validated at `rate_hz` (Error{kUsage} when out of range).
   KneeParams knee_params(std::optional<double> thigh_sidecar, std::optional<double> shank_sidecar,
                          double rate_hz) const;
+  /// knee_params without the range checks (they need a rate); Error{kUsage} for a bad --reset-rule.
+  KneeParams resolve_knee(std::optional<double> thigh_sidecar, std::optional<double> shank_sidecar) const;
 
   RobustParams robust{};          ///< --method robust (docs/robust.md)
   std::string robust_chain{"hip"};
   /// RobustParams validated at `rate_hz` (Error{kUsage} naming the parameter when out of range).
   RobustParams robust_params(double rate_hz) const;
+  /// robust_params without the range checks; Error{kUsage} for a bad --robust-chain.
+  RobustParams resolve_robust() const;
 
   SixAxisOptions six{};  ///< 6-axis knee files (cli/six_axis.hpp; its options are added by the commands that read them)
 };

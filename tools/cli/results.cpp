@@ -1,8 +1,6 @@
 // SPDX-License-Identifier: MIT
 #include "cli/results.hpp"
 
-#include <gyrogonio/eval.hpp>
-
 #include <fmt/format.h>
 
 #include <algorithm>
@@ -13,60 +11,14 @@
 
 namespace gyrogonio::cli {
 
-double metric(const RowResult& r, int k) noexcept {
-  switch (k) {
-    case 0: return r.angle_ref;
-    case 1: return r.vel_ref;
-    case 2: return r.angle_raw;
-    case 3: return r.vel_raw;
-    case 4: return r.angle_true;
-    case 5: return r.vel_true;
-    default: return NAN;
-  }
-}
-
-void set_metric(RowResult& r, int k, double v) noexcept {
-  switch (k) {
-    case 0: r.angle_ref = v; break;
-    case 1: r.vel_ref = v; break;
-    case 2: r.angle_raw = v; break;
-    case 3: r.vel_raw = v; break;
-    case 4: r.angle_true = v; break;
-    case 5: r.vel_true = v; break;
-    default: break;
-  }
-}
-
-Series run_method(const io::Trial& t, Method m, const KneeParams& p, double rate_hz, const AccelOnlyParams& acc,
-                  const RobustParams& robust) {
-  AnyKneeEstimator<double> est(m, p, rate_hz, acc, robust);
-  Series s;
-  const std::size_t n = t.size();
-  s.knee_deg.resize(n);
-  s.knee_vel_dps.resize(n);
-  s.flags.resize(n);
-  auto restart = t.restarts.begin();
-  for (std::size_t i = 0; i < n; ++i) {
-    if (restart != t.restarts.end() && *restart == i) {  // the live bridge's REINIT (an .lcmlog)
-      est.reset();
-      ++restart;
-    }
-    const auto o = est.update(t.t_s[i], t.thigh[i], t.shank[i]);
-    s.knee_deg[i] = o.knee_deg;
-    s.knee_vel_dps[i] = o.knee_vel_dps;
-    s.flags[i] = o.flags;
-  }
-  return s;
-}
-
 /// -m robust on a 6-axis trial: the 6-axis knee about the axes its planar columns were projected on.
-Series six_axis_series(const io::Trial& t, const MethodOptions& p, double rate_hz) {
+KneeSeries six_axis_series(const io::Trial& t, const MethodOptions& p, double rate_hz) {
   HingeChoice h;
   h.thigh = t.thigh_hinge_axis;
   h.shank = t.shank_hinge_axis;
   h.stated = true;
   const auto rows = six_axis_knee_rows(t, p, rate_hz, p.six.hinge_online ? nullptr : &h);
-  Series s;
+  KneeSeries s;
   for (const auto& r : rows) {
     s.knee_deg.push_back(r.knee_deg);
     s.knee_vel_dps.push_back(r.knee_vel_dps);
@@ -85,205 +37,51 @@ double trial_rate(const io::Trial& t, const MethodOptions& p) {
   return r;
 }
 
-std::vector<double> causal_lowpass(std::span<const double> x, int order, double cutoff_hz, double rate_hz) {
-  if (cutoff_hz <= 0.0) return {x.begin(), x.end()};
-  const Sos sos = butterworth_lowpass(order, cutoff_hz, rate_hz);
-  std::vector<double> y(x.size(), NAN);
-  std::size_t i = 0;
-  while (i < x.size()) {
-    while (i < x.size() && !std::isfinite(x[i])) ++i;
-    const std::size_t b = i;
-    while (i < x.size() && std::isfinite(x[i])) ++i;
-    if (i > b) {
-      const auto part = sosfilt(sos, x.subspan(b, i - b), x[b]);
-      std::copy(part.begin(), part.end(), y.begin() + static_cast<std::ptrdiff_t>(b));
+EvalParams eval_params(std::vector<Method> methods, std::vector<double> cutoffs_hz, const MethodOptions& p,
+                       ReferenceParams reference) {
+  EvalParams s;
+  s.methods = std::move(methods);
+  s.cutoffs_hz = std::move(cutoffs_hz);
+  s.knee = p.resolve_knee(std::nullopt, std::nullopt);
+  if (std::find(s.methods.begin(), s.methods.end(), Method::Robust) != s.methods.end()) s.robust = p.resolve_robust();
+  s.reference = reference;
+  return s;
+}
+
+EvalTrial trial_view(const io::Trial& t, double rate_hz) {
+  EvalTrial v;
+  v.name = t.path;
+  v.t_s = t.t_s;
+  v.thigh = t.thigh;
+  v.shank = t.shank;
+  v.ref_knee_deg = t.ref_knee_deg;
+  v.true_knee_deg = t.true_knee_deg;
+  v.true_knee_vel_dps = t.true_knee_vel_dps;
+  v.restarts = t.restarts;
+  v.rate_hz = rate_hz;
+  return v;
+}
+
+EvalTrial eval_trial(const io::Trial& t, const EvalParams& s, const MethodOptions& p) {
+  const double rate = trial_rate(t, p);
+  if (t.size() < 3) throw io::InputError(t.path, 1, 1, "too few samples to evaluate (need at least 3)");
+  const KneeParams kp = p.knee_params(t.thigh_previous_null_dps, t.shank_previous_null_dps, rate);
+  EvalTrial v = trial_view(t, rate);
+  v.thigh_previous_null_dps = kp.thigh.previous_null_dps;
+  v.shank_previous_null_dps = kp.shank.previous_null_dps;
+  if (std::find(s.methods.begin(), s.methods.end(), Method::Robust) != s.methods.end()) {
+    if (t.six_axis()) {
+      v.robust_series = [&t, &p, rate] { return six_axis_series(t, p, rate); };
+    } else {
+      (void)p.robust_params(rate);  // its range errors, with the options' names
     }
   }
-  return y;
-}
-
-std::string row_key(const std::string& base, double cutoff_hz) {
-  return cutoff_hz == 0.0 ? base : fmt::format("{}@{}", base, cutoff_hz);
-}
-
-std::pair<std::string, double> split_row_key(const std::string& key) {
-  const auto at = key.find('@');
-  if (at == std::string::npos) return {key, 0.0};
-  double v = 0;
-  io::parse_double(std::string_view(key).substr(at + 1), v);
-  return {key.substr(0, at), v};
-}
-
-namespace {
-void fill(RowResult& r, const std::vector<double>& angle, const std::vector<double>& vel, const Reference& ref,
-          const std::vector<double>& raw, const std::vector<double>& raw_vel, const io::Trial& t) {
-  r.angle_ref = rms_difference(angle, ref.angle_deg);
-  r.vel_ref = rms_difference(vel, ref.velocity_dps);
-  r.angle_raw = rms_difference(angle, raw);
-  r.vel_raw = rms_difference(vel, raw_vel);
-  if (t.has_truth()) {
-    r.angle_true = rms_difference(angle, t.true_knee_deg);
-    r.vel_true = rms_difference(vel, t.true_knee_vel_dps);
-  }
-}
-
-/// One trial part-way through its evaluation: what every row is measured against, and the rows so far.
-struct Evaluation {
-  const io::Trial* t{nullptr};
-  TrialResult res;
-  double rate{NAN};
-  KneeParams kp;
-  Reference ref;
-  std::vector<double> raw_vel;
-};
-
-/// The checks and the reference processing that come before any row (they throw as evaluate_trial does).
-Evaluation begin_evaluation(const io::Trial& t, const EvalSettings& s) {
-  Evaluation e;
-  e.t = &t;
-  e.res.trial = t.path;
-  e.res.samples = t.size();
-  e.rate = trial_rate(t, s.params);
-  // Reported to 9 significant digits: 1 / median dt of a 100 Hz clock is 100.00000000000213, which is
-  // 100 Hz; the estimators are sized with the exact value.
-  e.res.rate_hz = std::stod(fmt::format("{:.9g}", e.rate));
-  e.res.duration_s = t.size() > 1 ? t.t_s.back() - t.t_s.front() : 0.0;
-  e.res.ref_cutoff_hz = s.ref_cutoff_hz;
-  e.res.ref_order = s.ref_order;
-  e.res.central_velocity = s.velocity_diff == VelocityDiff::kCentral;
-  if (t.size() < 3) throw io::InputError(t.path, 1, 1, "too few samples to evaluate (need at least 3)");
-  try {
-    e.ref = process_reference(t.t_s, t.ref_knee_deg, s.ref_cutoff_hz, s.ref_order, s.velocity_diff);
-  } catch (const std::invalid_argument& ex) {
-    throw Error{kUsage, fmt::format("{}: reference processing: {}", t.path, ex.what())};
-  }
-  e.raw_vel = difference_velocity(t.t_s, t.ref_knee_deg, s.velocity_diff);
-  e.kp = s.params.knee_params(t.thigh_previous_null_dps, t.shank_previous_null_dps, e.rate);
-  return e;
-}
-
-/// Method m (not Acc) on the scalar path.
-Series run_scalar(const Evaluation& e, Method m, const EvalSettings& s) {
-  if (m == Method::Robust && e.t->six_axis()) return six_axis_series(*e.t, s.params, e.rate);
-  return run_method(*e.t, m, e.kp, e.rate, {}, m == Method::Robust ? s.params.robust_params(e.rate) : RobustParams{});
-}
-
-void add_method_row(Evaluation& e, Method m, const Series& out) {
-  RowResult r;
-  r.row = std::string(method_name(m));
-  fill(r, out.knee_deg, out.knee_vel_dps, e.ref, e.t->ref_knee_deg, e.raw_vel, *e.t);
-  e.res.rows.push_back(std::move(r));
-}
-
-/// The rows after the methods': the accelerometer alone and the goniometer, at every cut-off.
-TrialResult finish_evaluation(Evaluation& e, const EvalSettings& s) {
-  const io::Trial& t = *e.t;
-  const double rate = e.rate;
-  const bool with_acc = std::find(s.methods.begin(), s.methods.end(), Method::Acc) != s.methods.end();
-  for (double c : s.cutoffs) {
+  for (double c : s.cutoffs_hz) {
     if (!(c < rate / 2)) {
       throw Error{kUsage, fmt::format("{}: --cutoffs {} Hz is not below half the sample rate ({} Hz)", t.path, c, rate / 2)};
     }
   }
-  if (with_acc) {
-    for (double c : s.cutoffs) {
-      const Series out = run_method(t, Method::Acc, e.kp, rate, AccelOnlyParams{c, 2});
-      RowResult r;
-      r.row = row_key("acc", c);
-      fill(r, out.knee_deg, out.knee_vel_dps, e.ref, t.ref_knee_deg, e.raw_vel, t);
-      e.res.rows.push_back(std::move(r));
-    }
-  }
-  // The goniometer itself, causally filtered at each cut-off (Table 2's "Gonio" rows): against
-  // the processed reference always, against truth when the trial has it.
-  for (double c : s.cutoffs) {
-    const auto angle = causal_lowpass(t.ref_knee_deg, 2, c, rate);
-    const auto vel = difference_velocity(t.t_s, angle, s.velocity_diff);  // as the reference's (--velocity-diff)
-    RowResult r;
-    r.row = row_key("gonio", c);
-    fill(r, angle, vel, e.ref, t.ref_knee_deg, e.raw_vel, t);
-    e.res.rows.push_back(std::move(r));
-  }
-  return std::move(e.res);
-}
-
-/// Method m (one of A–F) over every live trial, in lock-step: one estimate_batch call per nominal
-/// rate, as the lanes share one rate and one parameter set (the trials' KneeParams differ only in
-/// the stored nulls, which BatchTrial carries). `out[i]` receives trial i's angle and velocity.
-void run_lanes(std::span<const std::optional<Evaluation>> ev, Method m, std::span<Series> out, BatchStats* stats) {
-  std::vector<bool> done(ev.size(), false);
-  std::vector<BatchTrial<double>> trials;
-  std::vector<BatchOutput<double>> outputs;
-  for (std::size_t i = 0; i < ev.size(); ++i) {
-    if (!ev[i] || done[i]) continue;
-    const double rate = ev[i]->rate;
-    trials.clear();
-    outputs.clear();
-    for (std::size_t j = i; j < ev.size(); ++j) {
-      if (!ev[j] || done[j] || ev[j]->rate != rate) continue;
-      done[j] = true;
-      const Evaluation& e = *ev[j];
-      const std::size_t n = e.t->size();
-      out[j].knee_deg.resize(n);
-      out[j].knee_vel_dps.resize(n);
-      trials.push_back({e.t->t_s, e.t->thigh, e.t->shank, e.kp.thigh.previous_null_dps, e.kp.shank.previous_null_dps});
-      outputs.push_back({.knee_deg = out[j].knee_deg, .knee_vel_dps = out[j].knee_vel_dps});
-    }
-    const BatchStats b = estimate_batch<double>(m, ev[i]->kp, rate, trials, outputs);
-    if (stats != nullptr) {
-      stats->lane_trials += b.lane_trials;
-      stats->scalar_trials += b.scalar_trials;
-      stats->lane_width = b.lane_width;
-    }
-  }
-}
-
-}  // namespace
-
-TrialResult evaluate_trial(const io::Trial& t, const EvalSettings& s) {
-  Evaluation e = begin_evaluation(t, s);
-  for (Method m : s.methods) {
-    if (m != Method::Acc) add_method_row(e, m, run_scalar(e, m, s));
-  }
-  return finish_evaluation(e, s);
-}
-
-void evaluate_trials(std::span<const io::Trial> trials, const EvalSettings& s, std::span<TrialResult> results,
-                     std::span<std::exception_ptr> errors, BatchStats* stats) {
-  if (results.size() != trials.size() || errors.size() != trials.size()) {
-    throw std::invalid_argument("evaluate_trials: results and errors must be as long as trials");
-  }
-  // Each trial meets the same checks in the same order as in evaluate_trial, so its first failure
-  // (and thus its exception) is the same; a failed trial drops out of the later steps.
-  std::vector<std::optional<Evaluation>> ev(trials.size());
-  auto guarded = [&](std::size_t i, auto&& step) {
-    try {
-      step();
-    } catch (...) {
-      errors[i] = std::current_exception();
-      ev[i].reset();
-    }
-  };
-  for (std::size_t i = 0; i < trials.size(); ++i) guarded(i, [&] { ev[i].emplace(begin_evaluation(trials[i], s)); });
-  std::vector<Series> series(trials.size());
-  for (Method m : s.methods) {
-    if (m == Method::Acc) continue;
-    if (batch_lanes_support(m)) {
-      run_lanes(ev, m, series, stats);
-      for (std::size_t i = 0; i < trials.size(); ++i) {
-        // The lanes know no restarts: a trial with some (an .lcmlog's REINIT) runs on the scalar path.
-        if (ev[i] && !trials[i].restarts.empty()) guarded(i, [&] { series[i] = run_scalar(*ev[i], m, s); });
-        if (ev[i]) add_method_row(*ev[i], m, series[i]);
-      }
-    } else {
-      for (std::size_t i = 0; i < trials.size(); ++i) {
-        if (ev[i]) guarded(i, [&] { add_method_row(*ev[i], m, run_scalar(*ev[i], m, s)); });
-      }
-    }
-  }
-  for (std::size_t i = 0; i < trials.size(); ++i) {
-    if (ev[i]) guarded(i, [&] { results[i] = finish_evaluation(*ev[i], s); });
-  }
+  return v;
 }
 
 std::string json_string(std::string_view s) {

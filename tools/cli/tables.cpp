@@ -1,7 +1,8 @@
 // SPDX-License-Identifier: MIT
 #include "cli/tables.hpp"
 
-#include <gyrogonio/eval.hpp>
+#include <gyrogonio/eval/stats.hpp>
+#include <gyrogonio/eval/summary.hpp>
 #include <gyrogonio/method_table.hpp>
 
 #include <fmt/format.h>
@@ -51,39 +52,11 @@ std::string reference_note(const std::vector<TrialResult>& res) {
 }
 
 
-/// Row keys in the paper's order: methods A–F, the accelerometer (unfiltered, then by falling
-/// cut-off), the goniometer likewise, anything else last; independent of which trial came first.
-std::vector<std::string> row_order(const std::vector<TrialResult>& results) {
-  std::vector<std::string> keys;
-  for (const auto& r : results) {
-    for (const auto& row : r.rows) {
-      if (std::find(keys.begin(), keys.end(), row.row) == keys.end()) keys.push_back(row.row);
-    }
-  }
-  auto rank = [](const std::string& k) {
-    const auto [base, c] = split_row_key(k);
-    const int group = base.size() == 1 && base[0] >= 'A' && base[0] <= 'Z' ? 0 : base == "acc" ? 2 : base == "gonio" ? 3 : 1;
-    return std::tuple<int, double, std::string>(group, c == 0.0 ? -INFINITY : -c, k);
-  };
-  std::sort(keys.begin(), keys.end(), [&](const std::string& a, const std::string& b) { return rank(a) < rank(b); });
-  return keys;
-}
-
-/// values[trial] of one row's metric (NaN where the trial lacks it).
+/// Row `key`'s metric k trial by trial (eval/summary.hpp).
 std::vector<double> column(const std::vector<TrialResult>& results, const std::string& key, int k) {
-  std::vector<double> v;
-  v.reserve(results.size());
-  for (const auto& r : results) {
-    double x = NAN;
-    for (const auto& row : r.rows) {
-      if (row.row == key) x = metric(row, k);
-    }
-    v.push_back(x);
-  }
-  return v;
+  return metric_column(results, key, k);
 }
 
-bool is_method_key(const std::string& k) { return (k.size() == 1 && k[0] >= 'A' && k[0] <= 'Z') || k == "robust"; }
 bool any_finite(const std::vector<double>& v) {
   return std::any_of(v.begin(), v.end(), [](double x) { return std::isfinite(x); });
 }
@@ -129,61 +102,6 @@ std::string trial_label(const std::string& path) {
   return dot == std::string::npos || dot == 0 ? s : s.substr(0, dot);
 }
 
-struct Marked {
-  std::string best;                 // key with the lowest mean
-  std::map<std::string, TTest> vs;  // key → test against best
-};
-
-/// For one metric over a set of rows: the best (lowest mean) row and each other's paired t-test
-/// against it.
-Marked mark_column(const std::vector<TrialResult>& res, const std::vector<std::string>& keys, int k,
-                   PAdjust p_adjust = PAdjust::kNone) {
-  Marked m;
-  double best = INFINITY;
-  for (const auto& key : keys) {
-    const auto ms = mean_sd(column(res, key, k));
-    if (ms.n > 0 && ms.mean < best) {
-      best = ms.mean;
-      m.best = key;
-    }
-  }
-  if (m.best.empty()) return m;
-  const auto b = column(res, m.best, k);
-  for (const auto& key : keys) {
-    if (key == m.best) continue;
-    m.vs[key] = paired_ttest(column(res, key, k), b);
-  }
-  if (p_adjust == PAdjust::kHolm) {  // the column's comparisons with its best are one family
-    std::vector<double> p;
-    for (const auto& [key, tt] : m.vs) p.push_back(tt.p);
-    const auto q = holm_adjust(p);
-    std::size_t i = 0;
-    for (auto& [key, tt] : m.vs) tt.p = q[i++];
-  }
-  return m;
-}
-
-/// The pairwise t-tests of `keys` on metric k, in the order (a, b) a < b, p adjusted as asked.
-std::vector<TTest> pairwise(const std::vector<TrialResult>& res, const std::vector<std::string>& keys, int k,
-                            PAdjust p_adjust) {
-  std::vector<TTest> out;
-  for (std::size_t a = 0; a < keys.size(); ++a) {
-    for (std::size_t b = a + 1; b < keys.size(); ++b) out.push_back(paired_ttest(column(res, keys[a], k), column(res, keys[b], k)));
-  }
-  if (p_adjust == PAdjust::kHolm) {
-    std::vector<double> p;
-    for (const auto& t : out) p.push_back(t.p);
-    const auto q = holm_adjust(p);
-    for (std::size_t i = 0; i < out.size(); ++i) out[i].p = q[i];
-  }
-  return out;
-}
-
-bool significant(const Marked& m, const std::string& key, double alpha) {
-  const auto it = m.vs.find(key);
-  return it != m.vs.end() && std::isfinite(it->second.p) && it->second.p < alpha;
-}
-
 std::string alpha_note(double alpha, std::size_t n, PAdjust p_adjust) {
   return fmt::format("* differs from the lowest mean of its column in a paired t-test, p < {} (n = {} trial{}){}",
                      alpha, n, n == 1 ? "" : "s",
@@ -217,8 +135,8 @@ std::vector<Table> summary_tables(const std::vector<TrialResult>& res, double al
       metrics.push_back(5);
       if (std::find(keys.begin(), keys.end(), "gonio") != keys.end()) rows.push_back("gonio");
     }
-    std::vector<Marked> marks;
-    for (int k : metrics) marks.push_back(mark_column(res, k >= 4 ? rows : method_keys, k, p_adjust));
+    std::vector<ColumnTests> marks;
+    for (int k : metrics) marks.push_back(column_tests(res, k >= 4 ? rows : method_keys, k, p_adjust));
     for (const auto& key : rows) {
       std::vector<std::string> cells = {row_label(key), key == "acc" ? "accelerometer only" :
                                                         key == "gonio" ? "goniometer (unfiltered)" : describe_method(key)};
@@ -306,7 +224,7 @@ std::vector<Table> summary_tables(const std::vector<TrialResult>& res, double al
     Table t;
     t.title = fmt::format("Paired t-tests between methods (alpha = {}): mean difference, t, p", alpha);
     t.header = {"Pair", "Angle diff", "t", "p", "", "Velocity diff", "t", "p", ""};
-    const std::vector<TTest> tests[2] = {pairwise(res, method_keys, 0, p_adjust), pairwise(res, method_keys, 1, p_adjust)};
+    const std::vector<TTest> tests[2] = {pairwise_ttests(res, method_keys, 0, p_adjust), pairwise_ttests(res, method_keys, 1, p_adjust)};
     std::size_t pair = 0;
     for (std::size_t a = 0; a < method_keys.size(); ++a) {
       for (std::size_t b = a + 1; b < method_keys.size(); ++b, ++pair) {
@@ -454,7 +372,7 @@ std::string render_csv(const std::vector<TrialResult>& res, double alpha, PAdjus
     for (const auto& key : keys) {
       if (is_method_key(key) || key == "acc") group.push_back(key);
     }
-    const Marked m = mark_column(res, group, k, p_adjust);
+    const ColumnTests m = column_tests(res, group, k, p_adjust);
     for (const auto& key : keys) {
       const auto ms = mean_sd(column(res, key, k));
       if (ms.n == 0) continue;
@@ -485,7 +403,7 @@ std::string render_json(const std::vector<TrialResult>& res, double alpha, PAdju
       const auto ms = mean_sd(column(res, key, k));
       if (ms.n == 0) continue;
       any = true;
-      const Marked m = mark_column(res, group, k, p_adjust);
+      const ColumnTests m = column_tests(res, group, k, p_adjust);
       const auto it = m.vs.find(key);
       line += fmt::format(",\"{}\":{{\"mean\":{},\"sd\":{},\"n\":{},\"p_vs_best\":{},\"significant\":{}}}",
                           kMetricNames[k], json_number(ms.mean), json_number(ms.sd), ms.n,
@@ -498,7 +416,7 @@ std::string render_json(const std::vector<TrialResult>& res, double alpha, PAdju
   }
   o += "\n  ],\n  \"ttests\": [\n";
   first = true;
-  const std::vector<TTest> tests[2] = {pairwise(res, group, 0, p_adjust), pairwise(res, group, 1, p_adjust)};
+  const std::vector<TTest> tests[2] = {pairwise_ttests(res, group, 0, p_adjust), pairwise_ttests(res, group, 1, p_adjust)};
   std::size_t pair = 0;
   for (std::size_t a = 0; a < group.size(); ++a) {
     for (std::size_t b = a + 1; b < group.size(); ++b, ++pair) {

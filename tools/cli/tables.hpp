@@ -1,11 +1,14 @@
 // SPDX-License-Identifier: MIT
 #pragma once
 /// @file tables.hpp
-/// The paper-style summary of many trials' results (Tables 1–4 of Williamson & Andrews 2001):
-/// mean (SD) across trials, paired t-tests at α marked in the tables, and the renderers
+/// The paper-style summary of many trials' results (Tables 1–4 of Williamson & Andrews 2001) as
+/// text: the figures (mean (SD) across trials, paired t-tests) come from the library
+/// (eval/summary.hpp); here they are laid out and marked at α, and rendered as
 /// text | markdown | csv | json | html. `eval` and `summarize` both print through here, so the
 /// same results give the same bytes.
 #include "cli/results.hpp"
+
+#include <gyrogonio/eval/summary.hpp>
 
 #include <string>
 #include <vector>
@@ -22,10 +25,8 @@ struct Table {
 /// Sorts by trial path and rejects duplicates (Error{kInputData}).
 void sort_results(std::vector<TrialResult>& results);
 
-/// How the p-values of a family of paired t-tests are adjusted before they are compared with alpha:
-/// not at all (the paper's), or by Holm's step-down method (eval.hpp holm_adjust): the family is a
-/// column's comparisons with its lowest mean, and a metric's pairwise comparisons.
-enum class PAdjust { kNone, kHolm };
+/// --p-adjust (the library's PAdjust, eval/summary.hpp): the family is a column's comparisons with
+/// its lowest mean, and a metric's pairwise comparisons.
 PAdjust parse_p_adjust(const std::string& s);  ///< "none" | "holm"; Error{kUsage} otherwise
 
 std::vector<Table> summary_tables(const std::vector<TrialResult>& results, double alpha,
