@@ -9,6 +9,10 @@
 
 namespace gyrogonio {
 
+/// Which cluster of the pair, thigh or shank: the index of its calibration (tools/io) and of its stream
+/// (tools/bridge).
+enum class Cluster : std::uint8_t { kThigh = 0, kShank = 1 };
+
 /// One sample of one sensor cluster, in the cluster axes of docs/conventions.md: x along the segment
 /// pointing proximally, y in the plane of motion, z = x × y. Units are in the names.
 template <class Scalar>

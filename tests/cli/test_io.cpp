@@ -382,14 +382,14 @@ TEST_CASE("load_trial reads optional columns, the nulls sidecar, and dispatches 
 TEST_CASE("calibration files round-trip and are validated", "[io][calibration]") {
   TempDir d;
   io::Calibration c;
-  c.at(io::Cluster::kThigh, io::Axis::kAx) = AxisCalibration::from_plus_minus_1g(2650.0, 1450.0);
-  c.at(io::Cluster::kShank, io::Axis::kGz) = AxisCalibration{2048.0, 1.1};
+  c.at(gyrogonio::Cluster::kThigh, io::Axis::kAx) = AxisCalibration::from_plus_minus_1g(2650.0, 1450.0);
+  c.at(gyrogonio::Cluster::kShank, io::Axis::kGz) = AxisCalibration{2048.0, 1.1};
   write_file(d / "c.csv", io::format_calibration(c));
   const io::Calibration r = io::read_calibration(d / "c.csv");
-  CHECK(r.at(io::Cluster::kThigh, io::Axis::kAx).offset == 2050.0);
-  CHECK(r.at(io::Cluster::kThigh, io::Axis::kAx).scale == 600.0);
-  CHECK(r.at(io::Cluster::kShank, io::Axis::kGz).scale == 1.1);
-  CHECK(r.apply(io::Cluster::kThigh, {2650.0, 0.0, 0.0}).ax_g == 1.0);
+  CHECK(r.at(gyrogonio::Cluster::kThigh, io::Axis::kAx).offset == 2050.0);
+  CHECK(r.at(gyrogonio::Cluster::kThigh, io::Axis::kAx).scale == 600.0);
+  CHECK(r.at(gyrogonio::Cluster::kShank, io::Axis::kGz).scale == 1.1);
+  CHECK(r.apply(gyrogonio::Cluster::kThigh, {2650.0, 0.0, 0.0}).ax_g == 1.0);
   write_file(d / "bad.csv", "cluster,axis,offset,scale\nknee,ax,0,1\n");
   CHECK_THROWS_WITH(io::read_calibration(d / "bad.csv"), ContainsSubstring("bad.csv:2:1: expected cluster"));
 }

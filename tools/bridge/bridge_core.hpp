@@ -40,8 +40,6 @@
 
 namespace gyrogonio::bridge {
 
-enum class Cluster : std::uint8_t { kThigh = 0, kShank = 1 };
-
 /// One sample of one stream as it came off the transport: a planar cluster (`ClusterSample`) or a
 /// 6-axis board (`ImuSample`).
 template <class Sample>

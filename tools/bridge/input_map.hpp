@@ -71,7 +71,7 @@ class InputMap {
     const int k = c == Cluster::kThigh ? 0 : 1;
     ClusterSample<double> s = raw;
     if (o_.calibration) {
-      s = o_.calibration->apply(static_cast<io::Cluster>(k), s);
+      s = o_.calibration->apply(static_cast<Cluster>(k), s);
     } else {
       if (o_.accel_unit == io::AccelUnit::kMps2) {
         s.ax_g /= io::kStandardGravity;
@@ -93,7 +93,7 @@ class InputMap {
     const int k = c == Cluster::kThigh ? 0 : 1;
     double v[6] = {raw.ax_g, raw.ay_g, raw.az_g, raw.gx_dps, raw.gy_dps, raw.gz_dps};
     if (o_.calibration) {
-      o_.calibration->apply6(static_cast<io::Cluster>(k), v);
+      o_.calibration->apply6(static_cast<Cluster>(k), v);
     } else {
       if (o_.accel_unit == io::AccelUnit::kMps2)
         for (int i = 0; i < 3; ++i) v[i] /= io::kStandardGravity;

@@ -118,7 +118,7 @@ void run_calibrate(const CalibrateOptions& o) {
       }
       if (ac.scale < 0) warn(fmt::format("{} {}: the axis reads less at +1 g than at -1 g (negative scale): "
                                          "swapped files or an inverted axis?", kCl[c], kAccel[a]));
-      cal.at(static_cast<io::Cluster>(c), kAccelAxis[a]) = ac;
+      cal.at(static_cast<Cluster>(c), kAccelAxis[a]) = ac;
       fmt::print(stderr, "{} {}: offset {:.6g}, scale {:.6g} per g (from {} and {} samples)\n", kCl[c], kAccel[a],
                  ac.offset, ac.scale, p.n, m.n);
       ++calibrated;
@@ -128,12 +128,12 @@ void run_calibrate(const CalibrateOptions& o) {
       gz.offset = column_stats(o.gz_still[c], col(c, "gz", true)).mean;
       ++calibrated;
     }
-    cal.at(static_cast<io::Cluster>(c), io::Axis::kGz) = gz;
+    cal.at(static_cast<Cluster>(c), io::Axis::kGz) = gz;
     // A 6-axis board's gx and gy: the offset from a still recording, the gyro scale of --gz-scale.
     for (int a = 0; a < 2; ++a) {
       if (o.gyro_still[c][a].empty()) continue;
       const ColumnStats st = column_stats(o.gyro_still[c][a], col(c, kGyro[a], true));
-      cal.at(static_cast<io::Cluster>(c), kGyroAxis[a]) = AxisCalibration{st.mean, o.gz_scale};
+      cal.at(static_cast<Cluster>(c), kGyroAxis[a]) = AxisCalibration{st.mean, o.gz_scale};
       fmt::print(stderr, "{} {}: offset {:.6g}, scale {:.6g} per deg/s (from {} samples)\n", kCl[c], kGyro[a], st.mean,
                  o.gz_scale, st.n);
       ++calibrated;

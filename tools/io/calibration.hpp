@@ -18,7 +18,6 @@
 
 namespace gyrogonio::io {
 
-enum class Cluster : int { kThigh = 0, kShank = 1 };
 enum class Axis : int { kAx = 0, kAy = 1, kGz = 2, kAz = 3, kGx = 4, kGy = 5 };
 inline constexpr int kAxisCount = 6;
 
