@@ -157,13 +157,7 @@ void run_estimate(const EstimateOptions& o, std::vector<std::string>* warnings =
     std::tie(thigh_null, shank_null) = io::read_previous_day_nulls(o.input);
   }
   const KneeParams kp = o.params.knee_params(thigh_null, shank_null, rate);
-  if (method == Method::Acc) {
-    try {
-      acc.validate(rate);
-    } catch (const std::invalid_argument& e) {
-      throw Error{kUsage, e.what()};
-    }
-  }
+  if (method == Method::Acc) acc.validate(rate);  // std::invalid_argument: a usage error (run_guarded)
   const RobustParams rp = method == Method::Robust ? o.params.robust_params(rate) : RobustParams{};
   AnyKneeEstimator<double> est(method, kp, rate, acc, rp);
   const io::StateSpec spec{method, rate, kp, acc, rp};

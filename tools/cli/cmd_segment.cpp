@@ -286,16 +286,13 @@ void run_segment(const SegmentOptions& o) {
       buf.clear();
     }
   };
-  try {
-    if (batch) {
-      for (const auto& r : estimate_rows(method, o.incl, rate, rows)) emit(r);
-    } else {
-      OnlineSegment est(method, o.incl, rate);
-      for (const auto& r : rows) emit(est.update(r));
-      while (reader.next(row)) emit(est.update(row));
-    }
-  } catch (const std::invalid_argument& e) {
-    throw Error{kUsage, e.what()};
+  // Parameters out of range throw std::invalid_argument: a usage error (run_guarded).
+  if (batch) {
+    for (const auto& r : estimate_rows(method, o.incl, rate, rows)) emit(r);
+  } else {
+    OnlineSegment est(method, o.incl, rate);
+    for (const auto& r : rows) emit(est.update(r));
+    while (reader.next(row)) emit(est.update(row));
   }
   out.write({buf.data(), buf.size()});
   out.commit();
@@ -320,58 +317,55 @@ void run_eval_segment(const SegmentEvalOptions& o) {
     double moving{NAN}, all{NAN};
   };
   std::vector<Line> lines;
-  try {
-    for (const auto& path : paths) {
-      io::TrialOptions topts;
-      o.reading.apply(topts);
-      SegmentReader reader(path, topts);
-      if (!reader.has_ref_up() && !reader.has_ref_tilt()) {
-        throw io::InputError(path, 1, 1, "no reference: --segment needs ref_up_x, ref_up_y, ref_up_z or ref_tilt_deg");
-      }
-      std::vector<Row> rows;
-      Row row;
-      while (reader.next(row)) rows.push_back(row);
-      if (rows.empty()) throw io::InputError(path, 2, 1, "no data rows after the header");
-      reader.warn_reading();
-      const double rate = rate_of(rows, o.sample_rate_hz, path);
-      std::vector<std::string> methods = o.methods;
-      if (methods.empty()) {
-        methods = reader.six_axis() ? std::vector<std::string>{"inclination", "inclination-offline"}
-                                    : std::vector<std::string>{"robust"};
-      }
-      const bool by_up = reader.has_ref_up();
-      for (const auto& m : methods) {
-        const auto est = estimate_rows(m, o.incl, rate, rows);
-        double sm = 0, sa = 0;
-        long nm = 0, na = 0;
-        for (std::size_t i = 0; i < rows.size(); ++i) {
-          double e;
-          if (by_up) {
-            const auto& r = rows[i].ref_up;
-            const double n = std::sqrt(r[0] * r[0] + r[1] * r[1] + r[2] * r[2]);
-            if (!std::isfinite(n) || n <= 0.0) continue;
-            const auto& u = est[i].up;
-            const double c = (u[0] * r[0] + u[1] * r[1] + u[2] * r[2]) / n;
-            e = std::acos(std::clamp(c, -1.0, 1.0)) * 180.0 / std::numbers::pi;
-          } else {
-            if (!std::isfinite(rows[i].ref_tilt_deg)) continue;
-            e = std::remainder(est[i].tilt_deg - rows[i].ref_tilt_deg, 360.0);
-          }
-          if (!std::isfinite(e)) continue;
-          sa += e * e;
-          ++na;
-          if (rows[i].movement == 1.0) {
-            sm += e * e;
-            ++nm;
-          }
-        }
-        lines.push_back({path, m, by_up ? "ref_up" : "ref_tilt_deg",
-                         reader.has_movement() && nm > 0 ? std::sqrt(sm / static_cast<double>(nm)) : NAN,
-                         na > 0 ? std::sqrt(sa / static_cast<double>(na)) : NAN});
-      }
+  // Parameters out of range throw std::invalid_argument: a usage error (run_guarded).
+  for (const auto& path : paths) {
+    io::TrialOptions topts;
+    o.reading.apply(topts);
+    SegmentReader reader(path, topts);
+    if (!reader.has_ref_up() && !reader.has_ref_tilt()) {
+      throw io::InputError(path, 1, 1, "no reference: --segment needs ref_up_x, ref_up_y, ref_up_z or ref_tilt_deg");
     }
-  } catch (const std::invalid_argument& e) {
-    throw Error{kUsage, e.what()};
+    std::vector<Row> rows;
+    Row row;
+    while (reader.next(row)) rows.push_back(row);
+    if (rows.empty()) throw io::InputError(path, 2, 1, "no data rows after the header");
+    reader.warn_reading();
+    const double rate = rate_of(rows, o.sample_rate_hz, path);
+    std::vector<std::string> methods = o.methods;
+    if (methods.empty()) {
+      methods = reader.six_axis() ? std::vector<std::string>{"inclination", "inclination-offline"}
+                                  : std::vector<std::string>{"robust"};
+    }
+    const bool by_up = reader.has_ref_up();
+    for (const auto& m : methods) {
+      const auto est = estimate_rows(m, o.incl, rate, rows);
+      double sm = 0, sa = 0;
+      long nm = 0, na = 0;
+      for (std::size_t i = 0; i < rows.size(); ++i) {
+        double e;
+        if (by_up) {
+          const auto& r = rows[i].ref_up;
+          const double n = std::sqrt(r[0] * r[0] + r[1] * r[1] + r[2] * r[2]);
+          if (!std::isfinite(n) || n <= 0.0) continue;
+          const auto& u = est[i].up;
+          const double c = (u[0] * r[0] + u[1] * r[1] + u[2] * r[2]) / n;
+          e = std::acos(std::clamp(c, -1.0, 1.0)) * 180.0 / std::numbers::pi;
+        } else {
+          if (!std::isfinite(rows[i].ref_tilt_deg)) continue;
+          e = std::remainder(est[i].tilt_deg - rows[i].ref_tilt_deg, 360.0);
+        }
+        if (!std::isfinite(e)) continue;
+        sa += e * e;
+        ++na;
+        if (rows[i].movement == 1.0) {
+          sm += e * e;
+          ++nm;
+        }
+      }
+      lines.push_back({path, m, by_up ? "ref_up" : "ref_tilt_deg",
+                       reader.has_movement() && nm > 0 ? std::sqrt(sm / static_cast<double>(nm)) : NAN,
+                       na > 0 ? std::sqrt(sa / static_cast<double>(na)) : NAN});
+    }
   }
   // Mean per method over the trials, in the order the methods first appear.
   std::vector<std::string> order;

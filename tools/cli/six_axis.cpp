@@ -195,12 +195,8 @@ SixAxisKneeParams six_axis_knee_params(const MethodOptions& p, const HingeChoice
 
 std::vector<KneeOutput<double>> six_axis_knee_rows(const io::Trial& t, const MethodOptions& p, double rate_hz,
                                                    const HingeChoice* axes, HingeAxes* final_axes) {
-  std::unique_ptr<SixAxisStepper> knee;
-  try {
-    knee = std::make_unique<SixAxisStepper>(six_axis_knee_params(p, axes), rate_hz);
-  } catch (const std::invalid_argument& e) {
-    throw Error{kUsage, e.what()};
-  }
+  // Parameters out of range throw std::invalid_argument: a usage error (run_guarded).
+  const auto knee = std::make_unique<SixAxisStepper>(six_axis_knee_params(p, axes), rate_hz);
   std::vector<KneeOutput<double>> rows(t.size());
   auto restart = t.restarts.begin();
   for (std::size_t i = 0; i < t.size(); ++i) {
@@ -254,13 +250,7 @@ std::vector<KneeOutput<double>> six_axis_estimate_rows(io::Trial& t, const SixAx
                             p.robust.align_shank_tilt_deg);
     const KneeParams kp = p.knee_params(t.thigh_previous_null_dps, t.shank_previous_null_dps, rate);
     const AccelOnlyParams acc{e.accel_cutoff_hz, e.accel_order};
-    if (e.method == Method::Acc) {
-      try {
-        acc.validate(rate);
-      } catch (const std::invalid_argument& ex) {
-        throw Error{kUsage, ex.what()};
-      }
-    }
+    if (e.method == Method::Acc) acc.validate(rate);  // std::invalid_argument: a usage error (run_guarded)
     AnyKneeEstimator<double> est(e.method, kp, rate, acc, RobustParams{});
     rows.resize(t.size());
     auto restart = t.restarts.begin();
