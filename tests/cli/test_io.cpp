@@ -513,3 +513,20 @@ TEST_CASE("a CSV file rejected at its header is closed again (no descriptor leak
   }
   CHECK(open_fds() == before);
 }
+
+TEST_CASE("row keys: the library spells a cut-off as eval's fmt \"{}\" did", "[cli][eval]") {
+  // Every cut-off eval accepts (cli::kMinCutoffHz up to half of io::kMaxDataRateHz), random and round.
+  std::mt19937 rng(42);
+  std::uniform_real_distribution<double> log10_hz(std::log10(cli::kMinCutoffHz), std::log10(0.5 * io::kMaxDataRateHz));
+  std::vector<double> cuts = {0.01, 0.015, 0.1, 1.0, 1.5, 2.5, 5.0, 10.0, 12.25, 100.0, 1000.0, 10000.0, 20000.0, 49999.5};
+  for (int i = 0; i < 20000; ++i) {
+    const double c = std::pow(10.0, log10_hz(rng));
+    cuts.push_back(c);
+    cuts.push_back(std::round(c * 100.0) / 100.0);
+  }
+  for (double c : cuts) {
+    INFO(c);
+    REQUIRE(gyrogonio::row_key("acc", c) == fmt::format("acc@{}", c));
+    REQUIRE(gyrogonio::split_row_key(gyrogonio::row_key("gonio", c)).second == c);
+  }
+}

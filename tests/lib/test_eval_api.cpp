@@ -265,12 +265,16 @@ Shipped read_shipped(const std::string& stem) {
   std::getline(in, line);
   REQUIRE(line.rfind("t_s,thigh_ax_g,thigh_ay_g,thigh_gz_dps,shank_ax_g,shank_ay_g,shank_gz_dps,ref_knee_deg,fes,"
                      "true_knee_deg,true_knee_vel_dps", 0) == 0);
+  std::size_t short_rows = 0;
   while (std::getline(in, line)) {
     std::vector<double> v;
     std::stringstream ss(line);
     std::string cell;
     while (std::getline(ss, cell, ',')) v.push_back(std::strtod(cell.c_str(), nullptr));
-    REQUIRE(v.size() >= 11);
+    if (v.size() < 11) {
+      ++short_rows;
+      continue;
+    }
     s.t.push_back(v[0]);
     s.thigh.push_back({v[1], v[2], v[3]});
     s.shank.push_back({v[4], v[5], v[6]});
@@ -278,6 +282,7 @@ Shipped read_shipped(const std::string& stem) {
     s.truth.push_back(v[9]);
     s.truth_vel.push_back(v[10]);
   }
+  REQUIRE(short_rows == 0);
   std::ifstream nulls(stem + ".nulls.csv");
   std::getline(nulls, line);
   while (std::getline(nulls, line)) {

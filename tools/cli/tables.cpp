@@ -52,11 +52,6 @@ std::string reference_note(const std::vector<TrialResult>& res) {
 }
 
 
-/// Row `key`'s metric k trial by trial (eval/summary.hpp).
-std::vector<double> column(const std::vector<TrialResult>& results, const std::string& key, int k) {
-  return metric_column(results, key, k);
-}
-
 bool any_finite(const std::vector<double>& v) {
   return std::any_of(v.begin(), v.end(), [](double x) { return std::isfinite(x); });
 }
@@ -118,7 +113,7 @@ std::vector<Table> summary_tables(const std::vector<TrialResult>& res, double al
     if (is_method_key(k) || k == "acc") method_keys.push_back(k);
   }
   bool truth = false;
-  for (const auto& k : keys) truth = truth || any_finite(column(res, k, 4));
+  for (const auto& k : keys) truth = truth || any_finite(metric_column(res, k, 4));
 
   // Table 1/3/4 style: methods against the reference.
   {
@@ -146,7 +141,7 @@ std::vector<Table> summary_tables(const std::vector<TrialResult>& res, double al
           cells.push_back("-");
           continue;
         }
-        cells.push_back(mean_sd_cell(mean_sd(column(res, key, k)), significant(marks[i], key, alpha)));
+        cells.push_back(mean_sd_cell(mean_sd(metric_column(res, key, k)), significant(marks[i], key, alpha)));
       }
       t.rows.push_back(std::move(cells));
     }
@@ -181,7 +176,7 @@ std::vector<Table> summary_tables(const std::vector<TrialResult>& res, double al
         bool any = false;
         for (double c : cut) {
           const auto key = row_key(l.base, c);
-          const auto ms = mean_sd(column(res, key, l.k));
+          const auto ms = mean_sd(metric_column(res, key, l.k));
           any = any || ms.n > 0;
           cells.push_back(mean_sd_cell(ms, false));
         }
@@ -201,7 +196,7 @@ std::vector<Table> summary_tables(const std::vector<TrialResult>& res, double al
     for (const auto& k : method_keys) t.header.push_back(k == "acc" ? "Accel vel" : k + " vel");
     std::vector<std::vector<double>> cols;
     for (int k : {0, 1}) {
-      for (const auto& key : method_keys) cols.push_back(column(res, key, k));
+      for (const auto& key : method_keys) cols.push_back(metric_column(res, key, k));
     }
     for (std::size_t i = 0; i < res.size(); ++i) {
       std::vector<std::string> cells = {trial_label(res[i].trial)};
@@ -374,7 +369,7 @@ std::string render_csv(const std::vector<TrialResult>& res, double alpha, PAdjus
     }
     const ColumnTests m = column_tests(res, group, k, p_adjust);
     for (const auto& key : keys) {
-      const auto ms = mean_sd(column(res, key, k));
+      const auto ms = mean_sd(metric_column(res, key, k));
       if (ms.n == 0) continue;
       const auto it = m.vs.find(key);
       const std::string p = it != m.vs.end() && std::isfinite(it->second.p) ? fmt_double(it->second.p) : "";
@@ -400,7 +395,7 @@ std::string render_json(const std::vector<TrialResult>& res, double alpha, PAdju
     std::string line = fmt::format("{{\"row\":{}", json_string(key));
     bool any = false;
     for (int k = 0; k < kMetricCount; ++k) {
-      const auto ms = mean_sd(column(res, key, k));
+      const auto ms = mean_sd(metric_column(res, key, k));
       if (ms.n == 0) continue;
       any = true;
       const ColumnTests m = column_tests(res, group, k, p_adjust);
