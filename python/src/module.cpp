@@ -557,27 +557,14 @@ std::pair<std::string, std::string> evaluate(const nb::list& trials, const std::
     loaded.push_back(make_trial(item));
     cli::prepare_six_axis_trial(loaded.back(), params);  // a 6-axis file: as `gyrogonio eval` reads it
   }
-  // The checks `gyrogonio eval` makes before the library's; the first failing trial's error is raised.
-  std::vector<EvalTrial> views;
-  std::vector<std::size_t> view_of(loaded.size());
+  std::vector<TrialResult> results(loaded.size());
   std::vector<std::exception_ptr> errors(loaded.size());
-  for (std::size_t k = 0; k < loaded.size(); ++k) {
-    try {
-      views.push_back(cli::eval_trial(loaded[k], s, params));
-      view_of[k] = views.size() - 1;
-    } catch (...) {
-      errors[k] = std::current_exception();
-    }
-  }
-  std::vector<TrialResult> results(views.size());
-  std::vector<std::exception_ptr> lib_errors(views.size());
   {
     nb::gil_scoped_release release;
-    evaluate_trials(views, s, results, lib_errors);
+    cli::evaluate_loaded(loaded, s, params, results, errors);
   }
-  for (std::size_t k = 0; k < loaded.size(); ++k) {
-    if (!errors[k]) errors[k] = lib_errors[view_of[k]];
-    if (errors[k]) std::rethrow_exception(errors[k]);
+  for (const auto& e : errors) {  // the first failing trial's
+    if (e) std::rethrow_exception(e);
   }
   cli::sort_results(results);
   return {cli::render(results, alpha, cli::Format::kJson, padj), cli::render(results, alpha, cli::Format::kText, padj)};

@@ -109,7 +109,6 @@ void run_eval(const EvalOptions& o) {
                         [&](std::size_t b, std::size_t e) {
       std::vector<std::exception_ptr> errors(e - b);
       std::vector<io::Trial> trials;
-      std::vector<EvalTrial> views;
       std::vector<std::size_t> at;
       for (std::size_t i = b; i < e; ++i) {
         try {
@@ -122,26 +121,14 @@ void run_eval(const EvalOptions& o) {
           errors[i - b] = std::current_exception();
         }
       }
-      // The views point into `trials`, which no longer grows.
+      std::vector<TrialResult> group(trials.size());
       std::vector<std::exception_ptr> failed(trials.size());
-      std::vector<std::size_t> view_of(trials.size());  // trials[k] is views[view_of[k]] unless it failed
+      evaluate_loaded(trials, s, o.params, group, failed);
       for (std::size_t k = 0; k < trials.size(); ++k) {
-        try {
-          views.push_back(eval_trial(trials[k], s, o.params));
-          view_of[k] = views.size() - 1;
-        } catch (...) {
-          failed[k] = std::current_exception();
-        }
-      }
-      std::vector<TrialResult> group(views.size());
-      std::vector<std::exception_ptr> lib_failed(views.size());
-      evaluate_trials(views, s, group, lib_failed);
-      for (std::size_t k = 0; k < trials.size(); ++k) {
-        if (!failed[k]) failed[k] = lib_failed[view_of[k]];
         if (failed[k]) {
           errors[at[k] - b] = failed[k];
         } else {
-          results[at[k]] = std::move(group[view_of[k]]);
+          results[at[k]] = std::move(group[k]);
           warnings[at[k]] = io::describe(trials[k].stats, topts);
         }
       }

@@ -84,6 +84,31 @@ EvalTrial eval_trial(const io::Trial& t, const EvalParams& s, const MethodOption
   return v;
 }
 
+void evaluate_loaded(std::span<const io::Trial> trials, const EvalParams& s, const MethodOptions& p,
+                     std::span<TrialResult> results, std::span<std::exception_ptr> errors) {
+  std::vector<EvalTrial> views;
+  std::vector<std::size_t> view_of(trials.size());  // trials[k] is views[view_of[k]] unless eval_trial failed
+  for (std::size_t k = 0; k < trials.size(); ++k) {
+    try {
+      views.push_back(eval_trial(trials[k], s, p));
+      view_of[k] = views.size() - 1;
+    } catch (...) {
+      errors[k] = std::current_exception();
+    }
+  }
+  std::vector<TrialResult> out(views.size());
+  std::vector<std::exception_ptr> failed(views.size());
+  evaluate_trials(views, s, out, failed);
+  for (std::size_t k = 0; k < trials.size(); ++k) {
+    if (errors[k]) continue;
+    if (failed[view_of[k]]) {
+      errors[k] = failed[view_of[k]];
+    } else {
+      results[k] = std::move(out[view_of[k]]);
+    }
+  }
+}
+
 std::string json_string(std::string_view s) {
   std::string o = "\"";
   for (char c : s) {

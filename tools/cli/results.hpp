@@ -36,6 +36,12 @@ EvalParams eval_params(std::vector<Method> methods, std::vector<double> cutoffs_
 /// The view holds references to `t` and `p`.
 EvalTrial eval_trial(const io::Trial& t, const EvalParams& s, const MethodOptions& p);
 
+/// eval_trial for each of `trials`, then the library's evaluate_trials over those it passed (methods A–F
+/// in lock-step): `results` and `errors` as long as `trials`; a trial's first failure, eval_trial's or
+/// the library's, is left in `errors` and its result untouched.
+void evaluate_loaded(std::span<const io::Trial> trials, const EvalParams& s, const MethodOptions& p,
+                     std::span<TrialResult> results, std::span<std::exception_ptr> errors);
+
 /// The trial's series for the library at `rate_hz` (its previous-day nulls unset); no checks.
 EvalTrial trial_view(const io::Trial& t, double rate_hz);
 
