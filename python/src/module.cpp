@@ -531,9 +531,10 @@ std::pair<std::string, std::string> evaluate(const nb::list& trials, const std::
                                              const std::string& velocity_diff, const std::string& p_adjust) {
   if (!(alpha > 0.0 && alpha < 1.0)) throw std::invalid_argument("alpha = " + std::to_string(alpha) + " must be in (0, 1)");
   const Config c = make_config("F", options);
-  cli::EvalSettings s;
-  for (const auto& m : methods) s.methods.push_back(parse_method(m));
-  if (s.methods.empty()) throw std::invalid_argument("methods: no method given");
+  std::vector<Method> ms;
+  for (const auto& m : methods) ms.push_back(parse_method(m));
+  if (ms.empty()) throw std::invalid_argument("methods: no method given");
+  std::vector<double> cuts;
   for (const auto& x : cutoffs) {
     double v = 0.0;
     if (x != "none" && x != "0") {
@@ -541,28 +542,28 @@ std::pair<std::string, std::string> evaluate(const nb::list& trials, const std::
       v = std::stod(x, &used);
       if (used != x.size() || !(v > 0.0) || !std::isfinite(v)) throw std::invalid_argument("cutoffs: '" + x + "' is neither 'none' nor a positive frequency in Hz");
     }
-    s.cutoffs.push_back(v);
+    cuts.push_back(v);
   }
-  s.params = method_options(c);
-  s.ref_cutoff_hz = ref_cutoff_hz;
-  s.ref_order = ref_order;
+  const cli::MethodOptions params = method_options(c);
   if (velocity_diff != "backward" && velocity_diff != "central") {
     throw std::invalid_argument("velocity_diff '" + velocity_diff + "': expected backward or central");
   }
-  s.velocity_diff = velocity_diff == "central" ? VelocityDiff::kCentral : VelocityDiff::kBackward;
-  const cli::PAdjust padj = cli::parse_p_adjust(p_adjust);
+  const EvalParams s = cli::eval_params(
+      std::move(ms), std::move(cuts), params,
+      {ref_cutoff_hz, ref_order, velocity_diff == "central" ? VelocityDiff::kCentral : VelocityDiff::kBackward});
+  const PAdjust padj = cli::parse_p_adjust(p_adjust);
   std::vector<io::Trial> loaded;
   for (const auto& item : trials) {
     loaded.push_back(make_trial(item));
-    cli::prepare_six_axis_trial(loaded.back(), s.params);  // a 6-axis file: as `gyrogonio eval` reads it
+    cli::prepare_six_axis_trial(loaded.back(), params);  // a 6-axis file: as `gyrogonio eval` reads it
   }
-  std::vector<cli::TrialResult> results(loaded.size());
+  std::vector<TrialResult> results(loaded.size());
   std::vector<std::exception_ptr> errors(loaded.size());
   {
     nb::gil_scoped_release release;
-    cli::evaluate_trials(loaded, s, results, errors);
+    cli::evaluate_loaded(loaded, s, params, results, errors);
   }
-  for (const auto& e : errors) {
+  for (const auto& e : errors) {  // the first failing trial's
     if (e) std::rethrow_exception(e);
   }
   cli::sort_results(results);

@@ -382,14 +382,14 @@ TEST_CASE("load_trial reads optional columns, the nulls sidecar, and dispatches 
 TEST_CASE("calibration files round-trip and are validated", "[io][calibration]") {
   TempDir d;
   io::Calibration c;
-  c.at(io::Cluster::kThigh, io::Axis::kAx) = AxisCalibration::from_plus_minus_1g(2650.0, 1450.0);
-  c.at(io::Cluster::kShank, io::Axis::kGz) = AxisCalibration{2048.0, 1.1};
+  c.at(gyrogonio::Cluster::kThigh, io::Axis::kAx) = AxisCalibration::from_plus_minus_1g(2650.0, 1450.0);
+  c.at(gyrogonio::Cluster::kShank, io::Axis::kGz) = AxisCalibration{2048.0, 1.1};
   write_file(d / "c.csv", io::format_calibration(c));
   const io::Calibration r = io::read_calibration(d / "c.csv");
-  CHECK(r.at(io::Cluster::kThigh, io::Axis::kAx).offset == 2050.0);
-  CHECK(r.at(io::Cluster::kThigh, io::Axis::kAx).scale == 600.0);
-  CHECK(r.at(io::Cluster::kShank, io::Axis::kGz).scale == 1.1);
-  CHECK(r.apply(io::Cluster::kThigh, {2650.0, 0.0, 0.0}).ax_g == 1.0);
+  CHECK(r.at(gyrogonio::Cluster::kThigh, io::Axis::kAx).offset == 2050.0);
+  CHECK(r.at(gyrogonio::Cluster::kThigh, io::Axis::kAx).scale == 600.0);
+  CHECK(r.at(gyrogonio::Cluster::kShank, io::Axis::kGz).scale == 1.1);
+  CHECK(r.apply(gyrogonio::Cluster::kThigh, {2650.0, 0.0, 0.0}).ax_g == 1.0);
   write_file(d / "bad.csv", "cluster,axis,offset,scale\nknee,ax,0,1\n");
   CHECK_THROWS_WITH(io::read_calibration(d / "bad.csv"), ContainsSubstring("bad.csv:2:1: expected cluster"));
 }
@@ -428,7 +428,7 @@ TEST_CASE("AtomicOutput never leaves a partial file over an existing one", "[io]
 
 TEST_CASE("results lines round-trip exactly", "[cli][results]") {
   TempDir d;
-  cli::TrialResult r;
+  gyrogonio::TrialResult r;
   r.trial = "dir/with \"quote\".csv";
   r.samples = 1234;
   r.rate_hz = 100.0;
@@ -436,9 +436,9 @@ TEST_CASE("results lines round-trip exactly", "[cli][results]") {
   std::mt19937_64 rng{7};
   std::uniform_real_distribution<double> u(0, 50);
   for (const char* name : {"A", "F", "acc@2.5", "gonio"}) {
-    cli::RowResult row;
+    gyrogonio::RowResult row;
     row.row = name;
-    for (int k = 0; k < cli::kMetricCount; ++k) cli::set_metric(row, k, k == 5 ? NAN : u(rng));
+    for (int k = 0; k < gyrogonio::kMetricCount; ++k) gyrogonio::set_metric(row, k, k == 5 ? NAN : u(rng));
     r.rows.push_back(row);
   }
   write_file(d / "r.jsonl", cli::to_json_line(r) + "\n\n" + cli::to_json_line(r) + "\n");
@@ -449,7 +449,7 @@ TEST_CASE("results lines round-trip exactly", "[cli][results]") {
   REQUIRE(back[0].rows.size() == r.rows.size());
   for (std::size_t i = 0; i < r.rows.size(); ++i) {
     CHECK(back[1].rows[i].row == r.rows[i].row);
-    for (int k = 0; k < 5; ++k) CHECK(cli::metric(back[1].rows[i], k) == cli::metric(r.rows[i], k));
+    for (int k = 0; k < 5; ++k) CHECK(gyrogonio::metric(back[1].rows[i], k) == gyrogonio::metric(r.rows[i], k));
     CHECK(std::isnan(back[1].rows[i].vel_true));
   }
   write_file(d / "bad.jsonl", "{\"trial\":1}\n");
@@ -512,4 +512,21 @@ TEST_CASE("a CSV file rejected at its header is closed again (no descriptor leak
     }
   }
   CHECK(open_fds() == before);
+}
+
+TEST_CASE("row keys: the library spells a cut-off as eval's fmt \"{}\" did", "[cli][eval]") {
+  // Every cut-off eval accepts (cli::kMinCutoffHz up to half of io::kMaxDataRateHz), random and round.
+  std::mt19937 rng(42);
+  std::uniform_real_distribution<double> log10_hz(std::log10(cli::kMinCutoffHz), std::log10(0.5 * io::kMaxDataRateHz));
+  std::vector<double> cuts = {0.01, 0.015, 0.1, 1.0, 1.5, 2.5, 5.0, 10.0, 12.25, 100.0, 1000.0, 10000.0, 20000.0, 49999.5};
+  for (int i = 0; i < 20000; ++i) {
+    const double c = std::pow(10.0, log10_hz(rng));
+    cuts.push_back(c);
+    cuts.push_back(std::round(c * 100.0) / 100.0);
+  }
+  for (double c : cuts) {
+    INFO(c);
+    REQUIRE(gyrogonio::row_key("acc", c) == fmt::format("acc@{}", c));
+    REQUIRE(gyrogonio::split_row_key(gyrogonio::row_key("gonio", c)).second == c);
+  }
 }
