@@ -5,6 +5,10 @@
 #include <unistd.h>
 #include <zlib.h>
 
+#if defined(__SSE2__)
+#include <emmintrin.h>
+#endif
+
 #include <algorithm>
 #include <cerrno>
 #include <cstdint>
@@ -24,6 +28,33 @@ namespace {
 constexpr std::size_t kMaxLineBytes = std::size_t{64} << 20;
 
 std::string fmt_expected_after_quote(char d) { return std::string("expected '") + d + "' after a quoted field"; }
+
+/// One 16-byte block of a row: bit i of each mask stands for byte i.
+struct Block {
+  unsigned delim;  ///< the delimiter
+  unsigned end;    ///< a line end: LF, or CR (CRLF, or a CR the general path reports)
+  unsigned other;  ///< what only the general splitter handles: a quote, a blank around a field
+};
+
+/// `blank` is tab when tab is not the delimiter, else a second quote (so it adds nothing).
+inline Block scan_block(const char* p, char delim, char blank) noexcept {
+#if defined(__SSE2__)
+  const __m128i c = _mm_loadu_si128(reinterpret_cast<const __m128i*>(p));
+  const auto eq = [c](char x) { return _mm_cmpeq_epi8(c, _mm_set1_epi8(x)); };
+  const auto bits = [](__m128i m) { return static_cast<unsigned>(_mm_movemask_epi8(m)); };
+  return {bits(eq(delim)), bits(_mm_or_si128(eq('\n'), eq('\r'))),
+          bits(_mm_or_si128(_mm_or_si128(eq('"'), eq(' ')), eq(blank)))};
+#else
+  Block b{0, 0, 0};
+  for (unsigned i = 0; i < 16; ++i) {
+    const char c = p[i];
+    b.delim |= unsigned{c == delim} << i;
+    b.end |= unsigned{c == '\n' || c == '\r'} << i;
+    b.other |= unsigned{c == '"' || c == ' ' || c == blank} << i;
+  }
+  return b;
+#endif
+}
 
 bool iequals(std::string_view a, std::string_view b) noexcept {
   if (a.size() != b.size()) return false;
@@ -49,33 +80,31 @@ bool parse_double(std::string_view f, double& out) noexcept {
     ++b;
     if (b == e || *b == '+' || *b == '-') return false;
   }
-  // Fast path (Clinger): up to 15 significant digits and at most 22 decimals, no exponent, give
-  // an integer mantissa exactly representable in a double divided by an exact power of ten: one
-  // correctly rounded operation, the same result as from_chars, several times faster.
+  // Fast path (Clinger): no exponent, an integer mantissa m <= 2^53 (exactly a double) and at most
+  // 22 decimals (10^d exactly a double): m / 10^d is one correctly rounded operation, so the same
+  // double as from_chars. At most 19 digits, so that m cannot wrap.
   {
     static constexpr double kPow10[] = {1e0,  1e1,  1e2,  1e3,  1e4,  1e5,  1e6,  1e7,  1e8,  1e9,  1e10, 1e11,
                                         1e12, 1e13, 1e14, 1e15, 1e16, 1e17, 1e18, 1e19, 1e20, 1e21, 1e22};
     const char* p = b;
     std::uint64_t m = 0;
-    int digits = 0, decimals = 0;
-    while (p != e && *p >= '0' && *p <= '9') {
-      m = m * 10 + static_cast<std::uint64_t>(*p - '0');
-      digits += (m != 0);
+    unsigned d = 0;
+    while (p != e && (d = static_cast<unsigned char>(*p) - unsigned{'0'}) < 10) {
+      m = m * 10 + d;
       ++p;
     }
-    const bool int_part = p != b;
-    bool frac_part = false;
+    const auto int_digits = p - b;
+    std::ptrdiff_t decimals = 0;
     if (p != e && *p == '.') {
-      ++p;
-      while (p != e && *p >= '0' && *p <= '9') {
-        m = m * 10 + static_cast<std::uint64_t>(*p - '0');
-        digits += (m != 0);
-        ++decimals;
-        frac_part = true;
+      const char* q = ++p;
+      while (p != e && (d = static_cast<unsigned char>(*p) - unsigned{'0'}) < 10) {
+        m = m * 10 + d;
         ++p;
       }
+      decimals = p - q;
     }
-    if (p == e && (int_part || frac_part) && digits <= 15 && decimals <= 22) {
+    if (p == e && int_digits + decimals > 0 && int_digits + decimals <= 19 && decimals <= 22 &&
+        m <= (std::uint64_t{1} << 53)) {
       const double v = static_cast<double>(m) / kPow10[decimals];
       out = neg ? -v : v;
       return true;
@@ -300,6 +329,12 @@ void CsvReader::fail(std::size_t col, const std::string& message) const {
 }
 
 bool CsvReader::read_line(std::string_view& out) {
+  if (!read_raw_line(out)) return false;
+  check_no_cr(out);
+  return true;
+}
+
+bool CsvReader::read_raw_line(std::string_view& out) {
   for (;;) {
     const char* start = buf_.data() + begin_;
     const void* nl = std::memchr(start, '\n', end_ - begin_);
@@ -309,7 +344,6 @@ bool CsvReader::read_line(std::string_view& out) {
       begin_ += len + 1;
       ++line_;
       if (!out.empty() && out.back() == '\r') out.remove_suffix(1);
-      check_no_cr(out);
       return true;
     }
     if (eof_) {
@@ -318,7 +352,6 @@ bool CsvReader::read_line(std::string_view& out) {
       begin_ = end_;
       ++line_;
       if (!out.empty() && out.back() == '\r') out.remove_suffix(1);
-      check_no_cr(out);
       return true;
     }
     // Move the partial line to the front, grow if one line fills the buffer, and read more.
@@ -425,6 +458,46 @@ void CsvReader::split(std::string_view line, std::vector<std::string_view>& fiel
   }
 }
 
+bool CsvReader::next_plain(std::vector<std::string_view>& fields) {
+  // Only rows that end inside the buffer's whole blocks; the rest (the last bytes before a refill,
+  // the file's last line) go through read_line.
+  const std::size_t expected = header_.size();
+  const char* const p = buf_.data() + begin_;
+  const std::size_t avail = end_ - begin_;
+  const char blank = delim_ == '\t' ? '"' : '\t';
+  if (fields.size() != expected) fields.resize(expected);
+  if (starts_.size() != expected) starts_.resize(expected);
+  std::size_t k = 0, s = 0;  // fields found, start of the current one
+  for (std::size_t base = 0; base + 16 <= avail; base += 16) {
+    const Block b = scan_block(p + base, delim_, blank);
+    const unsigned before = b.end != 0 ? (1u << __builtin_ctz(b.end)) - 1 : 0xFFFFu;
+    if ((b.other & before) != 0) return false;
+    for (unsigned dm = b.delim & before; dm != 0; dm &= dm - 1) {
+      if (k + 1 >= expected) return false;  // ragged: the general path says so
+      const std::size_t e = base + static_cast<unsigned>(__builtin_ctz(dm));
+      starts_[k] = s;
+      fields[k] = std::string_view(p + s, e - s);
+      ++k;
+      s = e + 1;
+    }
+    if (b.end == 0) continue;
+    const std::size_t len = base + static_cast<unsigned>(__builtin_ctz(b.end));
+    std::size_t used = len + 1;
+    if (p[len] == '\r') {
+      if (len + 1 >= avail || p[len + 1] != '\n') return false;
+      used = len + 2;
+    }
+    if (len == 0 || k + 1 != expected) return false;  // a blank line, or too few fields
+    starts_[k] = s;
+    fields[k] = std::string_view(p + s, len - s);
+    row_length_ = len;
+    begin_ += used;
+    ++line_;
+    return true;
+  }
+  return false;
+}
+
 bool CsvReader::next(std::vector<std::string_view>& fields) {
   std::string_view line;
   if (has_pending_) {
@@ -434,10 +507,16 @@ bool CsvReader::next(std::vector<std::string_view>& fields) {
     ++rows_;
     return true;
   }
+  if (opts_.fast_rows && next_plain(fields)) {
+    ++rows_;
+    return true;
+  }
   for (;;) {
-    if (!read_line(line)) return false;
+    if (!read_raw_line(line)) return false;
     if (line.find_first_not_of(" \t") != std::string_view::npos) break;
   }
+  // Blank lines hold no carriage return, so checking here is checking every line, as read_line does.
+  check_no_cr(line);
   split(line, fields, false);
   ++rows_;
   return true;

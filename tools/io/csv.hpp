@@ -5,6 +5,10 @@
 /// row, comma-separated fields (or `;` or tab: CsvOptions, detected from the header line on request),
 /// hand-written splitting and std::from_chars number parsing.
 ///
+/// Plain rows (no quote, no blank around a field, LF or CRLF end, the header's field count) are
+/// split by a 16-byte SSE2 scan that finds the line end and the delimiters together; any other row
+/// goes to the general splitter, which gives every message, so the errors are the same either way.
+///
 /// Accepted and handled silently: a UTF-8 byte-order mark, CRLF or LF line ends, a missing final
 /// newline, blank lines (skipped), spaces or tabs around fields, double-quoted fields without
 /// embedded newlines ("" is a literal quote), and gzip compression (recognised by its magic bytes,
@@ -40,6 +44,9 @@ enum class UnitsRow { kNone, kAuto, kSkip };
 struct CsvOptions {
   Delimiter delimiter{Delimiter::kComma};
   UnitsRow units_row{UnitsRow::kNone};
+  /// The SIMD scan of plain rows; false sends every row through the general splitter (the tests
+  /// compare the two).
+  bool fast_rows{true};
 };
 
 class CsvReader {
@@ -79,6 +86,8 @@ class CsvReader {
 
  private:
   bool read_line(std::string_view& out);
+  bool read_raw_line(std::string_view& out);  ///< read_line without the carriage-return check
+  bool next_plain(std::vector<std::string_view>& fields);  ///< the fast path of next()
   void split(std::string_view line, std::vector<std::string_view>& fields, bool is_header);
   void check_no_cr(std::string_view line) const;
   void open();

@@ -158,6 +158,9 @@ TrialStream::TrialStream(const std::string& path, const TrialOptions& opts)
                                  missing));
   }
   six_axis_ = extra != 0;
+  for (int c = 0; c < kColumnCount; ++c) {
+    if (c != kT && index_[c] >= 0) cells_.push_back(c);
+  }
   // An axis map that suits only the other kind of file.
   const std::string& map_error = six_axis_ ? (!opts_.thigh_axes3_error.empty() ? opts_.thigh_axes3_error
                                                                                 : opts_.shank_axes3_error)
@@ -241,6 +244,13 @@ void TrialStream::check_ranges6(const ImuSample<double>& s, int cluster) {
 }
 
 void TrialStream::check_ranges(const ClusterSample<double>& s, int first_col) {
+  // The usual row: finite, inside the ranges and below the absurd values, with a direction (false
+  // for a NaN). Nothing to count then; the loop below decides every other row.
+  const double a = std::abs(s.ax_g), b = std::abs(s.ay_g), g = std::abs(s.gz_dps);
+  if (a < opts_.accel_range_g && a <= 50.0 && b < opts_.accel_range_g && b <= 50.0 && g < opts_.gyro_range_dps &&
+      g <= 20000.0 && plausible_accel(s.ax_g, s.ay_g)) {
+    return;
+  }
   const double v[3] = {s.ax_g, s.ay_g, s.gz_dps};
   if (std::isfinite(s.ax_g) && std::isfinite(s.ay_g) && !plausible_accel(s.ax_g, s.ay_g) &&
       std::abs(s.ax_g) <= kMaxPlausibleAccelG && std::abs(s.ay_g) <= kMaxPlausibleAccelG) {
@@ -280,7 +290,8 @@ std::string TrialStream::column_name(int c) const {
 }
 
 bool TrialStream::next(TrialRow& row) {
-  double v[kColumnCount];
+  double v[kColumnCount];  // the absent columns stay NaN
+  std::fill(std::begin(v), std::end(v), std::numeric_limits<double>::quiet_NaN());
   for (;;) {
     if (!csv_.next(fields_)) {
       if (csv_.rows() == 0) {
@@ -324,10 +335,7 @@ bool TrialStream::next(TrialRow& row) {
     }
     break;
   }
-  for (int c = 0; c < kColumnCount; ++c) {
-    if (c == kT) continue;
-    v[c] = std::numeric_limits<double>::quiet_NaN();
-    if (index_[c] < 0) continue;
+  for (const int c : cells_) {
     const auto i = static_cast<std::size_t>(index_[c]);
     if (!parse_double(fields_[i], v[c])) {
       std::string shown(fields_[i].substr(0, 40));
@@ -338,7 +346,7 @@ bool TrialStream::next(TrialRow& row) {
       if (dotted != fields_[i] && parse_double(dotted, unused)) why += " (a decimal comma? numbers are read with '.')";
       csv_.fail(csv_.column(i), fmt::format("{}: expected a number, found '{}'{}", kColumnNames[c], shown, why));
     }
-    if (((c >= kThighAx && c <= kShankGz) || c >= kFirstSixAxisColumn) && !std::isfinite(v[c])) {
+    if (!std::isfinite(v[c]) && ((c >= kThighAx && c <= kShankGz) || c >= kFirstSixAxisColumn)) {
       if (stats_.nonfinite++ == 0) {
         stats_.first_nonfinite = where(i);
         stats_.first_nonfinite_column = column_name(c);

@@ -147,6 +147,7 @@ class TrialStream {
   TrialOptions opts_;
   CsvReader csv_;
   int index_[kColumnCount];
+  std::vector<int> cells_;  ///< the columns read after t_s: present ones, in Column order
   std::vector<std::string_view> fields_;
   double last_t_{-std::numeric_limits<double>::infinity()};
   bool first_{true};
