@@ -242,3 +242,57 @@ TEST_CASE("the SIMD row splitter gives the general splitter's fields, columns an
     }
   }
 }
+
+namespace {
+
+std::string replace_all(std::string s, const std::string& from, const std::string& to) {
+  for (std::size_t at = s.find(from); at != std::string::npos; at = s.find(from, at + to.size())) s.replace(at, from.size(), to);
+  return s;
+}
+
+/// `gyrogonio estimate` with the trial on standard input (no read-ahead: the one-thread loop).
+clitest::Run run_on_stdin(const std::string& trial, const std::string& scratch) {
+  const std::string o = scratch + "/.stdin_out", e = scratch + "/.stdin_err";
+  const std::string cmd = clitest::shell_quote(GYROGONIO_EXE) + " estimate - -o - <" + clitest::shell_quote(trial) +
+                          " >" + clitest::shell_quote(o) + " 2>" + clitest::shell_quote(e);
+  const int status = std::system(cmd.c_str());
+  return {WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status), clitest::read_file(o), clitest::read_file(e)};
+}
+
+}  // namespace
+
+TEST_CASE("estimate reading a file ahead writes and reports what the one-thread loop does", "[cli][reader]") {
+  TempDir d;
+  // Long enough for many of RowPipe's blocks; each case breaks one row far past the rate probe.
+  std::string rows = "t_s,thigh_ax_g,thigh_ay_g,thigh_gz_dps,shank_ax_g,shank_ay_g,shank_gz_dps\n";
+  const int n = 12000;
+  std::vector<std::string> lines;
+  for (int k = 0; k < n; ++k) {
+    const double t = k / 100.0, a = 0.3 * std::sin(t), b = 0.5 * std::sin(0.7 * t);
+    char buf[200];
+    std::snprintf(buf, sizeof buf, "%.2f,%.5f,%.5f,%.3f,%.5f,%.5f,%.3f", t, std::cos(a), -std::sin(a),
+                  17.2 * std::cos(t), std::cos(b), -std::sin(b), 20.1 * std::cos(0.7 * t));
+    lines.emplace_back(buf);
+  }
+  struct Case {
+    const char* name;
+    int row;           // the line changed (0: none)
+    const char* text;  // what it becomes
+  };
+  for (const Case c : {Case{"clean", 0, ""}, Case{"non-numeric", 5000, "50.00,0.9,x,1,1,0,1"},
+                       Case{"ragged", 9001, "90.01,1,0,1"}, Case{"time back", 4097, "1.00,1,0,1,1,0,1"},
+                       Case{"last row", n - 1, "119.99,1,0,1,1,0"}, Case{"NaN cell", 7000, "70.00,nan,0,1,1,0,1"}}) {
+    INFO(c.name);
+    std::string text = rows;
+    for (int k = 0; k < n; ++k) text += (c.row != 0 && k == c.row ? std::string(c.text) : lines[static_cast<std::size_t>(k)]) + "\n";
+    const std::string trial = d / "trial.csv";
+    write_file(trial, text);
+    const auto ahead = clitest::run({"estimate", trial, "-o", "-"}, d.path.string());
+    const auto alone = run_on_stdin(trial, d.path.string());
+    CHECK(ahead.rc == alone.rc);
+    CHECK(ahead.rc == (c.row == 0 || std::string(c.name) == "NaN cell" ? 0 : 3));
+    CHECK(ahead.out == alone.out);
+    CHECK(replace_all(ahead.err, trial, "-") == alone.err);
+    if (ahead.rc == 0) CHECK(std::count(ahead.out.begin(), ahead.out.end(), '\n') == n + 1);
+  }
+}

@@ -1,6 +1,7 @@
 // SPDX-License-Identifier: MIT
 // gyrogonio estimate: per-sample knee angle, velocity, segment tilts, rates, nulls and flags.
-// Streams: rows are converted, estimated and written one at a time, so memory stays flat.
+// Streams: rows are converted, estimated and written one at a time, so memory stays flat. From a
+// regular file the rows are read a block ahead on a second thread (RowPipe).
 #include "cli/common.hpp"
 #include "cli/estimate_output.hpp"
 #include "cli/results.hpp"
@@ -11,12 +12,19 @@
 
 #include <fmt/format.h>
 
+#include <sys/stat.h>
+
 #include <algorithm>
 #include <cmath>
+#include <condition_variable>
 #include <cstdint>
+#include <deque>
+#include <exception>
 #include <filesystem>
 #include <limits>
 #include <memory>
+#include <mutex>
+#include <thread>
 #include <utility>
 #include <variant>
 
@@ -39,11 +47,109 @@ struct EstimateOptions {
   std::string state_out;  ///< --state-out: write the final state here
   double thigh_null_dps{std::numeric_limits<double>::quiet_NaN()};  ///< robust: prior null (NaN: none)
   double shank_null_dps{std::numeric_limits<double>::quiet_NaN()};
+  bool read_ahead{true};  ///< RowPipe for a regular file (off when --jobs already runs trials side by side)
 };
 
 namespace {
 
 constexpr std::size_t kRateProbeRows = 256;   // rows buffered to find the nominal rate
+
+/// Reads the rest of a TrialStream on a thread of its own, kRows rows at a time, so that reading
+/// overlaps estimating and writing (issue 18). The rows, and the exception that ends them, arrive in
+/// the file's order, the rows before a bad one first: what is written and what is reported are
+/// those of the one-thread loop. At most kBlocks blocks wait, so memory stays flat. Only for a
+/// regular file: from a pipe, a row must not wait for a block to fill.
+class RowPipe {
+ public:
+  explicit RowPipe(io::TrialStream& s) : stream_(s), thread_([this] { produce(); }) {}
+  RowPipe(const RowPipe&) = delete;
+  RowPipe& operator=(const RowPipe&) = delete;
+  ~RowPipe() {
+    {
+      std::lock_guard lock(m_);
+      stop_ = true;
+    }
+    cv_.notify_all();
+    if (thread_.joinable()) thread_.join();
+  }
+
+  /// As TrialStream::next. After false the reading thread has ended: the stream's stats are complete.
+  bool next(io::TrialRow& r) {
+    if (at_ == current_.size()) {
+      std::unique_lock lock(m_);
+      cv_.wait(lock, [&] { return !full_.empty() || done_; });
+      if (full_.empty()) {
+        lock.unlock();
+        thread_.join();
+        if (error_) std::rethrow_exception(error_);
+        return false;
+      }
+      spare_.push_back(std::move(current_));
+      current_ = std::move(full_.front());
+      full_.pop_front();
+      at_ = 0;
+      lock.unlock();
+      cv_.notify_all();
+    }
+    r = current_[at_++];
+    return true;
+  }
+
+ private:
+  static constexpr std::size_t kRows = 2048, kBlocks = 3;
+
+  void produce() {
+    std::vector<io::TrialRow> block;
+    for (bool end = false; !end;) {
+      {
+        std::unique_lock lock(m_);
+        cv_.wait(lock, [&] { return stop_ || full_.size() < kBlocks; });
+        if (stop_) return;
+        if (!spare_.empty()) {
+          block = std::move(spare_.back());
+          spare_.pop_back();
+        }
+      }
+      block.clear();
+      std::exception_ptr error;
+      try {
+        block.reserve(kRows);
+        io::TrialRow r;
+        while (block.size() < kRows && stream_.next(r)) block.push_back(r);
+        end = block.size() < kRows;
+      } catch (...) {
+        error = std::current_exception();
+        end = true;
+      }
+      {
+        std::lock_guard lock(m_);
+        if (!block.empty()) full_.push_back(std::move(block));
+        block = {};
+        if (end) {
+          error_ = error;
+          done_ = true;
+        }
+      }
+      cv_.notify_all();
+    }
+  }
+
+  io::TrialStream& stream_;
+  std::mutex m_;
+  std::condition_variable cv_;
+  std::deque<std::vector<io::TrialRow>> full_;   ///< read, in order
+  std::vector<std::vector<io::TrialRow>> spare_;  ///< emptied, for reuse
+  std::vector<io::TrialRow> current_;
+  std::size_t at_{0};
+  bool stop_{false}, done_{false};
+  std::exception_ptr error_;
+  std::thread thread_;  ///< last: starts once the rest is built
+};
+
+bool is_regular_file(const std::string& path) {
+  struct stat st {};
+  return path != "-" && ::stat(path.c_str(), &st) == 0 && S_ISREG(st.st_mode);
+}
 
 /// A 6-axis file (cli/six_axis.hpp): whole trial, the 6-axis knee for robust, hinge-plane projections for the rest.
 /// From the open CSV `stream`, or the `loaded` trial (an .lcmlog of raw_imu_t messages). The same outputs,
@@ -188,7 +294,12 @@ void run_estimate(const EstimateOptions& o, std::vector<std::string>* warnings =
   for (const auto& r : probe) emit(r);
   probe.clear();
   probe.shrink_to_fit();
-  while (next(row)) emit(row);
+  if (stream && o.read_ahead && is_regular_file(o.input)) {
+    RowPipe pipe(*stream);
+    while (pipe.next(row)) emit(row);
+  } else {
+    while (next(row)) emit(row);
+  }
   out.finish();
   // The state is complete before either file is replaced; both are atomic.
   std::unique_ptr<io::AtomicOutput> state_out;
@@ -249,6 +360,7 @@ void run_estimate_trials(const EstimateOptions& o) {
     single.input = trial;
     single.output = output;
     single.format = format == EstimateFormat::kSto ? "sto" : "csv";
+    single.read_ahead = job_threads(o.jobs) == 1;
     run_estimate(single, &w);
   });
   fmt::print(stderr, "gyrogonio: wrote {} file(s) to {}\n", plan.outputs.size(), o.output);

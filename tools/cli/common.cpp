@@ -13,6 +13,7 @@
 #include <charconv>
 #include <cmath>
 #include <cstdint>
+#include <cstring>
 #include <chrono>
 #include <exception>
 #include <thread>
@@ -32,7 +33,21 @@ std::string fmt_double(double v) {
   return fmt::format("{}", v);
 }
 
-void append_fixed6(fmt::memory_buffer& b, double v) {
+namespace {
+/// "00" "01" ... "99": two digits at a time.
+struct DigitPairs {
+  char c[200];
+  constexpr DigitPairs() : c() {
+    for (int i = 0; i < 100; ++i) {
+      c[2 * i] = static_cast<char>('0' + i / 10);
+      c[2 * i + 1] = static_cast<char>('0' + i % 10);
+    }
+  }
+};
+constexpr DigitPairs kDigitPairs;
+}  // namespace
+
+char* write_fixed6(char* p, double v) {
   // y = |v|·1e6 carries a rounding error below 2^-53·y <= 1.2e-4 for y < 1e12, so where the
   // fraction of y is more than 1e-3 away from one half, rounding y to the nearest integer gives
   // the correctly rounded digits of the exact value. Otherwise (and for large or non-finite v) the
@@ -41,28 +56,27 @@ void append_fixed6(fmt::memory_buffer& b, double v) {
   const double fl = std::floor(y);
   if (y < 1e12 && std::fabs(y - fl - 0.5) > 1e-3) {
     const auto u = static_cast<std::uint64_t>(y - fl > 0.5 ? fl + 1.0 : fl);
-    char tmp[40];
-    char* p = tmp;
     if (std::signbit(v) && u != 0) *p++ = '-';  // a value that rounds to zero prints 0.000000, never -0.000000
-    p = std::to_chars(p, tmp + sizeof tmp, u / 1000000).ptr;
+    p = std::to_chars(p, p + 24, u / 1000000).ptr;
     *p++ = '.';
-    std::uint64_t f = u % 1000000;
-    for (int k = 5; k >= 0; --k) {
-      p[k] = static_cast<char>('0' + f % 10);
-      f /= 10;
-    }
-    p += 6;
-    b.append(tmp, p);
-    return;
+    const auto f = static_cast<unsigned>(u % 1000000);
+    std::memcpy(p, kDigitPairs.c + 2 * (f / 10000), 2);
+    std::memcpy(p + 2, kDigitPairs.c + 2 * (f / 100 % 100), 2);
+    std::memcpy(p + 4, kDigitPairs.c + 2 * (f % 100), 2);
+    return p + 6;
   }
-  if (!std::isfinite(v)) {
-    fmt::format_to(std::back_inserter(b), "{:.6f}", v);
-    return;
-  }
-  char tmp[400];
+  if (!std::isfinite(v)) return fmt::format_to(p, "{:.6f}", v);
+  char tmp[kFixed6MaxChars];
   const auto r = std::to_chars(tmp, tmp + sizeof tmp, v, std::chars_format::fixed, 6);
   const bool zero = std::all_of(tmp, r.ptr, [](char c) { return c == '-' || c == '0' || c == '.'; });
-  b.append(tmp + (zero && tmp[0] == '-' ? 1 : 0), r.ptr);
+  const char* from = tmp + (zero && tmp[0] == '-' ? 1 : 0);
+  std::memcpy(p, from, static_cast<std::size_t>(r.ptr - from));
+  return p + (r.ptr - from);
+}
+
+void append_fixed6(fmt::memory_buffer& b, double v) {
+  char tmp[kFixed6MaxChars];
+  b.append(tmp, write_fixed6(tmp, v));
 }
 
 void ReadingOptions::apply(io::TrialOptions& t) const {

@@ -140,5 +140,8 @@ std::string fmt_double(double v);
 /// Appends v as printf("%.6f") would, byte for byte (fast path: the scaled value rounded to an
 /// integer whenever the multiplication's rounding error cannot change the result).
 void append_fixed6(fmt::memory_buffer& b, double v);
+/// The same characters written at p (at most kFixed6MaxChars of them); returns their end.
+inline constexpr std::size_t kFixed6MaxChars = 400;
+char* write_fixed6(char* p, double v);
 
 }  // namespace gyrogonio::cli

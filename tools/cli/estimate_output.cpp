@@ -3,7 +3,11 @@
 
 #include <gyrogonio/sample.hpp>
 
+#include <fmt/compile.h>
+
+#include <charconv>
 #include <cmath>
+#include <cstring>
 #include <exception>
 #include <filesystem>
 #include <map>
@@ -15,18 +19,25 @@ namespace {
 constexpr std::size_t kFlushBytes = 1 << 16;
 
 void write_csv_row(fmt::memory_buffer& b, Convention conv, const KneeOutput<double>& o) {
+  // The row is put together here and appended once.
+  char line[9 * kFixed6MaxChars + 64];
+  char* p = line;
   if (std::isfinite(o.t_s)) {
-    fmt::format_to(std::back_inserter(b), "{}", o.t_s);  // shortest round trip, as fmt_double
+    p = fmt::format_to(p, FMT_COMPILE("{}"), o.t_s);  // shortest round trip, as fmt_double
   } else {
     const std::string t = fmt_double(o.t_s);
-    b.append(t.data(), t.data() + t.size());
+    std::memcpy(p, t.data(), t.size());
+    p += t.size();
   }
   for (double v : {convert_angle(conv, o.knee_deg), convert_rate(conv, o.knee_vel_dps), o.thigh.tilt_deg,
                    o.shank.tilt_deg, o.thigh.rate_dps, o.shank.rate_dps, o.thigh.null_dps, o.shank.null_dps}) {
-    b.push_back(',');
-    append_fixed6(b, v);
+    *p++ = ',';
+    p = write_fixed6(p, v);
   }
-  fmt::format_to(std::back_inserter(b), ",{}\n", o.flags);
+  *p++ = ',';
+  p = std::to_chars(p, p + 16, o.flags).ptr;
+  *p++ = '\n';
+  b.append(line, p);
 }
 
 bool ends_with(const std::string& s, std::string_view suffix) {
