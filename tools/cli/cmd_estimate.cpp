@@ -80,7 +80,7 @@ class RowPipe {
       cv_.wait(lock, [&] { return !full_.empty() || done_; });
       if (full_.empty()) {
         lock.unlock();
-        thread_.join();
+        if (thread_.joinable()) thread_.join();
         if (error_) std::rethrow_exception(error_);
         return false;
       }
