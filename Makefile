@@ -32,7 +32,7 @@ fuzz: deps
 bench: deps
 	@cmake --preset bench >/dev/null
 	@cmake --build --preset bench -j $(JOBS)
-	@bench/run build/bench
+	@CLI_BENCH=$${CLI_BENCH:-1} bench/run build/bench
 
 clean:
 	rm -rf build
