@@ -95,25 +95,48 @@ class RestWindow {
 
   /// Precondition: full(). Two passes over the window, newest sample first; the five windows are
   /// pushed together, so they are walked in step by storage position (the same order and the same
-  /// operations as indexing each by back(i), without the per-element index arithmetic).
+  /// operations as indexing each by back(i), without the per-element index arithmetic). Also re-sums
+  /// the screen's running sums about the means.
   RestStats stats() const noexcept {
     const std::size_t h = t_.head();
-    if (gz_.head() != h || ax_.head() != h || ay_.head() != h || tilt_.head() != h) return stats_indexed();
-    const double *t = t_.data(), *gz = gz_.data(), *ax = ax_.data(), *ay = ay_.data(), *tl = tilt_.data();
-    // newest first: positions h, h-1, ..., 0, then n-1, ..., h+1
-    const auto walk = [&](auto&& f) {
-      for (std::size_t k = h + 1; k-- > 0;) f(k);
-      for (std::size_t k = n_; k-- > h + 1;) f(k);
-    };
+    if (gz_.head() == h && ax_.head() == h && ay_.head() == h && tilt_.head() == h) {
+      const double *t = t_.data(), *gz = gz_.data(), *ax = ax_.data(), *ay = ay_.data(), *tl = tilt_.data();
+      // newest first: positions h, h-1, ..., 0, then n-1, ..., h+1
+      return two_passes(
+          [&](auto&& f) {
+            for (std::size_t k = h + 1; k-- > 0;) f(k);
+            for (std::size_t k = n_; k-- > h + 1;) f(k);
+          },
+          [&](std::size_t k) { return Row{t[k], gz[k], ax[k], ay[k], tl[k]}; });
+    }
+    // Windows whose storage is not in step (a hand-made State): by index, the same order.
+    return two_passes([&](auto&& f) { for (std::size_t i = 0; i < n_; ++i) f(i); },
+                      [&](std::size_t i) { return Row{t_.back(i), gz_.back(i), ax_.back(i), ay_.back(i), tilt_.back(i)}; });
+  }
+
+ private:
+  struct Row {
+    double t, gz, ax, ay, tilt;
+  };
+
+  /// `walk(f)` calls f(k) for each sample, newest first; `at(k)` is that sample.
+  template <class Walk, class At>
+  RestStats two_passes(Walk walk, At at) const noexcept {
     const double n = static_cast<double>(n_);
-    const double t0 = t[h];
+    double t0 = 0;
+    bool first = true;
     double mt = 0, mg = 0, mx = 0, my = 0, mtl = 0;
     walk([&](std::size_t k) {
-      mt += t[k] - t0;
-      mg += gz[k];
-      mx += ax[k];
-      my += ay[k];
-      mtl += tl[k];
+      const Row r = at(k);
+      if (first) {
+        t0 = r.t;
+        first = false;
+      }
+      mt += r.t - t0;
+      mg += r.gz;
+      mx += r.ax;
+      my += r.ay;
+      mtl += r.tilt;
     });
     mt /= n;
     mg /= n;
@@ -124,8 +147,9 @@ class RestWindow {
     // ... and the screen's sums about these means, as RunningMoments::add would sum them.
     RunningMoments g{mg}, x{mx}, y{my};
     walk([&](std::size_t k) {
-      const double dg = gz[k] - mg, dx = ax[k] - mx, dy = ay[k] - my;
-      const double dt = t[k] - t0 - mt, dl = tl[k] - mtl;
+      const Row r = at(k);
+      const double dg = r.gz - mg, dx = r.ax - mx, dy = r.ay - my;
+      const double dt = r.t - t0 - mt, dl = r.tilt - mtl;
       sg += dg * dg;
       sa += dx * dx + dy * dy;
       stt += dt * dt;
@@ -137,44 +161,6 @@ class RestWindow {
     mg_ = g;
     mx_ = x;
     my_ = y;
-    updates_ = 0;
-    return finish(n, mg, sg, sa, stt, sty);
-  }
-
- private:
-  /// The same statistics by index, for windows whose storage is not in step (a hand-made State).
-  RestStats stats_indexed() const noexcept {
-    const double n = static_cast<double>(n_);
-    double mt = 0, mg = 0, mx = 0, my = 0, mtl = 0;
-    for (std::size_t i = 0; i < n_; ++i) {
-      mt += t_.back(i) - t_.back(0);
-      mg += gz_.back(i);
-      mx += ax_.back(i);
-      my += ay_.back(i);
-      mtl += tilt_.back(i);
-    }
-    mt /= n;
-    mg /= n;
-    mx /= n;
-    my /= n;
-    mtl /= n;
-    double sg = 0, sa = 0, stt = 0, sty = 0;
-    for (std::size_t i = 0; i < n_; ++i) {
-      const double dg = gz_.back(i) - mg, dx = ax_.back(i) - mx, dy = ay_.back(i) - my;
-      const double dt = t_.back(i) - t_.back(0) - mt, dl = tilt_.back(i) - mtl;
-      sg += dg * dg;
-      sa += dx * dx + dy * dy;
-      stt += dt * dt;
-      sty += dt * dl;
-    }
-    mg_.start(mg);
-    mx_.start(mx);
-    my_.start(my);
-    for (std::size_t i = 0; i < n_; ++i) {
-      mg_.add(gz_.back(i));
-      mx_.add(ax_.back(i));
-      my_.add(ay_.back(i));
-    }
     updates_ = 0;
     return finish(n, mg, sg, sa, stt, sty);
   }
