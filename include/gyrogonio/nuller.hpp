@@ -129,18 +129,12 @@ class BasicAutoNuller {
     }
     if constexpr (Sums == WindowSums::kRunning) {
       if (acc_.size() == 0) {  // a new window: anchored at its first value
-        anchor_ = acc_tilt_deg;
-        s1_ = s2_ = y2max_ = 0.0;
+        sums_.start(acc_tilt_deg);
         updates_ = 0;
       } else if (acc_.size() == window_) {
-        const double yo = acc_.oldest() - anchor_;
-        s1_ -= yo;
-        s2_ -= yo * yo;
+        sums_.remove(acc_.oldest());
       }
-      const double y = acc_tilt_deg - anchor_;
-      s1_ += y;
-      s2_ += y * y;
-      y2max_ = y * y > y2max_ ? y * y : y2max_;
+      sums_.add(acc_tilt_deg);
       ++updates_;
     }
     acc_.push(acc_tilt_deg);
@@ -159,7 +153,7 @@ class BasicAutoNuller {
     const double sd_divisor = n;
     if constexpr (Sums == WindowSums::kRunning) {
       if (updates_ < kMaxUpdates) {
-        const double var = (s2_ - s1_ * (s1_ / n)) / sd_divisor;
+        const double var = sums_.variance(sd_divisor);
         const double margin = variance_error_bound();
         // NaN fails every comparison: it falls through to the two passes. Either way the SD is
         // taken from the running sums only if its error, <= margin / (2 SD), is <= 1e-9°.
@@ -191,10 +185,7 @@ class BasicAutoNuller {
       }
     }
     if constexpr (Sums == WindowSums::kRunning) {  // re-anchored at the mean: exact sums again
-      anchor_ = mean;
-      s1_ = s1;
-      s2_ = ss;
-      y2max_ = y2max;
+      sums_ = {mean, s1, ss, y2max};
       updates_ = 0;
     }
     last_sd_deg_ = std::sqrt(ss / sd_divisor);
@@ -298,7 +289,7 @@ class BasicAutoNuller {
 
   /// detail::running_variance_error_bound (running_moments.hpp) for this window's sums.
   double variance_error_bound() const noexcept {
-    return detail::running_variance_error_bound(static_cast<double>(window_), static_cast<double>(updates_), anchor_, y2max_);
+    return sums_.error_bound(static_cast<double>(window_), static_cast<double>(updates_));
   }
 
   double sigma_deg_{0.1};
@@ -306,9 +297,9 @@ class BasicAutoNuller {
   detail::Ring<double> acc_{45};
   detail::Ring<double> gyro_{45};
   double last_sd_deg_{0.0};
-  // kRunning only: the sums over the window about anchor_, the largest square entered since they
-  // were exact, and how many updates ago that was.
-  double anchor_{0.0}, s1_{0.0}, s2_{0.0}, y2max_{0.0};
+  // kRunning only: the sums over the window about their anchor and the largest square entered since
+  // they were exact (detail::RunningMoments), and how many updates ago that was.
+  detail::RunningMoments sums_;
   long updates_{kMaxUpdates};
 };
 
