@@ -54,8 +54,9 @@ target_link_libraries(fuzz_csv_trial PRIVATE gg_fuzz_io)
 gg_fuzzer(fuzz_calibration fuzz_calibration.cpp)
 target_link_libraries(fuzz_calibration PRIVATE gg_fuzz_io)
 
-if(EXISTS ${_gg_root}/tools/cli/common.cpp)
-  gg_fuzzer(fuzz_config fuzz_config.cpp ${_gg_root}/tools/cli/common.cpp)
+if(EXISTS ${_gg_root}/tools/options/sources.cmake)
+  include(${_gg_root}/tools/options/sources.cmake)
+  gg_fuzzer(fuzz_config fuzz_config.cpp ${GYROGONIO_OPTIONS_SOURCES})
   target_link_libraries(fuzz_config PRIVATE gg_fuzz_io CLI11::CLI11 fmt::fmt)
 endif()
 

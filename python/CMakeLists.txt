@@ -16,7 +16,8 @@ endif()
 # The evaluation of `gyrogonio eval` (gyrogonio.evaluate), the same sources as the command line's.
 find_package(CLI11 CONFIG REQUIRED)
 find_package(Threads REQUIRED)
-add_library(gyrogonio_py_cli STATIC ${PROJECT_SOURCE_DIR}/tools/cli/common.cpp ${PROJECT_SOURCE_DIR}/tools/cli/results.cpp
+include(${PROJECT_SOURCE_DIR}/tools/options/sources.cmake)
+add_library(gyrogonio_py_cli STATIC ${GYROGONIO_OPTIONS_SOURCES} ${PROJECT_SOURCE_DIR}/tools/cli/common.cpp ${PROJECT_SOURCE_DIR}/tools/cli/results.cpp
             ${PROJECT_SOURCE_DIR}/tools/cli/tables.cpp ${PROJECT_SOURCE_DIR}/tools/cli/six_axis.cpp)
 target_include_directories(gyrogonio_py_cli PUBLIC ${PROJECT_SOURCE_DIR}/tools)
 target_link_libraries(gyrogonio_py_cli PUBLIC gyrogonio_io CLI11::CLI11 fmt::fmt Threads::Threads)

@@ -7,7 +7,7 @@ target_link_libraries(gyrogonio PRIVATE gyrogonio::gyrogonio gyrogonio_warnings 
 target_include_directories(gyrogonio PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 
 # Each area adds its sources to the gyrogonio executable (and to libraries the tests reuse).
-foreach(area io sim cli bridge)
+foreach(area io options sim cli bridge)
   add_subdirectory(${area})
 endforeach()
 

@@ -422,6 +422,7 @@ cli::MethodOptions method_options(const Config& c) {
   o.robust = c.robust;
   o.robust_chain = c.robust.chain == ChainModel::kNone ? "none" : c.robust.chain == ChainModel::kAnkleFixed ? "ankle" : "hip";
   o.six = c.six;
+  o.accel = c.acc;
   return o;
 }
 
@@ -440,8 +441,8 @@ std::vector<double> column(const nb::dict& d, const char* name, bool required, s
 /// A trial from Python: a path (read as `gyrogonio eval` reads it) or (name, dict of float64 arrays).
 io::Trial make_trial(const nb::handle& item) {
   if (nb::isinstance<nb::str>(item)) {
-    cli::InputOptions in;
-    return io::load_trial(nb::cast<std::string>(item), in.to_trial_options(true));
+    // eval's reading with its default options (ranges and gap from the default method parameters)
+    return io::load_trial(nb::cast<std::string>(item), cli::InputOptions{}.to_trial_options(true, SegmentParams{}));
   }
   const nb::tuple tup = nb::cast<nb::tuple>(item);
   io::Trial t;
@@ -490,8 +491,6 @@ nb::dict estimate_six_axis(const std::string& method, const Options& options, co
   cli::SixAxisEstimate e;
   e.method = c.method;
   e.params = &mo;
-  e.accel_cutoff_hz = c.acc.cutoff_hz;
-  e.accel_order = c.acc.order;
   std::string note;
   double rate = 0.0;
   std::vector<KneeOutput<double>> rows;

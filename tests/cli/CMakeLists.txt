@@ -3,7 +3,8 @@
 if(NOT TARGET gyrogonio_io)
   return()
 endif()
-gyrogonio_add_test(test_cli test_io.cpp test_reader.cpp test_e2e.cpp test_eval_batch.cpp
+include(${PROJECT_SOURCE_DIR}/tools/options/sources.cmake)
+gyrogonio_add_test(test_cli test_io.cpp test_reader.cpp test_e2e.cpp test_eval_batch.cpp ${GYROGONIO_OPTIONS_SOURCES}
   ${PROJECT_SOURCE_DIR}/tools/cli/common.cpp ${PROJECT_SOURCE_DIR}/tools/cli/results.cpp
   ${PROJECT_SOURCE_DIR}/tools/cli/six_axis.cpp)
 target_link_libraries(test_cli PRIVATE gyrogonio_io CLI11::CLI11)

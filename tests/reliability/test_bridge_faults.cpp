@@ -373,8 +373,8 @@ TEST_CASE("bridge: an LCM URL that cannot be opened is a usage error naming it",
     try {
       LcmHandle h(url);
       FAIL("opened");
-    } catch (const cli::Error& e) {
-      CHECK(e.code == cli::kUsage);
+    } catch (const options::Error& e) {
+      CHECK(e.code == options::kUsage);
       CHECK(e.message.find(url) != std::string::npos);
     }
   }

@@ -10,7 +10,7 @@ if(NOT TARGET gyrogonio_io)
 endif()
 find_package(CLI11 CONFIG REQUIRED)
 gyrogonio_add_test(test_sim test_physics.cpp test_sensors.cpp test_repro.cpp test_findings.cpp test_cli.cpp
-  ${PROJECT_SOURCE_DIR}/tools/sim/cmd_simulate.cpp)
+  ${PROJECT_SOURCE_DIR}/tools/sim/cmd_simulate.cpp ${PROJECT_SOURCE_DIR}/tools/options/error.cpp)
 target_include_directories(test_sim PRIVATE ${PROJECT_SOURCE_DIR}/tools)
 target_link_libraries(test_sim PRIVATE gyrogonio_sim gyrogonio_io CLI11::CLI11)
 

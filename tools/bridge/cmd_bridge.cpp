@@ -5,6 +5,8 @@
 #include "bridge/lcm_url.hpp"
 #include "bridge/signals.hpp"
 #include "gyrogonio/registry.hpp"
+#include "options/command.hpp"
+#include "options/guard.hpp"
 #include "io/errors.hpp"
 #include "io/guard.hpp"
 #include "io/lcmlog.hpp"
@@ -38,7 +40,7 @@ struct BridgeOptions {
   std::string publish_url;  ///< empty: the same LCM instance as the input
   std::vector<std::string> prefixes{std::string(kDefaultPrefix)};  ///< one estimator and STATUS per prefix
   EstimatorOptions est;
-  cli::InputOptions in;     ///< estimate's units, calibration, axis maps and tilt offsets (no --map)
+  options::InputOptions in;     ///< estimate's units, calibration, axis maps and tilt offsets (no --map)
   double pair_tolerance_ms{-1.0};
   double reorder_window_ms{-1.0};
   double timeout_s{0.5};
@@ -58,7 +60,7 @@ Imu parse_imu(const std::string& s) {
   if (s == "auto") return Imu::kAuto;
   if (s == "planar") return Imu::kPlanar;
   if (s == "6axis") return Imu::kSixAxis;
-  throw cli::Error{cli::kUsage, fmt::format("--imu '{}': expected auto, planar or 6axis", s)};
+  throw options::Error{options::kUsage, fmt::format("--imu '{}': expected auto, planar or 6axis", s)};
 }
 
 /// The kind of a channel among a prefix's raw channels (kAuto: none of them).
@@ -70,31 +72,26 @@ Imu raw_kind(const Channels& ch, std::string_view channel) {
 
 /// liblcm reads a file:// log itself and trusts its lengths: check the log first (io/lcmlog.hpp).
 void check_log(const std::string& path) {
-  io::LiblcmLogCheck c;
-  try {
-    c = io::check_log_for_liblcm(path);
-  } catch (const io::IoError& e) {
-    throw cli::Error{cli::kIo, e.what()};
-  }
+  const io::LiblcmLogCheck c = io::check_log_for_liblcm(path);  // io::IoError: exit 4 (run_guarded)
   if (c.unsafe)
-    throw cli::Error{cli::kInputData, fmt::format("{}:{}: a corrupt event header that LCM's log reader cannot survive; "
+    throw options::Error{options::kInputData, fmt::format("{}:{}: a corrupt event header that LCM's log reader cannot survive; "
                                                   "`gyrogonio estimate` reads the intact events", path, c.unsafe_reason)};
   // liblcm would stop there with a message of its own and drop the rest without a count: refuse
   // the log instead (a log that is only cut short it reads quietly up to the cut: a warning).
   if (c.corrupt)
-    throw cli::Error{cli::kInputData, fmt::format("{}:byte {}: {}: LCM's log reader would stop here after {} event(s) "
+    throw options::Error{options::kInputData, fmt::format("{}:byte {}: {}: LCM's log reader would stop here after {} event(s) "
                                                   "and drop the last {} byte(s); `gyrogonio estimate` skips the damage "
                                                   "and reads on", path, c.stop_offset, c.stop_reason, c.events,
                                                   c.unread_bytes)};
   if (c.events == 0)
-    throw cli::Error{cli::kInputData, fmt::format("{}: no complete LCM event in the log{}", path,
+    throw options::Error{options::kInputData, fmt::format("{}: no complete LCM event in the log{}", path,
                                                   c.stop_reason.empty() ? "" : " (" + c.stop_reason + ")")};
   if (!c.stop_reason.empty())
-    cli::warn(fmt::format("{}:byte {}: {}: LCM's log reader stops here after {} event(s), and the last {} byte(s) are "
+    options::warn(fmt::format("{}:byte {}: {}: LCM's log reader stops here after {} event(s), and the last {} byte(s) are "
                           "not replayed (`gyrogonio estimate` skips the damage and reads on)",
                           path, c.stop_offset, c.stop_reason, c.events, c.unread_bytes));
   else if (c.unread_bytes > 0)
-    cli::warn(fmt::format("{}: {} byte(s) before the first event are not LCM events: skipped", path, c.unread_bytes));
+    options::warn(fmt::format("{}: {} byte(s) before the first event are not LCM events: skipped", path, c.unread_bytes));
 }
 
 /// The raw channels' prefixes in a log ("" for none), to say which ones a wrong --prefix missed.
@@ -121,7 +118,7 @@ std::string prefixes_in_log(const std::string& path) {
 
 [[noreturn]] void no_message_of_prefix(const std::string& path, const Channels& ch, const std::string& prefix) {
   const std::string found = prefixes_in_log(path);
-  throw cli::Error{cli::kInputData,
+  throw options::Error{options::kInputData,
                    fmt::format("{}: no message on {}, {} or {} (planar), nor on {}, {} or {} (6-axis) (--prefix {}); {}",
                                path, ch.raw_thigh, ch.raw_shank, ch.raw_pair, ch.raw6_thigh, ch.raw6_shank,
                                ch.raw6_pair, prefix,
@@ -244,7 +241,7 @@ bool serve(BridgeOptions& o, const Session& ss, bool may_switch = false) {
   const bool several = o.prefixes.size() > 1;
   {
     const std::string map_error = InputMap(ss.topts).map_error(kSix);
-    if (!map_error.empty()) throw cli::Error{cli::kUsage, fmt::format("a {} stream: {}", kSix ? "6-axis" : "planar", map_error)};
+    if (!map_error.empty()) throw options::Error{options::kUsage, fmt::format("a {} stream: {}", kSix ? "6-axis" : "planar", map_error)};
   }
   BridgeParams bp;
   bp.rate_hz = o.est.rate_hz();
@@ -253,37 +250,25 @@ bool serve(BridgeOptions& o, const Session& ss, bool may_switch = false) {
   bp.timeout_s = o.timeout_s;
   bp.status_period_s = o.status_period_s;
   auto est = make<Sample>(o.est);
-  try {
-    bp.validate();
-  } catch (const std::invalid_argument& e) {
-    throw cli::Error{cli::kUsage, e.what()};
-  }
+  bp.validate();  // std::invalid_argument: exit 2 naming the option (run_guarded)
   const std::string method(method_name(est.method()));
 
   std::unique_ptr<LcmHandle> out;
   if (!o.publish_url.empty()) out = std::make_unique<LcmHandle>(o.publish_url);
   if (from_log && !out)
-    throw cli::Error{cli::kUsage, "a file:// input log cannot be published to: give --publish-url "
+    throw options::Error{options::kUsage, "a file:// input log cannot be published to: give --publish-url "
                                   "(e.g. 'file:///tmp/estimates.lcmlog?mode=w')"};
 
   if (!(std::isfinite(o.state_period_s) && o.state_period_s > 0.0 && o.state_period_s <= 86400.0))
-    throw cli::Error{cli::kUsage, fmt::format("--state-period-s {} is out of range: 0 < value <= 86400", o.state_period_s)};
+    throw options::Error{options::kUsage, fmt::format("--state-period-s {} is out of range: 0 < value <= 86400", o.state_period_s)};
   if (kSix && !o.state.empty())
-    throw cli::Error{cli::kUsage, "--state is for planar streams (a 6-axis knee has no saved state yet); the input is "
+    throw options::Error{options::kUsage, "--state is for planar streams (a 6-axis knee has no saved state yet); the input is "
                                   "6-axis (raw_imu_t)"};
-  [[maybe_unused]] const io::StateSpec spec = kSix ? io::StateSpec{} : estimator_spec(o.est);
+  [[maybe_unused]] const options::EstimatorConfig spec = kSix ? options::EstimatorConfig{} : estimator_config(o.est);
   std::optional<std::int64_t> origin;
   bool loaded = false;
   if constexpr (!kSix) if (!o.state.empty() && std::filesystem::exists(o.state)) {
-    try {
-      origin = io::load_state(o.state, est, spec);
-    } catch (const io::InputError& e) {
-      throw cli::Error{cli::kInputData, e.what()};
-    } catch (const io::IoError& e) {
-      throw cli::Error{cli::kIo, e.what()};
-    } catch (const std::invalid_argument& e) {
-      throw cli::Error{cli::kUsage, e.what()};
-    }
+    origin = io::load_state(o.state, est, spec);  // exit 3, 4 or 2 (run_guarded)
     loaded = true;
   }
 
@@ -305,13 +290,7 @@ bool serve(BridgeOptions& o, const Session& ss, bool may_switch = false) {
     if (o.state.empty()) return;
     const auto t0 = first.core().time_origin_us();
     if (!t0) return;
-    if constexpr (!kSix) {
-      try {
-        io::save_state(o.state, first.core().estimator(), spec, t0);
-      } catch (const io::IoError& e) {
-        throw cli::Error{cli::kIo, e.what()};
-      }
-    }
+    if constexpr (!kSix) io::save_state(o.state, first.core().estimator(), spec, t0);  // io::IoError: exit 4
   };
   if (!o.quiet && !o.state.empty())
     fmt::print(stderr, "gyrogonio bridge: state {}: {}\n", o.state,
@@ -404,7 +383,7 @@ bool serve(BridgeOptions& o, const Session& ss, bool may_switch = false) {
     if (r < 0) {
       if (stop.requested()) break;  // select() interrupted by the signal
       if (from_log) { end_of_log = true; break; }
-      throw cli::Error{cli::kIo, fmt::format("LCM receive failed on '{}'", in_url)};
+      throw options::Error{options::kIo, fmt::format("LCM receive failed on '{}'", in_url)};
     }
   }
   unwatch();
@@ -449,7 +428,7 @@ bool serve(BridgeOptions& o, const Session& ss, bool may_switch = false) {
       no_message_of_prefix(file_url_path(in_url), channels[i], o.prefixes[i]);
   }
   if (publish_failures > 0)
-    throw cli::Error{cli::kIo, fmt::format("{} messages could not be published", publish_failures)};
+    throw options::Error{options::kIo, fmt::format("{} messages could not be published", publish_failures)};
   return false;
 }
 
@@ -459,18 +438,18 @@ void run_bridge(BridgeOptions o) {
   std::set<std::string> seen;
   for (const auto& p : o.prefixes) {
     if (!Channels::valid_prefix(p))
-      throw cli::Error{cli::kUsage, fmt::format("--prefix '{}' is not UPPER_SNAKE ([A-Z][A-Z0-9_]*)", p)};
-    if (!seen.insert(p).second) throw cli::Error{cli::kUsage, fmt::format("--prefix {} is given twice", p)};
+      throw options::Error{options::kUsage, fmt::format("--prefix '{}' is not UPPER_SNAKE ([A-Z][A-Z0-9_]*)", p)};
+    if (!seen.insert(p).second) throw options::Error{options::kUsage, fmt::format("--prefix {} is given twice", p)};
   }
   const bool several = o.prefixes.size() > 1;
   if (several && !o.state.empty())
-    throw cli::Error{cli::kUsage, "--state holds one estimator: it takes a single --prefix (run one bridge per leg "
+    throw options::Error{options::kUsage, "--state holds one estimator: it takes a single --prefix (run one bridge per leg "
                                   "to keep their states)"};
   // Every number below becomes microseconds or a deadline: out of range is a usage error naming
   // the option, never a trap (issue 12, class 2).
   auto range = [](const char* option, double v, double lo, double hi, bool auto_ok, const char* note) {
     if (!(std::isfinite(v) && ((v >= lo && v <= hi) || (auto_ok && v == -1.0))))
-      throw cli::Error{cli::kUsage, fmt::format("{} {} is out of range: {} <= {} <= {}{}", option, v, lo,
+      throw options::Error{options::kUsage, fmt::format("{} {} is out of range: {} <= {} <= {}{}", option, v, lo,
                                                 option + 2, hi, note)};
   };
   range("--pair-tolerance-ms", o.pair_tolerance_ms, 0.0, 3.6e6, true, " (or -1: auto)");
@@ -478,17 +457,18 @@ void run_bridge(BridgeOptions o) {
   range("--timeout-s", o.timeout_s, 1e-6, 3600.0, false, "");
   range("--status-period-s", o.status_period_s, 1e-6, 3600.0, false, "");
   range("--duration-s", o.duration_s, 0.0, 1e9, false, " (0: until a signal)");
-  cli::apply_guard([&](io::FileGuard& g) {
-    cli::guard_common(g, o.in, o.config);
+  options::apply_guard([&](io::FileGuard& g) {
+    options::guard_common(g, o.in, o.config);
     const std::string in_url = resolve_lcm_url(o.lcm_url);
     if (is_file_url(in_url)) g.input(file_url_path(in_url), "the --lcm-url log");
     if (is_file_url(o.publish_url)) g.output(file_url_path(o.publish_url), "the --publish-url log");
     g.output(o.state, "--state");  // read at start and written: never one of the inputs
   });
   if (!(std::isfinite(o.est.rate_hz()) && o.est.rate_hz() >= 0.0 && o.est.rate_hz() <= 1e6))
-    throw cli::Error{cli::kUsage, fmt::format("--sample-rate-hz {} is out of range: 0 (measure it) or 0 < rate <= 1e6",
+    throw options::Error{options::kUsage, fmt::format("--sample-rate-hz {} is out of range: 0 (measure it) or 0 < rate <= 1e6",
                                               o.est.rate_hz())};
-  const io::TrialOptions topts = o.in.to_trial_options(false);  // estimate's own conversion of the options
+  // estimate's own conversion of the options, its limits from the method parameters
+  const io::TrialOptions topts = o.in.to_trial_options(false, o.est.params.seg);
   std::vector<Channels> channels;
   for (const auto& p : o.prefixes) channels.push_back(Channels::from_prefix(p));
   const std::string in_url = resolve_lcm_url(o.lcm_url);
@@ -505,19 +485,13 @@ void run_bridge(BridgeOptions o) {
   if (measured) {
     // A saved state carries the rate its windows were sized for, as with `estimate --state-in`.
     if (!o.state.empty() && std::filesystem::exists(o.state)) {
-      try {
-        o.est.params.sample_rate_hz = io::state_sample_rate_hz(io::read_state_file(o.state), o.state);
-      } catch (const io::InputError& e) {
-        throw cli::Error{cli::kInputData, e.what()};
-      } catch (const io::IoError& e) {
-        throw cli::Error{cli::kIo, e.what()};
-      }
+      o.est.params.sample_rate_hz = io::state_sample_rate_hz(io::read_state_file(o.state), o.state);  // exit 3 or 4
     } else {
       const double rate = measure_rate(in.get(), channels, stop, t_end, end_of_log, probe);
       if (rate == 0.0) {
         if (from_log && held.empty()) no_message_of_prefix(file_url_path(in_url), channels.front(), o.prefixes.front());
         if (from_log)
-          throw cli::Error{cli::kInputData, fmt::format("{}: fewer than two samples on {} or {}: no rate to measure "
+          throw options::Error{options::kInputData, fmt::format("{}: fewer than two samples on {} or {}: no rate to measure "
                                                         "(give --sample-rate-hz)", file_url_path(in_url),
                                                         probe.kind == Imu::kSixAxis ? channels.front().raw6_thigh
                                                                                     : channels.front().raw_thigh,
@@ -526,7 +500,7 @@ void run_bridge(BridgeOptions o) {
         return;  // stopped before a rate could be measured
       }
       if (!(rate >= io::kMinDataRateHz && rate <= io::kMaxDataRateHz))
-        throw cli::Error{cli::kInputData, fmt::format("--sample-rate-hz 0: the streams' measured rate {} Hz is not a knee "
+        throw options::Error{options::kInputData, fmt::format("--sample-rate-hz 0: the streams' measured rate {} Hz is not a knee "
                                                       "sensor's ({} to {} Hz): are the utimes in microseconds?", rate,
                                                       io::kMinDataRateHz, io::kMaxDataRateHz)};
       o.est.params.sample_rate_hz = rate;
@@ -561,13 +535,14 @@ void run_bridge(BridgeOptions o) {
 }
 
 void setup_bridge(CLI::App& app) {
-  auto o = std::make_shared<BridgeOptions>();
-  auto* sub = app.add_subcommand(
-      "bridge",
+  options::Command<BridgeOptions> cmd(
+      app, "bridge",
       "Live knee estimates over LCM: subscribes to <PREFIX>_RAW_THIGH + <PREFIX>_RAW_SHANK (raw_cluster_t, "
       "paired by utime) and <PREFIX>_RAW (raw_pair_t), or for 6-axis IMUs <PREFIX>_RAW6_THIGH + <PREFIX>_RAW6_SHANK "
       "(raw_imu_t) and <PREFIX>_RAW6 (raw_imu_pair_t); publishes <PREFIX>_KNEE, <PREFIX>_EVENT and "
       "<PREFIX>_STATUS (1 Hz). Stops on SIGINT/SIGTERM (exit 0) or at the end of a file:// log.");
+  CLI::App* sub = cmd.app();
+  BridgeOptions* o = &cmd.options();
   sub->add_option("--lcm-url", o->lcm_url,
                   "LCM URL of the raw channels (default: $LCM_DEFAULT_URL, else LCM's udpm default)");
   sub->add_option("--publish-url", o->publish_url,
@@ -581,9 +556,8 @@ void setup_bridge(CLI::App& app) {
                   "docs/six-axis.md) or auto (the kind of the first raw message heard, for every prefix)")
       ->capture_default_str()->check(CLI::IsMember({"auto", "planar", "6axis"}));
   add_estimator_options(sub, o->est);
-  // estimate's input options, by the same code (tools/cli/common.hpp), but --map: a message has no columns.
-  cli::add_input_options(sub, o->in);
-  sub->remove_option(sub->get_option("--map"));
+  // estimate's input options, by the same code (tools/options/input.hpp), but --map: a message has no columns.
+  options::add_input_options(sub, o->in, false);
   sub->add_option("--pair-tolerance-ms", o->pair_tolerance_ms,
                   "Max utime difference of a thigh/shank pair, ms (-1: 0.4 sample periods)")
       ->capture_default_str();
@@ -601,11 +575,8 @@ void setup_bridge(CLI::App& app) {
                   "STATUS.state_loaded says whether one was loaded");
   sub->add_option("--state-period-s", o->state_period_s, "How often --state is saved, s (host clock)")
       ->capture_default_str();
-  cli::add_config_option(sub, o->config);
-  sub->callback([sub, o] {
-    cli::apply_config(sub, o->config);
-    run_bridge(*o);
-  });
+  cmd.add_config();
+  cmd.run(run_bridge);
 }
 
 const cli::Registrar registrar{80, setup_bridge};

@@ -6,7 +6,8 @@
 #include "bridge/lcm_bridge.hpp"
 #include "bridge/lcm_url.hpp"
 #include "bridge/signals.hpp"
-#include "cli/common.hpp"
+#include "options/command.hpp"
+#include "options/guard.hpp"
 #include "gyrogonio/registry.hpp"
 #include "io/errors.hpp"
 #include "io/trial.hpp"
@@ -39,52 +40,46 @@ struct ReplayOptions {
   double max_rate_hz{0.0};
   double delay_s{0.0};
   bool quiet{false};
-  cli::InputOptions in;
+  options::InputOptions in;
 };
 
 template <class Msg>
 void publish(lcm_t* lcm, const std::string& channel, const Msg& m, std::array<std::uint8_t, 512>& buf) {
   const int n = m.encode(buf.data(), 0, static_cast<int>(buf.size()));
   if (n < 0 || lcm_publish(lcm, channel.c_str(), buf.data(), static_cast<unsigned>(n)) != 0)
-    throw cli::Error{cli::kIo, "LCM publish failed on " + channel};
+    throw options::Error{options::kIo, "LCM publish failed on " + channel};
 }
 
 void run_replay(const ReplayOptions& o) {
   if (!Channels::valid_prefix(o.prefix))
-    throw cli::Error{cli::kUsage, fmt::format("--prefix '{}' is not UPPER_SNAKE ([A-Z][A-Z0-9_]*)", o.prefix)};
+    throw options::Error{options::kUsage, fmt::format("--prefix '{}' is not UPPER_SNAKE ([A-Z][A-Z0-9_]*)", o.prefix)};
   // Each becomes a std::chrono duration: a speed of 1e-300 overflowed it and replayed instantly.
   if (!(std::isfinite(o.speed) && (o.speed == 0 || (o.speed >= 1e-3 && o.speed <= 1e6))))
-    throw cli::Error{cli::kUsage,
+    throw options::Error{options::kUsage,
                      fmt::format("--speed {} is out of range: 0 (as fast as possible) or 0.001 <= speed <= 1e6", o.speed)};
   if (!(std::isfinite(o.max_rate_hz) && o.max_rate_hz >= 0 && o.max_rate_hz <= 1e7))
-    throw cli::Error{cli::kUsage, fmt::format("--max-rate-hz {} is out of range: 0 (no cap) <= max-rate-hz <= 1e7",
+    throw options::Error{options::kUsage, fmt::format("--max-rate-hz {} is out of range: 0 (no cap) <= max-rate-hz <= 1e7",
                                               o.max_rate_hz)};
   if (!(std::isfinite(o.delay_s) && o.delay_s >= 0 && o.delay_s <= 86400))
-    throw cli::Error{cli::kUsage, fmt::format("--delay-s {} is out of range: 0 <= delay-s <= 86400", o.delay_s)};
+    throw options::Error{options::kUsage, fmt::format("--delay-s {} is out of range: 0 <= delay-s <= 86400", o.delay_s)};
   const bool pair_layout = o.layout == "pair";
   // A file:// URL is a log replay writes: never over the trial or the calibration it reads.
-  cli::apply_guard([&](io::FileGuard& g) {
-    cli::guard_trials(g, {o.trial});
+  options::apply_guard([&](io::FileGuard& g) {
+    options::guard_trials(g, {o.trial});
     g.input(o.in.calibration, "--calibration");
     const std::string url = resolve_lcm_url(o.lcm_url);
     if (is_file_url(url)) g.output(file_url_path(url), "the --lcm-url log");
   });
 
-  io::Trial t;
-  io::TrialOptions topts;
-  try {
-    topts = o.in.to_trial_options(false);
-    t = io::load_trial(o.trial, topts);
-  } catch (const io::InputError& e) {
-    throw cli::Error{cli::kInputData, e.what()};
-  } catch (const io::IoError& e) {
-    throw cli::Error{cli::kIo, e.what()};
-  }
-  if (t.size() == 0) throw cli::Error{cli::kInputData, o.trial + ": no samples"};
-  for (const auto& w : io::describe(t.stats, topts)) cli::warn(w);
+  // Read as `estimate` reads it (exit 3 or 4 from run_guarded); replay has no method parameters: the
+  // default limits.
+  const io::TrialOptions topts = o.in.to_trial_options(false, SegmentParams{});
+  const io::Trial t = io::load_trial(o.trial, topts);
+  if (t.size() == 0) throw options::Error{options::kInputData, o.trial + ": no samples"};
+  for (const auto& w : io::describe(t.stats, topts)) options::warn(w);
   // Trial time becomes µs on the wire: beyond ±9.2e12 s it does not fit an int64.
   if (!(std::abs(t.t_s.front()) < 9e12 && std::abs(t.t_s.back()) < 9e12))
-    throw cli::Error{cli::kInputData, fmt::format("{}: t_s {} does not fit a utime in microseconds", o.trial,
+    throw options::Error{options::kInputData, fmt::format("{}: t_s {} does not fit a utime in microseconds", o.trial,
                                                   std::abs(t.t_s.front()) > std::abs(t.t_s.back()) ? t.t_s.front() : t.t_s.back())};
 
   const std::string url = resolve_lcm_url(o.lcm_url);
@@ -189,16 +184,17 @@ void run_replay(const ReplayOptions& o) {
                six ? (pair_layout ? ch.raw6_pair : ch.raw6_thigh + " + " + ch.raw6_shank)
                    : (pair_layout ? ch.raw_pair : ch.raw_thigh + " + " + ch.raw_shank),
                secs);
-  if (stop.requested()) throw cli::Error{cli::kInterrupted, fmt::format("replay interrupted ({})", stop.signal_name())};
+  if (stop.requested()) throw options::Error{options::kInterrupted, fmt::format("replay interrupted ({})", stop.signal_name())};
 }
 
 void setup_replay(CLI::App& app) {
-  auto o = std::make_shared<ReplayOptions>();
-  auto* sub = app.add_subcommand(
-      "replay", "Publish a trial as raw LCM messages (raw_cluster_t on <PREFIX>_RAW_THIGH and <PREFIX>_RAW_SHANK, "
+  options::Command<ReplayOptions> cmd(
+      app, "replay", "Publish a trial as raw LCM messages (raw_cluster_t on <PREFIX>_RAW_THIGH and <PREFIX>_RAW_SHANK, "
                 "or raw_pair_t on <PREFIX>_RAW; a 6-axis trial as raw_imu_t on <PREFIX>_RAW6_THIGH and "
                 "<PREFIX>_RAW6_SHANK, or raw_imu_pair_t on <PREFIX>_RAW6) at real time, at --speed X, or as fast as "
                 "possible (--speed 0) paced by --max-rate-hz");
+  CLI::App* sub = cmd.app();
+  ReplayOptions* o = &cmd.options();
   sub->add_option("trial", o->trial, "Trial file (.csv, or anything load_trial reads)")->required()
       ->check(CLI::ExistingFile);
   sub->add_option("--lcm-url", o->lcm_url, "LCM URL (default: $LCM_DEFAULT_URL, else LCM's udpm default)");
@@ -217,8 +213,8 @@ void setup_replay(CLI::App& app) {
   sub->add_option("--delay-s", o->delay_s, "Wait this long before the first sample (lets subscribers join), s")
       ->capture_default_str();
   sub->add_flag("-q,--quiet", o->quiet, "No summary on stderr");
-  cli::add_input_options(sub, o->in);
-  sub->callback([o] { run_replay(*o); });
+  options::add_input_options(sub, o->in);
+  cmd.run(run_replay);
 }
 
 const cli::Registrar registrar{85, setup_replay};

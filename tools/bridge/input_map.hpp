@@ -2,7 +2,7 @@
 #pragma once
 /// @file input_map.hpp
 /// The input options of `gyrogonio estimate` (units, calibration, axis maps, tilt offsets;
-/// cli::InputOptions → io::TrialOptions) applied to raw LCM messages, the same way by the live
+/// options::InputOptions → io::TrialOptions) applied to raw LCM messages, the same way by the live
 /// bridge and by the `.lcmlog` trial loader, so that both see the same samples.
 ///
 /// With a calibration (`--calibration`), the message's raw ADC counts (`raw_counts`, `has_raw`) are

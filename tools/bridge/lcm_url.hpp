@@ -3,7 +3,7 @@
 /// @file lcm_url.hpp
 /// LCM URL resolution (--lcm-url, then LCM_DEFAULT_URL, then LCM's own default) and an owning
 /// handle whose construction failure is a usage error that names the URL.
-#include "gyrogonio/registry.hpp"
+#include "options/error.hpp"
 
 #include <lcm/lcm.h>
 
@@ -42,8 +42,9 @@ class LcmHandle {
  public:
   explicit LcmHandle(const std::string& url) : lcm_(checked_create(url)) {
     if (lcm_ == nullptr)
-      throw cli::Error{cli::kUsage, "cannot open LCM URL '" + (url.empty() ? std::string("(LCM default)") : url) +
-                                        "' (bad URL, unreadable log file or no multicast route)"};
+      throw options::Error{options::kUsage,
+                           "cannot open LCM URL '" + (url.empty() ? std::string("(LCM default)") : url) +
+                               "' (bad URL, unreadable log file or no multicast route)"};
   }
   ~LcmHandle() { lcm_destroy(lcm_); }
   LcmHandle(const LcmHandle&) = delete;
@@ -53,8 +54,8 @@ class LcmHandle {
  private:
   static lcm_t* checked_create(const std::string& url) {
     if (!known_lcm_provider(url))
-      throw cli::Error{cli::kUsage, "cannot open LCM URL '" + url +
-                                        "': expected PROVIDER://..., with PROVIDER one of udpm, mpudpm, file, memq, tcpq"};
+      throw options::Error{options::kUsage, "cannot open LCM URL '" + url +
+                                                "': expected PROVIDER://..., with PROVIDER one of udpm, mpudpm, file, memq, tcpq"};
     return lcm_create(url.empty() ? nullptr : url.c_str());
   }
   lcm_t* lcm_;

@@ -146,9 +146,10 @@ void run_calibrate(const CalibrateOptions& o) {
 }
 
 void setup_calibrate(CLI::App& app) {
-  auto o = std::make_shared<CalibrateOptions>();
-  auto* sub = app.add_subcommand(
-      "calibrate", "Offset and scale of each accelerometer axis from static +1 g / -1 g recordings (calibration file)");
+  Command<CalibrateOptions> cmd(
+      app, "calibrate", "Offset and scale of each accelerometer axis from static +1 g / -1 g recordings (calibration file)");
+  CLI::App* sub = cmd.app();
+  CalibrateOptions* o = &cmd.options();
   for (int c = 0; c < 2; ++c) {
     for (int a = 0; a < 3; ++a) {
       for (int s = 0; s < 2; ++s) {
@@ -177,13 +178,10 @@ void setup_calibrate(CLI::App& app) {
   sub->add_option("--max-sd-fraction", o->max_sd_fraction, "Warn when a recording's SD exceeds this fraction of 1 g")
       ->capture_default_str();
   sub->add_option("-o,--output", o->output, "Calibration file to write (atomically)")->required();
-  add_config_option(sub, o->config);
+  cmd.add_config();
   sub->footer("Format: CSV `cluster,axis,offset,scale`; calibrated = (raw - offset) / scale. Axes not calibrated "
               "keep offset 0, scale 1.");
-  sub->callback([sub, o] {
-    apply_config(sub, o->config);
-    run_guarded([&] { run_calibrate(*o); });
-  });
+  cmd.run(run_calibrate);
 }
 
 static const Registrar reg{50, setup_calibrate};

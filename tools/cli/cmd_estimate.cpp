@@ -30,7 +30,7 @@
 
 namespace gyrogonio::cli {
 
-struct EstimateOptions {
+struct EstimateOptions : CommonOptions {
   std::vector<std::string> inputs;  ///< as given; one trial, or many with -o DIR
   std::string input;                ///< the trial run_estimate() reads
   std::string output{"-"};
@@ -38,11 +38,7 @@ struct EstimateOptions {
   int jobs{1};                      ///< many trials: how many at once
   std::string method{"F"};
   std::string convention{"flexion"};
-  double accel_cutoff_hz{0.0};
-  int accel_order{2};
-  InputOptions in;
-  MethodOptions params;
-  std::string config;
+  // in, params (method acc's low-pass in params.accel), config: CommonOptions
   std::string state_in;   ///< --state-in: start from this state
   std::string state_out;  ///< --state-out: write the final state here
   double thigh_null_dps{std::numeric_limits<double>::quiet_NaN()};  ///< robust: prior null (NaN: none)
@@ -166,8 +162,6 @@ void run_estimate_on_six_axis(const EstimateOptions& o, io::TrialStream* stream,
   SixAxisEstimate e;
   e.method = method;
   e.params = &o.params;
-  e.accel_cutoff_hz = o.accel_cutoff_hz;
-  e.accel_order = o.accel_order;
   io::Trial t = stream ? io::load_rest(*stream) : std::move(*loaded);
   std::string note;
   const std::vector<KneeOutput<double>> rows = six_axis_estimate_rows(t, e, note);
@@ -193,9 +187,7 @@ void run_estimate(const EstimateOptions& o, std::vector<std::string>* warnings =
   const EstimateFormat format = resolve_estimate_format(o.format, o.output);
   const Convention conv = parse_convention(o.convention);
   const Method method = parse_methods({o.method}).front();
-  io::TrialOptions topts = o.in.to_trial_options(false);
-  topts.accel_range_g = o.params.seg.accel_range_g;
-  topts.gyro_range_dps = o.params.seg.gyro_range_dps;
+  io::TrialOptions topts = o.in.to_trial_options(false, o.params.seg);
   apply_guard([&](io::FileGuard& g) {
     guard_trials(g, {o.input});
     guard_common(g, o.in, o.config);
@@ -214,7 +206,6 @@ void run_estimate(const EstimateOptions& o, std::vector<std::string>* warnings =
     }
   }
   const std::string state_text = o.state_in.empty() ? std::string() : io::read_state_file(o.state_in);
-  const AccelOnlyParams acc{o.accel_cutoff_hz, o.accel_order};
 
   // Rows come either from the streaming CSV reader or, for formats with a registered loader
   // (e.g. .lcmlog), from a loaded trial.
@@ -262,11 +253,8 @@ void run_estimate(const EstimateOptions& o, std::vector<std::string>* warnings =
   } else {
     std::tie(thigh_null, shank_null) = io::read_previous_day_nulls(o.input);
   }
-  const KneeParams kp = o.params.knee_params(thigh_null, shank_null, rate);
-  if (method == Method::Acc) acc.validate(rate);  // std::invalid_argument: a usage error (run_guarded)
-  const RobustParams rp = method == Method::Robust ? o.params.robust_params(rate) : RobustParams{};
-  AnyKneeEstimator<double> est(method, kp, rate, acc, rp);
-  const io::StateSpec spec{method, rate, kp, acc, rp};
+  const EstimatorConfig spec = resolve_estimator(o.params, method, rate, thigh_null, shank_null);
+  AnyKneeEstimator<double> est = make_estimator(spec);
   if (method == Method::Robust) {
     auto& r = std::get<MethodEstimator<Method::Robust, double>>(est.variant());
     if (!std::isnan(o.thigh_null_dps)) r.thigh().set_null_dps(o.thigh_null_dps);
@@ -361,9 +349,10 @@ void run_estimate_trials(const EstimateOptions& o) {
 }
 
 void setup_estimate(CLI::App& app) {
-  auto o = std::make_shared<EstimateOptions>();
-  auto* sub = app.add_subcommand(
-      "estimate", "Per-sample knee angle and angular velocity of a trial (CSV or OpenSim .sto; many trials: -o DIR)");
+  Command<EstimateOptions> cmd(
+      app, "estimate", "Per-sample knee angle and angular velocity of a trial (CSV or OpenSim .sto; many trials: -o DIR)");
+  CLI::App* sub = cmd.app();
+  EstimateOptions* o = &cmd.options();
   sub->add_option("trials", o->inputs,
                   "Trial CSV (canonical columns, or see --map); - reads standard input. Several trials, a "
                   "directory or a quoted glob: one output each in -o DIR")
@@ -378,18 +367,12 @@ void setup_estimate(CLI::App& app) {
                   "degrees, tab separated). Default: sto when -o ends in .sto or .mot, else csv")
       ->check(CLI::IsMember({"csv", "sto"}));
   sub->add_option("-j,--jobs", o->jobs, "Several trials: how many at once (0 = all cores)")->capture_default_str();
-  sub->add_option("-m,--method", o->method, "One of " + method_choices("|") + ". " + cli::method_help())
-      ->capture_default_str();
+  add_method_choice(sub, o->method);
   sub->add_option("--convention", o->convention, "Print knee_deg as flexion (0 = straight) or included (180 - flexion, the paper's)")
       ->check(CLI::IsMember({"flexion", "included"}))->capture_default_str();
-  sub->add_option("--accel-cutoff-hz", o->accel_cutoff_hz, "Method acc: 2nd-order low-pass cut-off, 0 = unfiltered (Table 2)")
-      ->capture_default_str()->group("Method parameters (Williamson & Andrews 2001; the same for thigh and shank)");
-  sub->add_option("--accel-order", o->accel_order, "Method acc: Butterworth order")
-      ->capture_default_str()->group("Method parameters (Williamson & Andrews 2001; the same for thigh and shank)");
-  add_input_options(sub, o->in);
-  add_method_options(sub, o->params);
-  add_six_axis_options(sub, o->params.six);
-  add_config_option(sub, o->config);
+  add_accel_options(sub, o->params.accel, "Method acc: 2nd-order low-pass cut-off, 0 = unfiltered (Table 2)",
+                    options::kMethodGroup);
+  cmd.add_common();
   sub->add_option("--state-in", o->state_in,
                   "Start from this state (JSON, docs/state.md; refused when made with another method, rate or "
                   "parameters). Without --sample-rate-hz the state's rate is used")
@@ -397,18 +380,13 @@ void setup_estimate(CLI::App& app) {
   sub->add_option("--state-out", o->state_out, "Write the final state here (JSON, atomically)")->group("State");
   sub->add_option("--thigh-null-dps", o->thigh_null_dps,
                   "Robust: thigh gyro null used when the trial does not start at rest [default: 0]")
-      ->group("Method parameters (Williamson & Andrews 2001; the same for thigh and shank)");
-  sub->add_option("--shank-null-dps", o->shank_null_dps, "Robust: shank gyro null, as above")
-      ->group("Method parameters (Williamson & Andrews 2001; the same for thigh and shank)");
+      ->group(options::kMethodGroup);
+  sub->add_option("--shank-null-dps", o->shank_null_dps, "Robust: shank gyro null, as above")->group(options::kMethodGroup);
   sub->footer(
       "flags: bits 0-15 thigh, 16-31 shank; per segment 1 initialising, 2 null updated, 4 reset applied, "
       "8 non-finite input, 16 time gap, 32 time not increasing, 64 gyro saturated, 128 accel saturated, "
       "256 uncertain, 512 at rest, 1024 initialised in motion.");
-  sub->callback([sub, o] {
-    apply_config(sub, o->config);
-    o->in.max_gap_s = o->params.seg.max_gap_s;
-    run_guarded([&] { run_estimate_trials(*o); });
-  });
+  cmd.run(run_estimate_trials);
 }
 
 static const Registrar reg{20, setup_estimate};

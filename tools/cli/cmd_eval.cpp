@@ -14,7 +14,7 @@
 
 namespace gyrogonio::cli {
 
-struct EvalOptions {
+struct EvalOptions : CommonOptions {
   std::vector<std::string> trials;
   std::vector<std::string> methods{"A", "B", "C", "D", "E", "F", "acc"};
   std::vector<std::string> cutoffs{"none", "10", "5", "2.5", "1.5", "1"};
@@ -30,9 +30,6 @@ struct EvalOptions {
   bool no_progress{false};
   bool no_batch{false};
   bool keep_going{false};
-  InputOptions in;
-  MethodOptions params;
-  std::string config;
   bool segment{false};          ///< single-segment trials, scored against ref_up_* or ref_tilt_deg
   double output_lead_s{0.0};    ///< --segment: InclinationParams::output_lead_s
 };
@@ -76,9 +73,7 @@ void run_eval(const EvalOptions& o) {
                                    {o.ref_cutoff_hz, o.ref_order,
                                     o.velocity_diff == "central" ? VelocityDiff::kCentral : VelocityDiff::kBackward});
   const PAdjust p_adjust = parse_p_adjust(o.p_adjust);
-  io::TrialOptions topts = o.in.to_trial_options(true);
-  topts.accel_range_g = o.params.seg.accel_range_g;
-  topts.gyro_range_dps = o.params.seg.gyro_range_dps;
+  io::TrialOptions topts = o.in.to_trial_options(true, o.params.seg);
   const auto paths = expand_inputs(o.trials);
   apply_guard([&](io::FileGuard& g) {
     guard_trials(g, paths);
@@ -192,9 +187,10 @@ void add_eval_output_options(CLI::App* sub, std::string& format, std::string& ou
 }
 
 void setup_eval(CLI::App& app) {
-  auto o = std::make_shared<EvalOptions>();
-  auto* sub = app.add_subcommand(
-      "eval", "RMS error of every method against the reference on many trials: the paper's Tables 1-4");
+  Command<EvalOptions> cmd(app, "eval",
+                           "RMS error of every method against the reference on many trials: the paper's Tables 1-4");
+  CLI::App* sub = cmd.app();
+  EvalOptions* o = &cmd.options();
   sub->add_option("trials", o->trials, "Trial files, directories (searched recursively for *.csv) or globs")
       ->required();
   sub->add_option("--methods", o->methods, "Methods to evaluate: A-F, acc (accelerometers only, at every cut-off), robust")
@@ -221,10 +217,7 @@ void setup_eval(CLI::App& app) {
                   "Reference velocity: backward (eq. 10, the paper's; half a sample late) or central "
                   "((a[k+1] - a[k-1]) / (t[k+1] - t[k-1]), offline); the estimators' own velocities are unchanged")
       ->check(CLI::IsMember({"backward", "central"}))->capture_default_str();
-  add_input_options(sub, o->in);
-  add_method_options(sub, o->params);
-  add_six_axis_options(sub, o->params.six, false);  // --output-lead-s is the one of --segment below
-  add_config_option(sub, o->config);
+  cmd.add_common(SixAxis::kWithoutLead);  // --output-lead-s is the one of --segment below
   auto* methods_opt = sub->get_option("--methods");
   sub->add_flag("--segment", o->segment,
                 "Single-segment trials (`gyrogonio segment` input) scored against ref_up_x,ref_up_y,ref_up_z "
@@ -236,24 +229,19 @@ void setup_eval(CLI::App& app) {
                   "--segment and 6-axis knee files: carry the inclination output this far ahead (the sensor's delay; "
                   "BROAD's IMU: 0.004)")
       ->capture_default_str()->group("Single segment (docs/six-axis.md)");
-  sub->callback([sub, o, methods_opt] {
-    apply_config(sub, o->config);
-    o->in.max_gap_s = o->params.seg.max_gap_s;
-    o->params.six.incl.output_lead_s = o->output_lead_s;
-    if (o->segment) {
-      SegmentEvalOptions so;
-      so.trials = o->trials;
-      if (methods_opt->count() > 0) so.methods = o->methods;
-      so.format = o->format;
-      so.output = o->output;
-      so.sample_rate_hz = o->params.sample_rate_hz;
-      so.incl.output_lead_s = o->output_lead_s;
-      so.incl.max_gap_s = o->params.seg.max_gap_s;
-      so.reading = o->in.reading;
-      run_guarded([&] { run_eval_segment(so); });
-      return;
-    }
-    run_guarded([&] { run_eval(*o); });
+  cmd.run([methods_opt](EvalOptions& e) {
+    e.params.six.incl.output_lead_s = e.output_lead_s;
+    if (!e.segment) return run_eval(e);
+    SegmentEvalOptions so;
+    so.trials = e.trials;
+    if (methods_opt->count() > 0) so.methods = e.methods;
+    so.format = e.format;
+    so.output = e.output;
+    so.sample_rate_hz = e.params.sample_rate_hz;
+    so.incl.output_lead_s = e.output_lead_s;
+    so.incl.max_gap_s = e.params.seg.max_gap_s;
+    so.reading = e.in.reading;
+    run_eval_segment(so);
   });
 }
 

@@ -22,13 +22,10 @@
 
 namespace gyrogonio::cli {
 
-struct FitChainOptions {
+struct FitChainOptions : CommonOptions {
   std::string input;
   std::string format{"text"};
   int passes{2};
-  InputOptions in;
-  MethodOptions params;
-  std::string config;
 };
 
 namespace {
@@ -83,9 +80,7 @@ void check_plausible(const std::string& path, const ChainGeometry& g) {
 
 void run_fit_chain(const FitChainOptions& o) {
   if (o.passes < 1 || o.passes > 10) throw Error{kUsage, fmt::format("--passes {}: expected 1 to 10", o.passes)};
-  io::TrialOptions topts = o.in.to_trial_options(false);
-  topts.accel_range_g = o.params.seg.accel_range_g;
-  topts.gyro_range_dps = o.params.seg.gyro_range_dps;
+  io::TrialOptions topts = o.in.to_trial_options(false, o.params.seg);
   apply_guard([&](io::FileGuard& g) {
     guard_trials(g, {o.input});
     guard_common(g, o.in, o.config);
@@ -170,28 +165,23 @@ void run_fit_chain(const FitChainOptions& o) {
 }
 
 void setup_fit_chain(CLI::App& app) {
-  auto o = std::make_shared<FitChainOptions>();
-  auto* sub = app.add_subcommand(
-      "fit-chain", "The robust method's cluster distances from a recording with motion of both segments (docs/robust.md)");
+  Command<FitChainOptions> cmd(
+      app, "fit-chain", "The robust method's cluster distances from a recording with motion of both segments (docs/robust.md)");
+  CLI::App* sub = cmd.app();
+  FitChainOptions* o = &cmd.options();
   sub->add_option("trial", o->input, "Trial CSV or .lcmlog; swinging or walking, both segments above 20 deg/s for 1 s or more")
       ->required();
   sub->add_option("--format", o->format, "text (table and options), json, or options (the options line alone)")
       ->check(CLI::IsMember({"text", "json", "options"}))->capture_default_str();
   sub->add_option("--passes", o->passes, "Estimate-then-fit passes; each starts from the previous fit (1-10)")
       ->capture_default_str();
-  add_input_options(sub, o->in);
-  add_method_options(sub, o->params);
-  add_config_option(sub, o->config);
+  cmd.add_common(SixAxis::kNone);
   sub->footer(
       "The distances the chain model can see are fitted (hip fixed: thigh length, knee-to-thigh-cluster, "
       "knee-to-shank-cluster and both offsets; ankle fixed: shank length, both clusters, both offsets); the others "
       "are kept from the options given (--thigh-length-m etc., defaults otherwise). Exit 3 when the recording does "
       "not excite the chain.");
-  sub->callback([sub, o] {
-    apply_config(sub, o->config);
-    o->in.max_gap_s = o->params.seg.max_gap_s;
-    run_guarded([&] { run_fit_chain(*o); });
-  });
+  cmd.run(run_fit_chain);
 }
 
 static const Registrar reg{55, setup_fit_chain};

@@ -21,7 +21,7 @@
 
 namespace gyrogonio::cli {
 
-struct NoiseOptions {
+struct NoiseOptions : CommonOptions {
   std::vector<std::string> trials;
   std::vector<std::string> cutoffs{"none", "10", "5", "2.5"};
   std::string method{"B"};
@@ -29,9 +29,6 @@ struct NoiseOptions {
   std::string format{"text"};
   std::string output{"-"};
   int jobs{1};
-  InputOptions in;
-  MethodOptions params;
-  std::string config;
 };
 
 namespace {
@@ -96,9 +93,7 @@ void run_noise(const NoiseOptions& o) {
   const Method gyro = parse_methods({o.method}).front();
   if (gyro == Method::Acc) throw Error{kUsage, "noise: --method must be a rate-gyro method (A-F)"};
   const auto cut = parse_cutoffs(o.cutoffs);
-  io::TrialOptions topts = o.in.to_trial_options(false);
-  topts.accel_range_g = o.params.seg.accel_range_g;
-  topts.gyro_range_dps = o.params.seg.gyro_range_dps;
+  io::TrialOptions topts = o.in.to_trial_options(false, o.params.seg);
   const auto paths = expand_inputs(o.trials);
   apply_guard([&](io::FileGuard& g) {
     guard_trials(g, paths);
@@ -187,8 +182,9 @@ void run_noise(const NoiseOptions& o) {
 }
 
 void setup_noise(CLI::App& app) {
-  auto o = std::make_shared<NoiseOptions>();
-  auto* sub = app.add_subcommand("noise", "High-frequency residual of quiet-standing trials with and without FES: Table 5");
+  Command<NoiseOptions> cmd(app, "noise", "High-frequency residual of quiet-standing trials with and without FES: Table 5");
+  CLI::App* sub = cmd.app();
+  NoiseOptions* o = &cmd.options();
   sub->add_option("trials", o->trials, "Quiet-standing trial files, directories or globs")->required();
   sub->add_option("--cutoffs", o->cutoffs, "Causal 2nd-order low-pass cut-offs before the residual (none = open bandwidth)")
       ->delimiter(',')->capture_default_str();
@@ -198,15 +194,8 @@ void setup_noise(CLI::App& app) {
   sub->add_option("--format", o->format, "Output format")->check(CLI::IsMember({"text", "markdown", "csv", "json"}))->capture_default_str();
   sub->add_option("-o,--output", o->output, "Write the table here (- = stdout)")->capture_default_str();
   sub->add_option("-j,--jobs", o->jobs, "Trials processed in parallel (0 = all cores)")->capture_default_str();
-  add_input_options(sub, o->in);
-  add_method_options(sub, o->params);
-  add_six_axis_options(sub, o->params.six);
-  add_config_option(sub, o->config);
-  sub->callback([sub, o] {
-    apply_config(sub, o->config);
-    o->in.max_gap_s = o->params.seg.max_gap_s;
-    run_guarded([&] { run_noise(*o); });
-  });
+  cmd.add_common();
+  cmd.run(run_noise);
 }
 
 static const Registrar reg{40, setup_noise};

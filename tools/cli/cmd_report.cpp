@@ -16,7 +16,7 @@
 
 namespace gyrogonio::cli {
 
-struct ReportOptions {
+struct ReportOptions : CommonOptions {
   std::vector<std::string> trials;
   std::string output{"report.html"};
   std::vector<std::string> methods{"A", "B", "C", "D", "E", "F", "acc"};
@@ -28,9 +28,6 @@ struct ReportOptions {
   int jobs{1};
   double alpha{0.01};
   std::string p_adjust{"none"};
-  InputOptions in;
-  MethodOptions params;
-  std::string config;
 };
 
 namespace {
@@ -440,9 +437,7 @@ void run_report(const ReportOptions& o) {
   if (o.output == "-") throw Error{kUsage, "report: -o must name an .html file"};
   const EvalParams s = eval_params(parse_methods(o.methods), parse_cutoffs(o.cutoffs), o.params);
   // Trials without a reference (IMU only) are plotted without error panels and left out of the tables.
-  io::TrialOptions topts = o.in.to_trial_options(false);
-  topts.accel_range_g = o.params.seg.accel_range_g;
-  topts.gyro_range_dps = o.params.seg.gyro_range_dps;
+  io::TrialOptions topts = o.in.to_trial_options(false, o.params.seg);
   const auto paths = expand_inputs(o.trials);
   apply_guard([&](io::FileGuard& g) {
     guard_trials(g, paths);
@@ -551,8 +546,9 @@ void run_report(const ReportOptions& o) {
 }
 
 void setup_report(CLI::App& app) {
-  auto o = std::make_shared<ReportOptions>();
-  auto* sub = app.add_subcommand("report", "One self-contained HTML file: the eval tables and per-trial plots (Figs 4-6)");
+  Command<ReportOptions> cmd(app, "report", "One self-contained HTML file: the eval tables and per-trial plots (Figs 4-6)");
+  CLI::App* sub = cmd.app();
+  ReportOptions* o = &cmd.options();
   sub->add_option("trials", o->trials,
                   "Trial files, directories or globs; those without ref_knee_deg (IMU only) are plotted without "
                   "error panels: angle, velocity, nulls, rest and flags")
@@ -571,15 +567,10 @@ void setup_report(CLI::App& app) {
   sub->add_option("--p-adjust", o->p_adjust, "Paired t-tests: none (the paper's) or holm (as in eval)")
       ->check(CLI::IsMember({"none", "holm"}))->capture_default_str();
   sub->add_option("-j,--jobs", o->jobs, "Trials processed in parallel (0 = all cores)")->capture_default_str();
-  add_input_options(sub, o->in);
-  add_method_options(sub, o->params);
-  add_six_axis_options(sub, o->params.six);
-  add_config_option(sub, o->config);
-  sub->callback([sub, o] {
-    apply_config(sub, o->config);
-    o->in.max_gap_s = o->params.seg.max_gap_s;
-    o->methods_given = sub->count("--methods") > 0;
-    run_guarded([&] { run_report(*o); });
+  cmd.add_common();
+  cmd.run([sub](ReportOptions& r) {
+    r.methods_given = sub->count("--methods") > 0;
+    run_report(r);
   });
 }
 

@@ -406,8 +406,9 @@ void run_eval_segment(const SegmentEvalOptions& o) {
 }
 
 void setup_segment(CLI::App& app) {
-  auto o = std::make_shared<SegmentOptions>();
-  auto* sub = app.add_subcommand("segment", "One segment's inclination from a single-segment CSV (planar or 6-axis)");
+  Command<SegmentOptions> cmd(app, "segment", "One segment's inclination from a single-segment CSV (planar or 6-axis)");
+  CLI::App* sub = cmd.app();
+  SegmentOptions* o = &cmd.options();
   sub->add_option("trial", o->input,
                   "Single-segment CSV: t_s,ax_g,ay_g,gz_dps (planar) or t_s,ax_g,ay_g,az_g,gx_dps,gy_dps,gz_dps "
                   "(6-axis); - reads standard input")
@@ -439,16 +440,13 @@ void setup_segment(CLI::App& app) {
   sub->add_option("--gyro-range-dps", o->incl.gyro_range_dps, "Gyro full scale (inf: none)")->group(g);
   sub->add_option("--accel-range-g", o->incl.accel_range_g, "Accelerometer full scale (inf: none)")->group(g);
   add_reading_options(sub, o->reading);
-  add_config_option(sub, o->config);
+  cmd.add_config();
   sub->footer(
       "tilt_deg: atan2(-up_y, up_x), the sagittal tilt of conventions.md (planar: the tilt itself). "
       "rate_dps, null_dps: about the sensor's z axis. flags: 1 initialising, 8 non-finite input, 16 time gap, "
       "32 time not increasing, 64 gyro saturated, 128 accel saturated, 256 uncertain, 512 at rest. "
       "Method and defaults: docs/six-axis.md.");
-  sub->callback([sub, o] {
-    apply_config(sub, o->config);
-    run_guarded([&] { run_segment(*o); });
-  });
+  cmd.run(run_segment);
 }
 
 static const Registrar reg{25, setup_segment};

@@ -54,15 +54,13 @@ void run_summarize(const SummarizeOptions& o) {
 }
 
 void setup_summarize(CLI::App& app) {
-  auto o = std::make_shared<SummarizeOptions>();
-  auto* sub = app.add_subcommand("summarize", "The eval tables from one or more `eval --results` JSON-lines files");
+  Command<SummarizeOptions> cmd(app, "summarize", "The eval tables from one or more `eval --results` JSON-lines files");
+  CLI::App* sub = cmd.app();
+  SummarizeOptions* o = &cmd.options();
   sub->add_option("results", o->files, "RESULTS.jsonl files (- = stdin)")->required();
   add_eval_output_options(sub, o->format, o->output, o->alpha, o->p_adjust);
-  add_config_option(sub, o->config);
-  sub->callback([sub, o] {
-    apply_config(sub, o->config);
-    run_guarded([&] { run_summarize(*o); });
-  });
+  cmd.add_config();
+  cmd.run(run_summarize);
 }
 
 static const Registrar reg{35, setup_summarize};

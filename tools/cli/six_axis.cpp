@@ -19,30 +19,6 @@ namespace gyrogonio::cli {
 
 namespace {
 
-constexpr const char* kGroup = "6-axis knee files (docs/six-axis.md)";
-
-std::array<double, 3> parse_axis(const std::string& text, const char* flag) {
-  const std::string bad =
-      fmt::format("{} '{}': expected X,Y,Z, three finite numbers (the axis in the board's axes)", flag, text);
-  std::array<double, 3> v{};
-  std::size_t at = 0;
-  for (std::size_t k = 0; k < 3; ++k) {
-    const std::size_t comma = text.find(',', at);
-    if ((k < 2) == (comma == std::string::npos)) throw Error{kUsage, bad};
-    std::string item = text.substr(at, k < 2 ? comma - at : std::string::npos);
-    while (!item.empty() && item.front() == ' ') item.erase(item.begin());
-    while (!item.empty() && item.back() == ' ') item.pop_back();
-    const auto r = std::from_chars(item.data(), item.data() + item.size(), v[k]);
-    if (item.empty() || r.ec != std::errc() || r.ptr != item.data() + item.size() || !std::isfinite(v[k])) {
-      throw Error{kUsage, bad};
-    }
-    at = comma + 1;
-  }
-  const double n = std::sqrt(v[0] * v[0] + v[1] * v[1] + v[2] * v[2]);
-  if (!(n > 1e-9)) throw Error{kUsage, fmt::format("{} '{}': the axis must have a length > 0", flag, text)};
-  return {v[0] / n, v[1] / n, v[2] / n};
-}
-
 std::string fmt_axis(const std::array<double, 3>& a) { return fmt::format("({:.4f}, {:.4f}, {:.4f})", a[0], a[1], a[2]); }
 
 double trial_rate_hz(const io::Trial& t, double given) {
@@ -54,44 +30,6 @@ double trial_rate_hz(const io::Trial& t, double given) {
 }
 
 }  // namespace
-
-void add_six_axis_options(CLI::App* app, SixAxisOptions& o, bool with_lead) {
-  app->add_option("--thigh-hinge-axis", o.thigh_hinge_axis,
-                  "6-axis files: the knee's hinge axis in the thigh board's axes, X,Y,Z (any length); with "
-                  "--shank-hinge-axis, instead of identifying both from the gyros")
-      ->group(kGroup)->type_name("X,Y,Z");
-  app->add_option("--shank-hinge-axis", o.shank_hinge_axis, "As --thigh-hinge-axis, in the shank board's axes")
-      ->group(kGroup)->type_name("X,Y,Z");
-  app->add_flag("--hinge-online", o.hinge_online,
-                "6-axis files, -m robust: identify the hinge axes online, causally (as on a live rig; output "
-                "kUncertain until found) instead of over the whole trial")
-      ->group(kGroup);
-  app->add_option("--tau-acc-s", o.incl.tau_acc_s, "6-axis files: inertial-frame accelerometer low-pass time constant")
-      ->capture_default_str()->group(kGroup);
-  app->add_option("--bias-motion-tau-s", o.incl.bias_motion_tau_s,
-                  "6-axis files: gyro bias from the correction in motion; 0 = off")
-      ->capture_default_str()->group(kGroup);
-  if (with_lead) {
-    app->add_option("--output-lead-s", o.incl.output_lead_s,
-                    "6-axis files: carry each segment's inclination this far ahead (the sensor's delay)")
-        ->capture_default_str()->group(kGroup);
-  }
-  app->add_option("--align-window-s", o.align_window_s,
-                  "6-axis files with --robust-align: the static pose at the start lasts this long")
-      ->capture_default_str()->group(kGroup);
-}
-
-std::optional<HingeChoice> stated_hinge_axes(const SixAxisOptions& o) {
-  if (o.thigh_hinge_axis.empty() != o.shank_hinge_axis.empty()) {
-    throw Error{kUsage, "--thigh-hinge-axis and --shank-hinge-axis are given together (or neither: identified)"};
-  }
-  if (o.thigh_hinge_axis.empty()) return std::nullopt;
-  HingeChoice h;
-  h.thigh = parse_axis(o.thigh_hinge_axis, "--thigh-hinge-axis");
-  h.shank = parse_axis(o.shank_hinge_axis, "--shank-hinge-axis");
-  h.stated = true;
-  return h;
-}
 
 HingeChoice choose_hinge_axes(const io::Trial& t, const SixAxisOptions& o) {
   if (auto stated = stated_hinge_axes(o)) return *stated;
@@ -172,27 +110,6 @@ void project_to_hinge_planes(io::Trial& t, const HingeChoice& h, bool align, dou
   t.shank_hinge_axis = h.shank;
 }
 
-InclinationParams six_axis_inclination(const MethodOptions& p) {
-  InclinationParams q = p.six.incl;
-  q.max_gap_s = p.seg.max_gap_s;
-  q.gyro_range_dps = p.seg.gyro_range_dps;
-  q.accel_range_g = p.seg.accel_range_g;
-  return q;
-}
-
-SixAxisKneeParams six_axis_knee_params(const MethodOptions& p, const HingeChoice* axes) {
-  SixAxisKneeParams kp;
-  kp.thigh = kp.shank = six_axis_inclination(p);
-  if (axes) {
-    kp.thigh_hinge_axis = axes->thigh;
-    kp.shank_hinge_axis = axes->shank;
-  }
-  kp.align_at_start = p.robust.align_at_start;
-  kp.align_knee_deg = p.robust.align_knee_deg;
-  kp.align_window_s = p.six.align_window_s;
-  return kp;
-}
-
 std::vector<KneeOutput<double>> six_axis_knee_rows(const io::Trial& t, const MethodOptions& p, double rate_hz,
                                                    const HingeChoice* axes, HingeAxes* final_axes) {
   // Parameters out of range throw std::invalid_argument: a usage error (run_guarded).
@@ -248,10 +165,8 @@ std::vector<KneeOutput<double>> six_axis_estimate_rows(io::Trial& t, const SixAx
     const HingeChoice h = choose_hinge_axes(t, p.six);
     project_to_hinge_planes(t, h, p.robust.align_at_start, p.six.align_window_s, p.robust.align_knee_deg,
                             p.robust.align_shank_tilt_deg);
-    const KneeParams kp = p.knee_params(t.thigh_previous_null_dps, t.shank_previous_null_dps, rate);
-    const AccelOnlyParams acc{e.accel_cutoff_hz, e.accel_order};
-    if (e.method == Method::Acc) acc.validate(rate);  // std::invalid_argument: a usage error (run_guarded)
-    AnyKneeEstimator<double> est(e.method, kp, rate, acc, RobustParams{});
+    AnyKneeEstimator<double> est =
+        make_estimator(resolve_estimator(p, e.method, rate, t.thigh_previous_null_dps, t.shank_previous_null_dps));
     rows.resize(t.size());
     auto restart = t.restarts.begin();
     for (std::size_t i = 0; i < t.size(); ++i) {

@@ -2,6 +2,8 @@
 #pragma once
 // Subcommand registry: each tools/*/cmd_*.cpp registers its setup_x() with a static Registrar,
 // so the areas of the tool are built and linked independently into the one `gyrogonio` binary.
+#include "options/error.hpp"
+
 #include <CLI/CLI.hpp>
 
 #include <functional>
@@ -10,21 +12,16 @@
 
 namespace gyrogonio::cli {
 
-/// Documented exit codes of every subcommand (README, "Exit codes").
-enum ExitCode : int {
-  kOk = 0,
-  kInternal = 1,   ///< a bug: please report it
-  kUsage = 2,      ///< bad command line or parameter out of range
-  kInputData = 3,  ///< malformed or unusable input data (file:line:column in the message)
-  kIo = 4,         ///< a file could not be read or written
-  kInterrupted = 130,
-};
-
-/// Thrown by run_x() functions; main() prints "gyrogonio: <message>" and exits with `code`.
-struct Error {
-  int code;
-  std::string message;
-};
+// The exit codes and Error live in the options layer (tools/options/error.hpp), which every area
+// stands on; these names keep the areas' spelling `cli::Error{cli::kUsage, ...}`.
+using options::Error;
+using options::ExitCode;
+using options::kInputData;
+using options::kInternal;
+using options::kInterrupted;
+using options::kIo;
+using options::kOk;
+using options::kUsage;
 
 struct Subcommand {
   int order;                                  ///< position in --help

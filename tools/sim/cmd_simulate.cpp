@@ -4,6 +4,7 @@
 #include "cmd_simulate.hpp"
 
 #include "gyrogonio/registry.hpp"
+#include "options/command.hpp"
 #include "io/errors.hpp"
 #include "io/guard.hpp"
 #include "io/output.hpp"
@@ -65,13 +66,8 @@ void add_trial_options(CLI::App& app, SimulateOptions& o) {
 }
 
 /// Through the one atomic writer (io/output.hpp): a full disk leaves the previous file, never half a row.
-void write_file(const fs::path& path, const std::string& text) {
-  try {
-    io::write_file_atomically(path.string(), text);
-  } catch (const io::IoError& e) {
-    throw Error{kIo, e.what()};
-  }
-}
+/// io::IoError: exit 4 (run_guarded).
+void write_file(const fs::path& path, const std::string& text) { io::write_file_atomically(path.string(), text); }
 
 /// Refuses to write a trial (or its sidecar) over the manifest being read, or over each other.
 void guard_outputs(const fs::path& csv, const fs::path& nulls, const std::string& manifest) {
@@ -79,11 +75,7 @@ void guard_outputs(const fs::path& csv, const fs::path& nulls, const std::string
   g.input(manifest, "--from-manifest");
   g.output(csv.string(), "-o");
   g.output(nulls.string(), "its sidecar");
-  try {
-    g.check();
-  } catch (const std::invalid_argument& e) {
-    throw Error{kUsage, e.what()};
-  }
+  g.check();  // std::invalid_argument: exit 2 (run_guarded)
 }
 
 fs::path nulls_path(const fs::path& csv) {
@@ -92,23 +84,10 @@ fs::path nulls_path(const fs::path& csv) {
   return fs::path(p.string() + ".nulls.csv");
 }
 
-gs::Trial run_one(const gs::SimConfig& c) {
-  try {
-    return gs::simulate(c);
-  } catch (const std::invalid_argument& e) {
-    throw Error{kUsage, e.what()};
-  }
-}
-
 void write_trial(const gs::SimConfig& c, const fs::path& path, const std::string& manifest = {}) {
   guard_outputs(path, nulls_path(path), manifest);
   if (c.imu == "6axis") {
-    gs::Trial6 t6;
-    try {
-      t6 = gs::simulate6(c);
-    } catch (const std::invalid_argument& e) {
-      throw Error{kUsage, e.what()};
-    }
+    const gs::Trial6 t6 = gs::simulate6(c);  // a parameter out of range: std::invalid_argument, exit 2
     if (path.has_parent_path()) {
       std::error_code ec;
       fs::create_directories(path.parent_path(), ec);
@@ -117,7 +96,7 @@ void write_trial(const gs::SimConfig& c, const fs::path& path, const std::string
     write_file(nulls_path(path), gs::nulls6_csv(t6));
     return;
   }
-  const gs::Trial t = run_one(c);
+  const gs::Trial t = gs::simulate(c);
   if (path.has_parent_path()) {
     std::error_code ec;
     fs::create_directories(path.parent_path(), ec);
@@ -165,12 +144,7 @@ void run_from_manifest(const std::string& manifest, const fs::path& dir) {
 }
 
 void run_set(const std::string& name, const fs::path& dir) {
-  std::vector<gs::SetEntry> set;
-  try {
-    set = gs::scenario_set(name);
-  } catch (const std::invalid_argument& e) {
-    throw Error{kUsage, e.what()};
-  }
+  const std::vector<gs::SetEntry> set = gs::scenario_set(name);
   std::string manifest = fmt::format(
       "# gyrogonio simulate manifest: set '{}', one complete command line per trial.\n"
       "# Regenerate byte for byte: gyrogonio simulate --from-manifest manifest.txt --out DIR\n",
@@ -193,7 +167,6 @@ void run_simulate(const SimulateOptions& o) {
 }  // namespace
 
 void setup_simulate(CLI::App& app) {
-  auto opts = std::make_shared<SimulateOptions>();
   std::string footer = "Scenarios:\n";
   for (const auto& s : gs::scenarios()) footer += fmt::format("  {:<16} {}\n", s.first, s.second);
   footer +=
@@ -206,7 +179,9 @@ void setup_simulate(CLI::App& app) {
       "anthropometry: the documented figures come from it); 'shipped' (the data/ subset of 'evaluation').\n"
       "Accelerations are derived analytically from the chain kinematics; per-cluster constants (nulls,\n"
       "offsets, scale errors, misalignment) are drawn from the seed, each effect from its own stream.";
-  CLI::App* sub = app.add_subcommand("simulate", "Simulate thigh/shank accelerometer + gyro trials with ground truth");
+  options::Command<SimulateOptions> cmd(app, "simulate", "Simulate thigh/shank accelerometer + gyro trials with ground truth");
+  CLI::App* sub = cmd.app();
+  SimulateOptions* opts = &cmd.options();
   sub->footer(footer);
   add_trial_options(*sub, *opts);
   std::vector<std::string> set_names;
@@ -235,8 +210,8 @@ void setup_simulate(CLI::App& app) {
                 "switch every sensor and acquisition error off except those given explicitly on this command line")
       ->group("Output");
   set->excludes(man);
-  sub->callback([sub, opts] {
-    SimulateOptions o = *opts;
+  cmd.run([sub](const SimulateOptions& given) {
+    SimulateOptions o = given;
     if (!o.sensor_model.empty()) {
       gs::SimConfig model = gs::with_sensor_model(o.config, o.sensor_model);
       for (const auto& p : gs::param_table()) {
