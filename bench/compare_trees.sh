@@ -13,14 +13,9 @@ set -euo pipefail
 here=$(cd "$(dirname "$0")/.." && pwd)
 old_rev=$1
 new_inc=${2:-$here/include}
-work=$(mktemp -d)
-trap 'rm -rf "$work"' EXIT
-mkdir -p "$work/old"
-git -C "$here" archive "$old_rev" include | tar -x -C "$work/old"
-for tree in old new; do
-  inc=$([[ $tree = old ]] && echo "$work/old/include" || echo "$new_inc")
-  g++ -std=c++20 -O3 -DNDEBUG -I "$inc" -I /usr/include/eigen3 "$here/bench/instr_count.cpp" -o "$work/ic_$tree"
-done
+# shellcheck source=bench/build_trees.sh
+source "$here/bench/build_trees.sh"
+build_trees "$here" "$old_rev" "$new_inc"
 # Only inside estimate_all (instr_count.cpp): the trial's synthesis is not counted.
 ir() {
   valgrind --tool=callgrind --callgrind-out-file=/dev/null '--toggle-collect=estimate_all*' "$@" 2>&1 |
