@@ -47,6 +47,11 @@ if(TARGET gyrogonio)
                    ${PROJECT_SOURCE_DIR} README.md docs/six-axis.md docs/cli.md)
 endif()
 
+# docs/architecture.md and the README's layout name every folder, header and script of the tree, and
+# nothing that is not there (tests/readme/check_architecture.py).
+add_test(NAME architecture_matches_tree
+         COMMAND python3 ${CMAKE_CURRENT_SOURCE_DIR}/readme/check_architecture.py ${PROJECT_SOURCE_DIR})
+
 # Every figure table of README and docs/robust.md under a `<!-- table-of: COMMAND -->` comment is what
 # COMMAND prints today, within two units of each figure's last digit (tests/readme/check_tables.py).
 if(TARGET gyrogonio)
