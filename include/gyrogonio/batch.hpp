@@ -60,6 +60,9 @@ struct BatchTrial {
   /// Methods A and D: this trial's stored nulls; unset = KneeParams::{thigh,shank}.previous_null_dps.
   std::optional<double> thigh_previous_null_dps{};
   std::optional<double> shank_previous_null_dps{};
+
+  /// Sample k as the estimators take it (KneeSample, sample.hpp): what the scalar path feeds.
+  KneeSample<Scalar> sample(std::size_t k) const noexcept { return {t_s[k], thigh[k], shank[k]}; }
 };
 
 /// Where one trial's results go: each span is empty (not written) or as long as the trial.
@@ -426,7 +429,7 @@ void run_scalar(Method m, const KneeParams& p, double rate_hz, const BatchTrial<
   if (tr.shank_previous_null_dps) q.shank.previous_null_dps = *tr.shank_previous_null_dps;
   AnyKneeEstimator<Scalar> e(m, q, rate_hz, extra...);
   for (std::size_t k = 0; k < tr.t_s.size(); ++k) {
-    const KneeOutput<Scalar> r = e.update(tr.t_s[k], tr.thigh[k], tr.shank[k]);
+    const KneeOutput<Scalar> r = e.update(tr.sample(k));
     if (!o.knee_deg.empty()) o.knee_deg[k] = r.knee_deg;
     if (!o.knee_vel_dps.empty()) o.knee_vel_dps[k] = r.knee_vel_dps;
     if (!o.flags.empty()) o.flags[k] = r.flags;

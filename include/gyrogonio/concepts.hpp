@@ -3,9 +3,10 @@
 /// @file concepts.hpp
 /// The contracts the estimators are composed by, as C++20 concepts: a gyro-null policy (`Nuller`),
 /// an integrator-reset policy (`Resetter`), their lane forms for the batch path (`LaneNuller`,
-/// `LaneResetter`), a segment tilt estimator and a knee estimator. A class that satisfies `Nuller`
-/// and `Resetter` plugs into SegmentEstimator (segment.hpp); one that also carries a `Lanes<W>` template
-/// satisfying the lane concepts runs on the batch path (batch.hpp) too, with no edit elsewhere.
+/// `LaneResetter`), a segment tilt estimator (`SegmentTiltEstimator`) and a knee estimator
+/// (`KneeEstimatorOf`). A class that satisfies `Nuller` and `Resetter` plugs into SegmentEstimator
+/// (segment.hpp); one that also carries a `Lanes<W>` template satisfying the lane concepts runs on the
+/// batch path (batch.hpp) too, with no edit elsewhere.
 
 #include "gyrogonio/detail/lanes.hpp"
 #include "gyrogonio/params.hpp"
@@ -107,6 +108,15 @@ concept SegmentTiltEstimator = std::copyable<typename E::State> &&
   { ce.tilt_deg() } noexcept -> std::convertible_to<double>;
   { ce.get_state() } -> std::same_as<typename E::State>;
   e.set_state(st);
+};
+
+/// A knee estimator on samples of one kind (`Sample`: ClusterSample for BasicKneeEstimator,
+/// RobustKneeEstimator and AnyKneeEstimator; ImuSample for SixAxisKnee): a time and the thigh's and
+/// shank's samples in, as three arguments or as one BasicKneeSample with the same result, never throwing.
+template <class E, class Sample>
+concept KneeEstimatorOf = requires(E e, double t_s, const Sample& s, const BasicKneeSample<Sample>& k) {
+  { e.update(t_s, s, s) } noexcept;
+  { e.update(k) } noexcept -> std::same_as<decltype(e.update(t_s, s, s))>;
 };
 
 }  // namespace gyrogonio

@@ -52,17 +52,6 @@
 
 namespace gyrogonio {
 
-/// One sample of a 6-axis sensor cluster in its own axes. Units are in the names.
-template <class Scalar>
-struct ImuSample {
-  static_assert(std::is_floating_point_v<Scalar>, "ImuSample needs a floating-point Scalar");
-  Scalar ax_g{}, ay_g{}, az_g{};        ///< specific force, g (+1 g on the axis pointing up at rest)
-  Scalar gx_dps{}, gy_dps{}, gz_dps{};  ///< angular rate, degrees per second
-};
-
-using ImuSamplef = ImuSample<float>;
-using ImuSampled = ImuSample<double>;
-
 /// Parameters of the 3-D inclination estimator. Physical and sample-rate independent.
 struct InclinationParams {
   double tau_acc_s{3.0};            ///< time constant of the inertial-frame accelerometer low-pass. Default 3 s (VQF's)

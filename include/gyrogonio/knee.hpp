@@ -131,6 +131,8 @@ class BasicKneeEstimator {
     combiner_.combine(o);
     return o;
   }
+  /// The same, on one KneeSample (sample.hpp): a CSV row, a paired LCM message.
+  KneeOutput<Scalar> update(const KneeSample<Scalar>& s) noexcept { return update(s.t_s, s.thigh, s.shank); }
 
   void reset() noexcept {
     thigh_.reset();

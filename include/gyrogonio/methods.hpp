@@ -41,6 +41,8 @@ class AnyKneeEstimator {
   KneeOutput<Scalar> update(double t_s, const ClusterSample<Scalar>& thigh, const ClusterSample<Scalar>& shank) noexcept {
     return std::visit([&](auto& e) noexcept { return e.update(t_s, thigh, shank); }, v_);
   }
+  /// The same, on one KneeSample (sample.hpp): a CSV row, a paired LCM message.
+  KneeOutput<Scalar> update(const KneeSample<Scalar>& s) noexcept { return update(s.t_s, s.thigh, s.shank); }
   void reset() noexcept {
     std::visit([](auto& e) noexcept { e.reset(); }, v_);
   }

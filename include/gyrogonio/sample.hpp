@@ -1,7 +1,8 @@
 // SPDX-License-Identifier: MIT
 #pragma once
 /// @file sample.hpp
-/// Input samples, what a segment estimator reports for one, and the status flags.
+/// Input samples (one cluster's, and the knee's pair of them at one time), what a segment estimator
+/// reports for one, and the status flags.
 
 #include <cmath>
 #include <cstdint>
@@ -25,6 +26,41 @@ struct ClusterSample {
 
 using ClusterSamplef = ClusterSample<float>;
 using ClusterSampled = ClusterSample<double>;
+
+/// One sample of a 6-axis sensor cluster in its own axes (inclination.hpp, six_axis_knee.hpp). Units
+/// are in the names.
+template <class Scalar>
+struct ImuSample {
+  static_assert(std::is_floating_point_v<Scalar>, "ImuSample needs a floating-point Scalar");
+  Scalar ax_g{}, ay_g{}, az_g{};        ///< specific force, g (+1 g on the axis pointing up at rest)
+  Scalar gx_dps{}, gy_dps{}, gz_dps{};  ///< angular rate, degrees per second
+};
+
+using ImuSamplef = ImuSample<float>;
+using ImuSampled = ImuSample<double>;
+
+/// What a knee estimator takes at one time: the thigh's and the shank's sample of one kind
+/// (ClusterSample: KneeSample; ImuSample: KneeImuSample). Every knee estimator's
+/// `update(const KneeSample&)` is its `update(t_s, thigh, shank)`; a CSV row (tools/io TrialRow) and
+/// the bridge's pair of messages are one.
+template <class Sample>
+struct BasicKneeSample {
+  double t_s{};    ///< seconds; strictly increasing from sample to sample
+  Sample thigh{};
+  Sample shank{};
+};
+
+/// The planar pair: methods A–F, acc and robust (AnyKneeEstimator and the estimators it holds).
+template <class Scalar>
+using KneeSample = BasicKneeSample<ClusterSample<Scalar>>;
+/// The 6-axis pair (SixAxisKnee).
+template <class Scalar>
+using KneeImuSample = BasicKneeSample<ImuSample<Scalar>>;
+
+using KneeSamplef = KneeSample<float>;
+using KneeSampled = KneeSample<double>;
+using KneeImuSamplef = KneeImuSample<float>;
+using KneeImuSampled = KneeImuSample<double>;
 
 /// What a segment estimator reports for one sample.
 template <class Scalar>

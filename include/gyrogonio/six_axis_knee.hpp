@@ -132,6 +132,8 @@ class SixAxisKnee {
     o.flags = ft | (fs << kShankShift);
     return o;
   }
+  /// The same, on one KneeImuSample (sample.hpp): a 6-axis CSV row, a paired raw_imu_t message.
+  SixAxisKneeOutput<Scalar> update(const KneeImuSample<Scalar>& s) noexcept { return update(s.t_s, s.thigh, s.shank); }
 
   [[nodiscard]] const HingeAxisEstimator<Capacity>& hinge() const noexcept { return hinge_; }
 

@@ -11,15 +11,19 @@
 #include "io/plausibility.hpp"
 #include "io/trial.hpp"
 
+#include <gyrogonio/methods.hpp>
+
 #include <catch2/catch_approx.hpp>
 #include <catch2/catch_test_macros.hpp>
 #include <catch2/matchers/catch_matchers_string.hpp>
 
 #include <cmath>
 #include <cstdio>
+#include <cstring>
 #include <filesystem>
 #include <limits>
 #include <random>
+#include <type_traits>
 #include <vector>
 
 using namespace gyrogonio;
@@ -301,6 +305,29 @@ TEST_CASE("reading lab files: delimiter, units row, time unit, repeated time, na
     REQUIRE_FALSE(w.empty());
     CHECK_THAT(w[0], ContainsSubstring("n.csv:3:8: 1 empty, NaN or Inf sensor value(s), first here in column 'B' (thigh_ay_g)"));
   }
+}
+
+TEST_CASE("a TrialRow is the knee's sample: update(row) is update(t, thigh, shank)", "[io][trial][sample]") {
+  static_assert(std::is_base_of_v<KneeSample<double>, io::TrialRow>);
+  const std::string path = std::string(GYROGONIO_SOURCE_DIR) + "/data/fes_sit_stand_sit_01.csv";
+  const io::Trial whole = io::load_trial(path, {});
+  io::TrialStream s(path, {});
+  AnyKneeEstimator<double> by_row(Method::F, KneeParams{}, 100.0), by_parts = by_row;
+  io::TrialRow r;
+  std::size_t i = 0, differing = 0;
+  while (s.next(r)) {
+    const KneeOutput<double> a = by_row.update(r), b = by_parts.update(r.t_s, r.thigh, r.shank);
+    if (std::memcmp(&a.knee_deg, &b.knee_deg, sizeof(double)) != 0 ||
+        std::memcmp(&a.knee_vel_dps, &b.knee_vel_dps, sizeof(double)) != 0 || a.flags != b.flags)
+      ++differing;
+    REQUIRE(i < whole.size());
+    const KneeSample<double> w = whole.sample(i++);  // the whole trial's row i is the streamed one
+    CHECK(std::memcmp(&w.t_s, &r.t_s, sizeof(double)) == 0);
+    CHECK(std::memcmp(&w.thigh, &r.thigh, sizeof w.thigh) == 0);
+    CHECK(std::memcmp(&w.shank, &r.shank, sizeof w.shank) == 0);
+  }
+  CHECK(i == whole.size());
+  CHECK(differing == 0);
 }
 
 namespace {

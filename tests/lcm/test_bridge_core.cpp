@@ -25,11 +25,11 @@ struct EchoEstimator {
   std::uint32_t thigh_flags{0}, shank_flags{0};
   double null_dps{0}, reset_deg{0};
   int resets{0};
-  KneeOutput<double> update(double t_s, const ClusterSample<double>& th, const ClusterSample<double>& sh) noexcept {
+  KneeOutput<double> update(const KneeSample<double>& s) noexcept {
     KneeOutput<double> o;
-    o.t_s = t_s;
-    o.knee_deg = th.ax_g;
-    o.knee_vel_dps = sh.ax_g;
+    o.t_s = s.t_s;
+    o.knee_deg = s.thigh.ax_g;
+    o.knee_vel_dps = s.shank.ax_g;
     o.thigh.flags = thigh_flags;
     o.shank.flags = shank_flags;
     o.thigh.null_dps = null_dps;

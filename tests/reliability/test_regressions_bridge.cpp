@@ -22,9 +22,9 @@ using namespace gyrogonio::bridge;
 
 namespace {
 struct Fake {
-  KneeOutput<double> update(double t, const ClusterSample<double>&, const ClusterSample<double>&) noexcept {
+  KneeOutput<double> update(const KneeSample<double>& s) noexcept {
     KneeOutput<double> o;
-    o.t_s = t;
+    o.t_s = s.t_s;
     return o;
   }
   void reset() noexcept {}

@@ -224,17 +224,20 @@ class SeqWindow {
 
 }  // namespace detail
 
-/// Pairs, checks and estimates. `Estimator` has `update(double t_s, const Sample&, const Sample&)`
-/// returning a gyrogonio::KneeOutput-like value, and `reset()`. `Sample` is what one stream carries:
-/// `ClusterSample<double>` (planar, raw_cluster_t) or `ImuSample<double>` (6-axis, raw_imu_t); the
-/// rules above do not depend on it. Every call that can produce output takes a `Sink` with
+/// Pairs, checks and estimates. A pair is one `BasicKneeSample<Sample>` (sample.hpp: the time on the
+/// estimator's time base, the thigh's and the shank's sample), what a CSV row is to `estimate`.
+/// `Estimator` has `update(const BasicKneeSample<Sample>&)` returning a gyrogonio::KneeOutput-like
+/// value, and `reset()`. `Sample` is what one stream carries: `ClusterSample<double>` (planar,
+/// raw_cluster_t; the pair is a KneeSample) or `ImuSample<double>` (6-axis, raw_imu_t; a KneeImuSample);
+/// the rules above do not depend on it. Every call that can produce output takes a `Sink` with
 /// `estimate(const Estimate&)`, `event(const Event&)` and `status(const Status&)`; a Sink that also
-/// has `sample(double t_s, const Sample&, const Sample&)` and `restart()` sees every pair the
-/// estimator is given and every re-initialisation (the bridge's plausibility check, planar samples).
+/// has `sample(const BasicKneeSample<Sample>&)` and `restart()` sees every pair the estimator is given
+/// and every re-initialisation (the bridge's plausibility check, planar samples).
 template <class Estimator, std::size_t QueueCapacity = 256, class Sample = ClusterSample<double>>
 class BridgeCore {
  public:
   using Raw = BasicRawSample<Sample>;
+  using Pair = BasicKneeSample<Sample>;  ///< what the estimator is given
 
   BridgeCore(Estimator estimator, const BridgeParams& p) : est_(std::move(estimator)), p_(p) {
     p_.validate();
@@ -484,9 +487,10 @@ class BridgeCore {
       origin_us_ = detail::sat_sub(th.utime_us, ((th.utime_us % 1'000'000) + 1'000'000) % 1'000'000);
       origin_set_ = true;
     }
-    const double t_s = static_cast<double>(detail::sat_sub(th.utime_us, origin_us_)) / 1e6;
-    if constexpr (requires { sink.sample(t_s, th.sample, sh.sample); }) sink.sample(t_s, th.sample, sh.sample);
-    const auto o = est_.update(t_s, th.sample, sh.sample);
+    const Pair pair{static_cast<double>(detail::sat_sub(th.utime_us, origin_us_)) / 1e6, th.sample, sh.sample};
+    const double t_s = pair.t_s;
+    if constexpr (requires { sink.sample(pair); }) sink.sample(pair);
+    const auto o = est_.update(pair);
     Estimate e;
     e.utime_us = th.utime_us;
     e.thigh_recv_us = th.recv_us;

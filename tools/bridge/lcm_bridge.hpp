@@ -148,25 +148,23 @@ class LcmBridge {
     void estimate(const Estimate& e) noexcept { self->send_estimate(e); }
     void event(const Event& e) noexcept { self->send_event(e); }
     void status(const Status& s) noexcept { self->send_status(s); }
-    void sample(double t_s, const ClusterSample<double>& th, const ClusterSample<double>& sh) noexcept {
-      self->check_sample(t_s, th, sh);
-    }
+    void sample(const KneeSample<double>& s) noexcept { self->check_sample(s); }
     void restart() noexcept { self->restart_check(); }
   };
 
   /// Feeds the check; asks it for findings twice per initialisation, when the start window has been seen
   /// (accelerometer magnitude, tilt at rest) and after its horizon (the gyro against the accelerometer):
   /// only those two calls allocate.
-  void check_sample(double t_s, const ClusterSample<double>& th, const ClusterSample<double>& sh) noexcept {
+  void check_sample(const KneeSample<double>& s) noexcept {
     if (check_stage_ >= 2) return;
     if (!check_started_) {
-      check_t0_ = t_s;
+      check_t0_ = s.t_s;
       check_started_ = true;
     }
-    check_.add(t_s, th, sh);
+    check_.add(s);
     const double at = check_stage_ == 0 ? 2.0 * io::PlausibilityCheck::kStartWindowS
                                         : io::PlausibilityCheck::kHorizonS + io::PlausibilityCheck::kSmoothS * 5.0;
-    if (t_s - check_t0_ < at) return;
+    if (s.t_s - check_t0_ < at) return;
     ++check_stage_;
     try {
       for (auto& f : check_.findings_by_kind(status2_.prefix)) {

@@ -51,17 +51,17 @@ struct PairRecorder {
   std::vector<std::uint64_t>* offsets;
   const std::uint64_t* current;
   bool restart_pending{false};
-  KneeOutput<double> update(double t_s, const Sample& th, const Sample& sh) {
+  KneeOutput<double> update(const BasicKneeSample<Sample>& s) {
     if (restart_pending) trial->restarts.push_back(trial->t_s.size());
     restart_pending = false;
     offsets->push_back(*current);
-    trial->t_s.push_back(t_s);
+    trial->t_s.push_back(s.t_s);
     if constexpr (std::is_same_v<Sample, ImuSample<double>>) {
-      trial->thigh6.push_back(th);
-      trial->shank6.push_back(sh);
+      trial->thigh6.push_back(s.thigh);
+      trial->shank6.push_back(s.shank);
     } else {
-      trial->thigh.push_back(th);
-      trial->shank.push_back(sh);
+      trial->thigh.push_back(s.thigh);
+      trial->shank.push_back(s.shank);
     }
     return {};
   }

@@ -268,7 +268,7 @@ void run_estimate(const EstimateOptions& o, std::vector<std::string>* warnings =
   EstimateSink out(o.output, format, conv, trial_stem(o.input));
   auto emit = [&](const io::TrialRow& r) {
     if (r.restart) est.reset();  // where the live bridge re-initialised (an .lcmlog's publisher restart)
-    const KneeOutput<double> k = est.update(r.t_s, r.thigh, r.shank);
+    const KneeOutput<double> k = est.update(r);
     seen_flags |= k.flags;
     last_t = r.t_s;
     out.row(k);

@@ -246,7 +246,7 @@ FullSeries run_full(const io::Trial& t, Method m, const KneeParams& kp, double r
   for (auto* v : {&s.knee, &s.vel, &s.thigh_null, &s.shank_null}) v->resize(n);
   s.flags.resize(n);
   for (std::size_t i = 0; i < n; ++i) {
-    const auto o = est.update(t.t_s[i], t.thigh[i], t.shank[i]);
+    const auto o = est.update(t.sample(i));
     s.knee[i] = o.knee_deg;
     s.vel[i] = o.knee_vel_dps;
     s.thigh_null[i] = o.thigh.null_dps;

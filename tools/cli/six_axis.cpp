@@ -121,7 +121,7 @@ std::vector<KneeOutput<double>> six_axis_knee_rows(const io::Trial& t, const Met
       knee->reset();  // where the live bridge re-initialised (an .lcmlog's publisher restart)
       ++restart;
     }
-    rows[i] = knee->update(t.t_s[i], t.thigh6[i], t.shank6[i]);
+    rows[i] = knee->update(t.sample6(i));
   }
   if (final_axes) *final_axes = knee->axes();
   return rows;
@@ -174,7 +174,7 @@ std::vector<KneeOutput<double>> six_axis_estimate_rows(io::Trial& t, const SixAx
         est.reset();  // where the live bridge re-initialised
         ++restart;
       }
-      rows[i] = est.update(t.t_s[i], t.thigh[i], t.shank[i]);
+      rows[i] = est.update(t.sample(i));
     }
     note = fmt::format("6-axis input: method {} runs on each cluster's projection onto its hinge plane{}; {}",
                        method_name(e.method), p.robust.align_at_start ? " (aligned at the start pose)" : "",

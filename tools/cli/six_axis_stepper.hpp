@@ -63,6 +63,8 @@ class SixAxisStepper {
     r.flags = o.flags;
     return r;
   }
+  /// The same, on one KneeImuSample: a 6-axis row, a paired raw_imu_t message (the bridge's call).
+  KneeOutput<double> update(const KneeImuSample<double>& s) noexcept { return update(s.t_s, s.thigh, s.shank); }
 
   void reset() noexcept {
     if (planar_) {

@@ -44,6 +44,7 @@ class PlausibilityCheck {
 
   /// Feeds one sample (time in seconds as read). Non-finite values are skipped.
   void add(double t_s, const ClusterSample<double>& thigh, const ClusterSample<double>& shank) noexcept;
+  void add(const KneeSample<double>& s) noexcept { add(s.t_s, s.thigh, s.shank); }
   /// What a finding is about: one per kind at most.
   enum class Kind { kSampleRate, kAccelMagnitude, kGyro, kRestTilt };
   struct Finding {

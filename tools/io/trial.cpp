@@ -386,7 +386,7 @@ bool TrialStream::next(TrialRow& row) {
     cl[k]->ax_g = ax * rot_c_[k] - ay * rot_s_[k];
     cl[k]->ay_g = ay * rot_c_[k] + ax * rot_s_[k];
   }
-  check_.add(row.t_s, row.thigh, row.shank);
+  check_.add(row);
   row.ref_knee_deg = v[kRefKnee];
   row.fes = v[kFes];
   row.true_knee_deg = v[kTrueKnee];
@@ -571,7 +571,7 @@ Trial load_trial(const std::string& path, const TrialOptions& opts) {
     // the CSV reader: the planar rules (tilt at rest, 1 g in the x-y plane) do not hold for a 6-axis board
     // at any mounting.
     PlausibilityCheck check;
-    for (std::size_t i = 0; i < t.size(); ++i) check.add(t.t_s[i], t.thigh[i], t.shank[i]);
+    for (std::size_t i = 0; i < t.size(); ++i) check.add(t.sample(i));
     for (auto& f : check.findings(path)) t.stats.notes.push_back(std::move(f));
   }
   if (opts.require_reference && !t.has_reference()) {

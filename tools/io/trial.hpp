@@ -107,10 +107,9 @@ struct InputStats {
 /// One warning line per kind of tolerated problem (empty when the input was clean).
 std::vector<std::string> describe(const InputStats&, const TrialOptions&);
 
-/// One converted row.
-struct TrialRow {
-  double t_s{};
-  ClusterSample<double> thigh{}, shank{};   ///< planar columns (of a 6-axis file: its ax, ay, gz)
+/// One converted row: the knee's sample (t_s, and the planar columns as thigh and shank; of a 6-axis
+/// file its ax, ay, gz), what every knee estimator's update() takes as it is, and the rest of the row.
+struct TrialRow : KneeSample<double> {
   ImuSample<double> thigh6{}, shank6{};     ///< 6-axis files only: all six axes, converted alike
   double ref_knee_deg{std::numeric_limits<double>::quiet_NaN()};  ///< NaN when absent
   double fes{std::numeric_limits<double>::quiet_NaN()};
@@ -178,6 +177,9 @@ struct Trial {
   InputStats stats;
 
   std::size_t size() const noexcept { return t_s.size(); }
+  /// Row i as the estimators take it: planar (KneeSample), 6-axis trials also whole (KneeImuSample).
+  KneeSample<double> sample(std::size_t i) const noexcept { return {t_s[i], thigh[i], shank[i]}; }
+  KneeImuSample<double> sample6(std::size_t i) const noexcept { return {t_s[i], thigh6[i], shank6[i]}; }
   bool has_reference() const noexcept { return !ref_knee_deg.empty(); }
   bool has_truth() const noexcept { return !true_knee_deg.empty(); }
   bool six_axis() const noexcept { return !thigh6.empty(); }

@@ -50,6 +50,9 @@ struct EvalTrial {
   /// Method robust run by the caller instead of the planar RobustKneeEstimator (the tools' 6-axis
   /// knee); empty = the library's.
   std::function<KneeSeries()> robust_series{};
+
+  /// Sample i as the estimators take it (KneeSample, sample.hpp).
+  KneeSample<double> sample(std::size_t i) const noexcept { return {t_s[i], thigh[i], shank[i]}; }
 };
 
 /// The reference processing of section 3.1 (process_reference).
@@ -164,7 +167,7 @@ inline KneeSeries run_method(const EvalTrial& t, Method m, const KneeParams& p, 
       est.reset();
       ++restart;
     }
-    const auto o = est.update(t.t_s[i], t.thigh[i], t.shank[i]);
+    const auto o = est.update(t.sample(i));
     s.knee_deg[i] = o.knee_deg;
     s.knee_vel_dps[i] = o.knee_vel_dps;
     s.flags[i] = o.flags;

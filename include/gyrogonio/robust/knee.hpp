@@ -75,6 +75,8 @@ class RobustKneeEstimator {
     combiner_.combine(o);
     return o;
   }
+  /// The same, on one KneeSample (sample.hpp): a CSV row, a paired LCM message.
+  KneeOutput<Scalar> update(const KneeSample<Scalar>& s) noexcept { return update(s.t_s, s.thigh, s.shank); }
 
   /// Static-pose alignment: the leg is held still at knee flexion `knee_deg` with the shank at
   /// `shank_tilt_deg` (standing straight: 0, 0; sitting on a chair: about 90, 0). Each cluster's
