@@ -302,8 +302,30 @@ class HingeAxisEstimator {
   }
 
   [[nodiscard]] const HingeAxes& axes() const noexcept { return axes_; }
+
+  /// Everything update() changes, plain and copyable (the buffer of informative pairs, the counters,
+  /// the solver's point, the estimate): set_state(get_state()) into an estimator of the same
+  /// parameters continues bit for bit.
+  struct State {
+    std::array<std::array<detail::Vec3, 2>, Capacity> buf{};
+    std::size_t size{0}, head{0}, since{0}, skip{0};
+    std::array<double, 4> x{};
+    HingeAxes axes{};
+  };
+  [[nodiscard]] State get_state() const noexcept { return {buf_, size_, head_, since_, skip_, x_, axes_}; }
+  void set_state(const State& s) noexcept {
+    buf_ = s.buf;
+    size_ = s.size;
+    head_ = s.head;
+    since_ = s.since;
+    skip_ = s.skip;
+    x_ = s.x;
+    axes_ = s.axes;
+  }
+  /// As constructed (the buffer's old pairs are not read again: size is 0).
   void reset() noexcept {
     size_ = head_ = since_ = skip_ = 0;
+    x_ = {};
     axes_ = HingeAxes{};
   }
 

@@ -137,6 +137,54 @@ class SixAxisKnee {
 
   [[nodiscard]] const HingeAxisEstimator<Capacity>& hinge() const noexcept { return hinge_; }
 
+  /// Everything update() changes, plain and copyable: both inclinations, the hinge identification,
+  /// the planes in use and the start pose. set_state(get_state()) into a SixAxisKnee of the same
+  /// parameters and rate continues bit for bit.
+  struct State {
+    InclinationState thigh{}, shank{};
+    typename HingeAxisEstimator<Capacity>::State hinge{};
+    HingePlane thigh_plane{}, shank_plane{};
+    bool axes_known{false};
+    double t0_s{std::numeric_limits<double>::quiet_NaN()};
+    std::array<double, 3> pose_thigh{}, pose_shank{};
+    double pose_n{0.0};
+    double offset_deg{0.0};
+    bool offset_valid{false};
+  };
+  [[nodiscard]] State get_state() const noexcept {
+    return {thigh_.get_state(), shank_.get_state(), hinge_.get_state(), pt_,     ps_,          known_,
+            t0_s_,              pose_t_,            pose_s_,            pose_n_, offset_deg_, offset_valid_};
+  }
+  void set_state(const State& s) noexcept {
+    thigh_.set_state(s.thigh);
+    shank_.set_state(s.shank);
+    hinge_.set_state(s.hinge);
+    pt_ = s.thigh_plane;
+    ps_ = s.shank_plane;
+    known_ = s.axes_known;
+    t0_s_ = s.t0_s;
+    pose_t_ = s.pose_thigh;
+    pose_s_ = s.pose_shank;
+    pose_n_ = s.pose_n;
+    offset_deg_ = s.offset_deg;
+    offset_valid_ = s.offset_valid;
+  }
+  /// As constructed: the stated axes (if any) kept, everything learnt forgotten.
+  void reset() noexcept {
+    thigh_.reset();
+    shank_.reset();
+    hinge_.reset();
+    pt_ = p_.thigh_hinge_axis ? HingePlane::from_axis(*p_.thigh_hinge_axis) : HingePlane{};
+    ps_ = p_.shank_hinge_axis ? HingePlane::from_axis(*p_.shank_hinge_axis) : HingePlane{};
+    known_ = p_.thigh_hinge_axis.has_value();
+    t0_s_ = std::numeric_limits<double>::quiet_NaN();
+    pose_t_ = {};
+    pose_s_ = {};
+    pose_n_ = 0.0;
+    offset_deg_ = 0.0;
+    offset_valid_ = false;
+  }
+
  private:
   template <class T>
   static std::array<double, 3> cast(const std::array<T, 3>& a) noexcept {

@@ -15,7 +15,10 @@
 #include <array>
 #include <cmath>
 #include <cstdio>
+#include <cstring>
+#include <memory>
 #include <random>
+#include <type_traits>
 #include <vector>
 
 using namespace gyrogonio;
@@ -256,3 +259,62 @@ TEST_CASE("SixAxisKnee: online axes and alignment at random mountings", "[six_ax
 
 template class gyrogonio::SixAxisKnee<float>;
 template class gyrogonio::SixAxisKnee<double>;
+
+// Issue 11 item 6: SixAxisKnee (and its HingeAxisEstimator) have a plain, copyable State. Cut a trial
+// anywhere, copy the state into a fresh estimator of the same parameters, and the rest of the run is
+// the same bit for bit as the uncut run's; reset() is a freshly built estimator, bit for bit.
+TEST_CASE("SixAxisKnee: get_state/set_state continues bit for bit, reset() is as built", "[six_axis][hinge][state]") {
+  static_assert(std::is_copy_constructible_v<SixAxisKnee<double>::State>);
+  static_assert(std::is_trivially_copyable_v<HingeAxisEstimator<>::State>);
+  std::mt19937 rng(7);
+  std::uniform_real_distribution<double> ph(0, 2 * kPi);
+  const Motion mo{ph(rng), ph(rng), ph(rng), ph(rng)};
+  const dq::Mat3 m1 = dq::quat_matrix(random_quat(rng)), m2 = dq::quat_matrix(random_quat(rng));
+  const Boards b = measure(mo, m1, m2, 7, 30);
+  auto same = [](const SixAxisKneeOutput<double>& x, const SixAxisKneeOutput<double>& y) {
+    return std::memcmp(&x.knee_deg, &y.knee_deg, sizeof(double)) == 0 &&
+           std::memcmp(&x.knee_vel_dps, &y.knee_vel_dps, sizeof(double)) == 0 && x.thigh_axis == y.thigh_axis &&
+           x.shank_axis == y.shank_axis && x.axes_known == y.axes_known && x.flags == y.flags;
+  };
+  for (const bool stated : {false, true}) {
+    SixAxisKneeParams p;
+    p.align_at_start = true;
+    if (stated) {
+      p.thigh_hinge_axis = dq::mat_t_vec(m1, {0, 0, 1});
+      p.shank_hinge_axis = dq::mat_t_vec(m2, {0, 0, 1});
+    }
+    // The cut points: inside the alignment window, early in the motion, late in it.
+    for (const std::size_t cut : {std::size_t{50}, std::size_t{900}, std::size_t{2200}}) {
+      auto whole = std::make_unique<SixAxisKnee<double>>(p, kRate);
+      auto first = std::make_unique<SixAxisKnee<double>>(p, kRate);
+      std::size_t differ = 0;
+      for (std::size_t i = 0; i < cut; ++i) {
+        const double t = static_cast<double>(i) / kRate;
+        differ += !same(whole->update(t, b.thigh[i], b.shank[i]), first->update(t, b.thigh[i], b.shank[i]));
+      }
+      const SixAxisKnee<double>::State saved = first->get_state();
+      first.reset();  // the first estimator is gone: only the copied state carries on
+      auto second = std::make_unique<SixAxisKnee<double>>(p, kRate);
+      second->set_state(saved);
+      bool known = false;
+      for (std::size_t i = cut; i < b.thigh.size(); ++i) {
+        const double t = static_cast<double>(i) / kRate;
+        const auto o = whole->update(t, b.thigh[i], b.shank[i]);
+        known |= o.axes_known;
+        differ += !same(o, second->update({t, b.thigh[i], b.shank[i]}));
+      }
+      CAPTURE(stated, cut);
+      CHECK(known);  // the run found (or was given) its axes: the state carried something
+      CHECK(differ == 0);
+      // reset(): the same as an estimator built now, over the whole trial.
+      second->reset();
+      auto fresh = std::make_unique<SixAxisKnee<double>>(p, kRate);
+      std::size_t differ_reset = 0;
+      for (std::size_t i = 0; i < b.thigh.size(); ++i) {
+        const double t = static_cast<double>(i) / kRate;
+        differ_reset += !same(second->update(t, b.thigh[i], b.shank[i]), fresh->update(t, b.thigh[i], b.shank[i]));
+      }
+      CHECK(differ_reset == 0);
+    }
+  }
+}

@@ -33,7 +33,7 @@ class SixAxisStepper {
  public:
   /// -m robust. Throws std::invalid_argument (SixAxisKneeParams::validate) naming a parameter out of range.
   SixAxisStepper(const SixAxisKneeParams& kp, double rate_hz)
-      : kp_(kp), rate_hz_(rate_hz), knee_(std::make_unique<SixAxisKnee<double>>(kp, rate_hz)) {}
+      : kp_(kp), knee_(std::make_unique<SixAxisKnee<double>>(kp, rate_hz)) {}
   /// Another method, on the projections onto the planes of `thigh_axis` and `shank_axis` (board axes).
   SixAxisStepper(AnyKneeEstimator<double> planar, const std::array<double, 3>& thigh_axis,
                  const std::array<double, 3>& shank_axis)
@@ -71,9 +71,7 @@ class SixAxisStepper {
       planar_->reset();
       return;
     }
-    // In place, as built: the parameters were validated then, so this cannot throw, and nothing is allocated.
-    std::destroy_at(knee_.get());
-    std::construct_at(knee_.get(), kp_, rate_hz_);
+    knee_->reset();  // as built: noexcept, nothing allocated
   }
 
   Method method() const noexcept { return planar_ ? planar_->method() : Method::Robust; }
@@ -90,7 +88,6 @@ class SixAxisStepper {
 
  private:
   SixAxisKneeParams kp_{};
-  double rate_hz_{0.0};
   std::unique_ptr<SixAxisKnee<double>> knee_;       ///< -m robust
   std::optional<AnyKneeEstimator<double>> planar_;  ///< the other methods
   HingePlane pt_{}, ps_{};
