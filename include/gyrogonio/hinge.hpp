@@ -273,36 +273,6 @@ class HingeAxisEstimator {
   static_assert(Capacity >= 16, "HingeAxisEstimator needs a buffer of at least 16 samples");
 
  public:
-  explicit HingeAxisEstimator(const HingeAxisParams& p = {}) : p_((p.validate(Capacity), p)) {}
-
-  /// One pair of gyro samples (°/s, each in its own cluster's axes). Returns true when the estimate
-  /// changed at this sample.
-  bool update(const std::array<double, 3>& thigh_dps, const std::array<double, 3>& shank_dps) noexcept {
-    if (!detail::informative(thigh_dps, shank_dps, p_.min_rate_dps)) return false;
-    if (++skip_ < p_.sample_every) return false;
-    skip_ = 0;
-    buf_[head_] = {thigh_dps, shank_dps};
-    head_ = (head_ + 1) % Capacity;
-    if (size_ < Capacity) ++size_;
-    ++since_;
-    if (!axes_.valid) {
-      if (size_ < p_.min_samples) return false;
-      double cost = 0.0;
-      x_ = detail::hinge_multistart(visitor(), p_, cost);
-      axes_ = detail::hinge_result(x_, cost, size_);
-      since_ = 0;
-      return true;
-    }
-    if (since_ < p_.refine_every) return false;
-    since_ = 0;
-    const double cost =
-        detail::hinge_gauss_newton(x_, visitor(), p_.refine_iterations, p_.step_tolerance_rad, p_.damping);
-    axes_ = detail::hinge_result(x_, cost, size_);
-    return true;
-  }
-
-  [[nodiscard]] const HingeAxes& axes() const noexcept { return axes_; }
-
   /// Everything update() changes, plain and copyable (the buffer of informative pairs, the counters,
   /// the solver's point, the estimate): set_state(get_state()) into an estimator of the same
   /// parameters continues bit for bit.
@@ -312,35 +282,51 @@ class HingeAxisEstimator {
     std::array<double, 4> x{};
     HingeAxes axes{};
   };
-  [[nodiscard]] State get_state() const noexcept { return {buf_, size_, head_, since_, skip_, x_, axes_}; }
-  void set_state(const State& s) noexcept {
-    buf_ = s.buf;
-    size_ = s.size;
-    head_ = s.head;
-    since_ = s.since;
-    skip_ = s.skip;
-    x_ = s.x;
-    axes_ = s.axes;
+
+  explicit HingeAxisEstimator(const HingeAxisParams& p = {}) : p_((p.validate(Capacity), p)) {}
+
+  /// One pair of gyro samples (°/s, each in its own cluster's axes). Returns true when the estimate
+  /// changed at this sample.
+  bool update(const std::array<double, 3>& thigh_dps, const std::array<double, 3>& shank_dps) noexcept {
+    if (!detail::informative(thigh_dps, shank_dps, p_.min_rate_dps)) return false;
+    if (++s_.skip < p_.sample_every) return false;
+    s_.skip = 0;
+    s_.buf[s_.head] = {thigh_dps, shank_dps};
+    s_.head = (s_.head + 1) % Capacity;
+    if (s_.size < Capacity) ++s_.size;
+    ++s_.since;
+    if (!s_.axes.valid) {
+      if (s_.size < p_.min_samples) return false;
+      double cost = 0.0;
+      s_.x = detail::hinge_multistart(visitor(), p_, cost);
+      s_.axes = detail::hinge_result(s_.x, cost, s_.size);
+      s_.since = 0;
+      return true;
+    }
+    if (s_.since < p_.refine_every) return false;
+    s_.since = 0;
+    const double cost =
+        detail::hinge_gauss_newton(s_.x, visitor(), p_.refine_iterations, p_.step_tolerance_rad, p_.damping);
+    s_.axes = detail::hinge_result(s_.x, cost, s_.size);
+    return true;
   }
-  /// As constructed (the buffer's old pairs are not read again: size is 0).
-  void reset() noexcept {
-    size_ = head_ = since_ = skip_ = 0;
-    x_ = {};
-    axes_ = HingeAxes{};
-  }
+
+  [[nodiscard]] const HingeAxes& axes() const noexcept { return s_.axes; }
+
+  [[nodiscard]] const State& get_state() const noexcept { return s_; }
+  void set_state(const State& s) noexcept { s_ = s; }
+  /// As constructed.
+  void reset() noexcept { s_ = State{}; }
 
  private:
   auto visitor() const noexcept {
     return [this](auto&& f) {
-      for (std::size_t i = 0; i < size_; ++i) f(buf_[i][0], buf_[i][1]);
+      for (std::size_t i = 0; i < s_.size; ++i) f(s_.buf[i][0], s_.buf[i][1]);
     };
   }
 
   HingeAxisParams p_;
-  std::array<std::array<detail::Vec3, 2>, Capacity> buf_{};
-  std::size_t size_{0}, head_{0}, since_{0}, skip_{0};
-  std::array<double, 4> x_{};
-  HingeAxes axes_{};
+  State s_{};
 };
 
 }  // namespace gyrogonio

@@ -78,13 +78,7 @@ class SixAxisKnee {
  public:
   SixAxisKnee(const SixAxisKneeParams& p, double sample_rate_hz)
       : p_((p.template validate<Capacity>(sample_rate_hz), p)), thigh_(p.thigh, sample_rate_hz),
-        shank_(p.shank, sample_rate_hz), hinge_(p.hinge) {
-    if (p_.thigh_hinge_axis) {
-      pt_ = HingePlane::from_axis(*p_.thigh_hinge_axis);
-      ps_ = HingePlane::from_axis(*p_.shank_hinge_axis);
-      known_ = true;
-    }
-  }
+        shank_(p.shank, sample_rate_hz), hinge_(p.hinge) {}
 
   SixAxisKneeOutput<Scalar> update(double t_s, const ImuSample<Scalar>& thigh, const ImuSample<Scalar>& shank) noexcept {
     SixAxisKneeOutput<Scalar> o;
@@ -95,37 +89,41 @@ class SixAxisKnee {
       const std::array<double, 3> wt = cast(o.thigh.rate_dps), ws = cast(o.shank.rate_dps);
       if (!(o.thigh.flags & (kInputNonFinite | kTimeNonIncreasing)) &&
           !(o.shank.flags & (kInputNonFinite | kTimeNonIncreasing)) && hinge_.update(wt, ws)) {
-        pt_ = HingePlane::from_axis(hinge_.axes().thigh);
-        ps_ = HingePlane::from_axis(hinge_.axes().shank);
-        known_ = true;
-        offset_valid_ = false;
+        a_.thigh_plane = HingePlane::from_axis(hinge_.axes().thigh);
+        a_.shank_plane = HingePlane::from_axis(hinge_.axes().shank);
+        a_.axes_known = true;
+        a_.offset_valid = false;
       }
     }
     // The static pose: mean up vectors over the first align_window_s of valid samples.
-    if (p_.align_at_start && !std::isfinite(t0_s_) && std::isfinite(t_s)) t0_s_ = t_s;
-    if (p_.align_at_start && std::isfinite(t_s) && t_s - t0_s_ < p_.align_window_s &&
+    if (p_.align_at_start && !std::isfinite(a_.t0_s) && std::isfinite(t_s)) a_.t0_s = t_s;
+    if (p_.align_at_start && std::isfinite(t_s) && t_s - a_.t0_s < p_.align_window_s &&
         !(o.thigh.flags & kTimeNonIncreasing)) {
       for (int i = 0; i < 3; ++i) {
-        pose_t_[static_cast<std::size_t>(i)] += ut[static_cast<std::size_t>(i)];
-        pose_s_[static_cast<std::size_t>(i)] += us[static_cast<std::size_t>(i)];
+        a_.pose_thigh[static_cast<std::size_t>(i)] += ut[static_cast<std::size_t>(i)];
+        a_.pose_shank[static_cast<std::size_t>(i)] += us[static_cast<std::size_t>(i)];
       }
-      pose_n_ += 1.0;
-      offset_valid_ = false;
+      a_.pose_n += 1.0;
+      a_.offset_valid = false;
     }
-    if (p_.align_at_start && !offset_valid_ && pose_n_ > 0.0) {
-      offset_deg_ = hinge_knee_deg(pt_, pose_t_, ps_, pose_s_) - p_.align_knee_deg;
-      offset_valid_ = true;
+    if (p_.align_at_start && !a_.offset_valid && a_.pose_n > 0.0) {
+      a_.offset_deg =
+          hinge_knee_deg(a_.thigh_plane, a_.pose_thigh, a_.shank_plane, a_.pose_shank) - p_.align_knee_deg;
+      a_.offset_valid = true;
     }
-    const double knee = std::remainder(hinge_knee_deg(pt_, ut, ps_, us) - (p_.align_at_start ? offset_deg_ : 0.0), 360.0);
-    const double vel = ps_.rate_dps(cast(o.shank.rate_dps)) - pt_.rate_dps(cast(o.thigh.rate_dps));
+    const double knee = std::remainder(
+        hinge_knee_deg(a_.thigh_plane, ut, a_.shank_plane, us) - (p_.align_at_start ? a_.offset_deg : 0.0), 360.0);
+    const double vel =
+        a_.shank_plane.rate_dps(cast(o.shank.rate_dps)) - a_.thigh_plane.rate_dps(cast(o.thigh.rate_dps));
     o.knee_deg = static_cast<Scalar>(knee);
     o.knee_vel_dps = static_cast<Scalar>(vel);
-    o.thigh_axis = pt_.j;
-    o.shank_axis = ps_.j;
-    o.axes_known = known_;
+    o.thigh_axis = a_.thigh_plane.j;
+    o.shank_axis = a_.shank_plane.j;
+    o.axes_known = a_.axes_known;
     std::uint32_t ft = o.thigh.flags, fs = o.shank.flags;
-    const bool singular = pt_.up_in_plane(ut) < 0.1 || ps_.up_in_plane(us) < 0.1;  // hinge within 6° of vertical
-    if (!known_ || singular) {
+    // the hinge within 6° of vertical
+    const bool singular = a_.thigh_plane.up_in_plane(ut) < 0.1 || a_.shank_plane.up_in_plane(us) < 0.1;
+    if (!a_.axes_known || singular) {
       ft |= kUncertain;
       fs |= kUncertain;
     }
@@ -137,12 +135,8 @@ class SixAxisKnee {
 
   [[nodiscard]] const HingeAxisEstimator<Capacity>& hinge() const noexcept { return hinge_; }
 
-  /// Everything update() changes, plain and copyable: both inclinations, the hinge identification,
-  /// the planes in use and the start pose. set_state(get_state()) into a SixAxisKnee of the same
-  /// parameters and rate continues bit for bit.
-  struct State {
-    InclinationState thigh{}, shank{};
-    typename HingeAxisEstimator<Capacity>::State hinge{};
+  /// What the knee keeps beside its estimators: the hinge planes in use and the start pose.
+  struct Own {
     HingePlane thigh_plane{}, shank_plane{};
     bool axes_known{false};
     double t0_s{std::numeric_limits<double>::quiet_NaN()};
@@ -151,41 +145,42 @@ class SixAxisKnee {
     double offset_deg{0.0};
     bool offset_valid{false};
   };
+  /// Everything update() changes, plain and copyable: both inclinations, the hinge identification and
+  /// the knee's own. set_state(get_state()) into a SixAxisKnee of the same parameters and rate continues
+  /// bit for bit.
+  struct State {
+    InclinationState thigh{}, shank{};
+    typename HingeAxisEstimator<Capacity>::State hinge{};
+    Own own{};
+  };
   [[nodiscard]] State get_state() const noexcept {
-    return {thigh_.get_state(), shank_.get_state(), hinge_.get_state(), pt_,     ps_,          known_,
-            t0_s_,              pose_t_,            pose_s_,            pose_n_, offset_deg_, offset_valid_};
+    return {thigh_.get_state(), shank_.get_state(), hinge_.get_state(), a_};
   }
   void set_state(const State& s) noexcept {
     thigh_.set_state(s.thigh);
     shank_.set_state(s.shank);
     hinge_.set_state(s.hinge);
-    pt_ = s.thigh_plane;
-    ps_ = s.shank_plane;
-    known_ = s.axes_known;
-    t0_s_ = s.t0_s;
-    pose_t_ = s.pose_thigh;
-    pose_s_ = s.pose_shank;
-    pose_n_ = s.pose_n;
-    offset_deg_ = s.offset_deg;
-    offset_valid_ = s.offset_valid;
+    a_ = s.own;
   }
   /// As constructed: the stated axes (if any) kept, everything learnt forgotten.
   void reset() noexcept {
     thigh_.reset();
     shank_.reset();
     hinge_.reset();
-    pt_ = p_.thigh_hinge_axis ? HingePlane::from_axis(*p_.thigh_hinge_axis) : HingePlane{};
-    ps_ = p_.shank_hinge_axis ? HingePlane::from_axis(*p_.shank_hinge_axis) : HingePlane{};
-    known_ = p_.thigh_hinge_axis.has_value();
-    t0_s_ = std::numeric_limits<double>::quiet_NaN();
-    pose_t_ = {};
-    pose_s_ = {};
-    pose_n_ = 0.0;
-    offset_deg_ = 0.0;
-    offset_valid_ = false;
+    a_ = initial();
   }
 
  private:
+  /// The knee's own state as built: the stated axes' planes, or none known yet.
+  Own initial() const noexcept {
+    Own a;
+    if (p_.thigh_hinge_axis) {
+      a.thigh_plane = HingePlane::from_axis(*p_.thigh_hinge_axis);
+      a.shank_plane = HingePlane::from_axis(*p_.shank_hinge_axis);
+      a.axes_known = true;
+    }
+    return a;
+  }
   template <class T>
   static std::array<double, 3> cast(const std::array<T, 3>& a) noexcept {
     return {static_cast<double>(a[0]), static_cast<double>(a[1]), static_cast<double>(a[2])};
@@ -194,13 +189,7 @@ class SixAxisKnee {
   SixAxisKneeParams p_;
   InclinationEstimator<Scalar> thigh_, shank_;
   HingeAxisEstimator<Capacity> hinge_;
-  HingePlane pt_{}, ps_{};
-  bool known_{false};
-  double t0_s_{std::numeric_limits<double>::quiet_NaN()};
-  std::array<double, 3> pose_t_{}, pose_s_{};
-  double pose_n_{0.0};
-  double offset_deg_{0.0};
-  bool offset_valid_{false};
+  Own a_{initial()};
 };
 
 }  // namespace gyrogonio
