@@ -6,12 +6,14 @@
 /// whenever the accelerometer tilt is still (eqs. 6–7; methods C, F).
 ///
 /// A policy is a plain class the SegmentEstimator owns and calls, no virtual calls; the contract is
-/// the concept `Nuller` (concepts.hpp). Its nested class template `Lanes<W>` is the same policy on W
-/// trials at once for the batch path (concept `LaneNuller`): a new policy is this one file.
+/// the concept `Nuller` (concepts.hpp). Its member template `Lanes<W>` is the same policy on W trials
+/// at once for the batch path (concept `LaneNuller`; detail::batch::FixedNullLanes for the two that never
+/// re-estimate): a new policy is this one file.
 
 #include "gyrogonio/detail/lanes.hpp"
 #include "gyrogonio/detail/ring.hpp"
 #include "gyrogonio/detail/running_moments.hpp"
+#include "gyrogonio/detail/stateless.hpp"
 #include "gyrogonio/params.hpp"
 
 #include <cmath>
@@ -44,56 +46,26 @@ class PreviousDayNuller {
 #if GYROGONIO_HAS_LANES
   /// The lane form: each lane's stored null (one per trial) throughout.
   template <std::size_t W>
-  class alignas(detail::batch::kLaneAlign) Lanes {
-   public:
-    using LaneD = typename detail::batch::LaneTypes<W>::LaneD;
-    using LaneI = typename detail::batch::LaneTypes<W>::LaneI;
-    using LaneIElem = typename detail::batch::LaneTypes<W>::LaneIElem;
-    Lanes(const SegmentParams&, const SegmentCoefficients&) {}
-    static void initial_null(const LaneD& /*start_mean_dps*/, const LaneD& stored_dps, LaneD& null_dps) noexcept {
-      null_dps = stored_dps;
-    }
-    void push(const LaneD&, const LaneD&) noexcept {}
-    void check(LaneD&, LaneI&) noexcept {}
-    void reset() noexcept {}
-  };
+  using Lanes = detail::batch::FixedNullLanes<W, detail::batch::FixedNull::kStored>;
 #endif
 
  private:
   double stored_{0.0};
 };
 
-/// Methods B and E: the mean gyro output over the initialisation window, eq. (3).
-class StartOfTrialNuller {
+/// Methods B and E: the mean gyro output over the initialisation window, eq. (3). Nothing changes
+/// (an empty State, detail::Stateless): the null lives in the estimator.
+class StartOfTrialNuller : public detail::Stateless<StartOfTrialNuller> {
  public:
   StartOfTrialNuller() = default;
   StartOfTrialNuller(const SegmentParams&, const SegmentCoefficients&) {}
   double initial_null(double start_mean_dps) const noexcept { return start_mean_dps; }
   void push(double, double, bool, bool) noexcept {}
-  void invalidate() noexcept {}
-  bool check(double&) noexcept { return false; }
-  void reset() noexcept {}
-  /// Nothing changes: the null lives in the estimator.
-  struct State {};
-  State get_state() const { return {}; }
-  void set_state(const State&) noexcept {}
 
 #if GYROGONIO_HAS_LANES
   /// The lane form: the start-of-trial mean, never re-estimated.
   template <std::size_t W>
-  class alignas(detail::batch::kLaneAlign) Lanes {
-   public:
-    using LaneD = typename detail::batch::LaneTypes<W>::LaneD;
-    using LaneI = typename detail::batch::LaneTypes<W>::LaneI;
-    using LaneIElem = typename detail::batch::LaneTypes<W>::LaneIElem;
-    Lanes(const SegmentParams&, const SegmentCoefficients&) {}
-    static void initial_null(const LaneD& start_mean_dps, const LaneD& /*stored_dps*/, LaneD& null_dps) noexcept {
-      null_dps = start_mean_dps;
-    }
-    void push(const LaneD&, const LaneD&) noexcept {}
-    void check(LaneD&, LaneI&) noexcept {}
-    void reset() noexcept {}
-  };
+  using Lanes = detail::batch::FixedNullLanes<W, detail::batch::FixedNull::kStartOfTrial>;
 #endif
 };
 
@@ -226,11 +198,8 @@ class BasicAutoNuller {
   /// The lane form of check(): the same two-pass SD and mean, summed newest to oldest as above, so
   /// every lane's decision and null equal the scalar ones bit for bit (lanes carry clean samples only).
   template <std::size_t W>
-  class alignas(detail::batch::kLaneAlign) Lanes {
-   public:
-    using LaneD = typename detail::batch::LaneTypes<W>::LaneD;
-    using LaneI = typename detail::batch::LaneTypes<W>::LaneI;
-    using LaneIElem = typename detail::batch::LaneTypes<W>::LaneIElem;
+  struct Lanes : detail::batch::LaneForm<W> {
+    using typename detail::batch::LaneForm<W>::LaneD, typename detail::batch::LaneForm<W>::LaneI;
     Lanes(const SegmentParams& p, const SegmentCoefficients& c)
         : sigma_deg_(p.still_sigma_deg), window_(static_cast<std::size_t>(c.null_samples)), acc_(window_),
           gyro_(window_) {}
@@ -261,7 +230,7 @@ class BasicAutoNuller {
       LaneD g = LaneD{};
       gyro_.for_newest(window_, [&](const LaneD& v) { g += v; });
       null_dps = still ? g / n : null_dps;
-      flags |= still & static_cast<LaneIElem>(kNullUpdated);
+      detail::batch::set_flag_where(flags, still, kNullUpdated);
     }
     void reset() noexcept {
       acc_.clear();

@@ -5,12 +5,14 @@
 /// against the low-passed accelerometer tilt (eqs. 8–9; methods D–F).
 ///
 /// A policy is a plain class the SegmentEstimator owns and calls, no virtual calls; the contract is
-/// the concept `Resetter` (concepts.hpp). Its nested class template `Lanes<W>` is the same policy on
-/// W trials at once for the batch path (concept `LaneResetter`): a new policy is this one file.
+/// the concept `Resetter` (concepts.hpp). Its member template `Lanes<W>` is the same policy on W trials
+/// at once for the batch path (concept `LaneResetter`; detail::batch::NoResetLanes for NoResetter): a new
+/// policy is this one file.
 
 #include "gyrogonio/butterworth.hpp"
 #include "gyrogonio/detail/lanes.hpp"
 #include "gyrogonio/detail/ring.hpp"
+#include "gyrogonio/detail/stateless.hpp"
 #include "gyrogonio/params.hpp"
 #include "gyrogonio/tilt.hpp"
 
@@ -22,33 +24,18 @@
 
 namespace gyrogonio {
 
-/// Methods A–C: the integral is never reset.
-class NoResetter {
+/// Methods A–C: the integral is never reset (nothing changes: an empty State, detail::Stateless).
+class NoResetter : public detail::Stateless<NoResetter> {
  public:
   NoResetter() = default;
   NoResetter(const SegmentParams&, const SegmentCoefficients&) {}
   void push(double, bool, double) noexcept {}
-  void invalidate() noexcept {}
-  bool check(double&) noexcept { return false; }
   void apply(double) noexcept {}
-  void reset() noexcept {}
-  struct State {};
-  State get_state() const { return {}; }
-  void set_state(const State&) noexcept {}
 
 #if GYROGONIO_HAS_LANES
   /// The lane form: nothing to do.
   template <std::size_t W>
-  class alignas(detail::batch::kLaneAlign) Lanes {
-   public:
-    using LaneD = typename detail::batch::LaneTypes<W>::LaneD;
-    using LaneI = typename detail::batch::LaneTypes<W>::LaneI;
-    using LaneIElem = typename detail::batch::LaneTypes<W>::LaneIElem;
-    Lanes(const SegmentParams&, const SegmentCoefficients&) {}
-    void push(const LaneD&, const LaneD&, bool) noexcept {}
-    void check(std::size_t, LaneD&, LaneD&, LaneI&) noexcept {}
-    void reset() noexcept {}
-  };
+  using Lanes = detail::batch::NoResetLanes<W>;
 #endif
 };
 
@@ -192,11 +179,8 @@ class BasicAutoResetter {
   /// The lane form of push(), check() and apply() on clean samples: the same filter recursion and
   /// sums in the same order, so every lane's decision and correction equal the scalar ones.
   template <std::size_t W>
-  class alignas(detail::batch::kLaneAlign) Lanes {
-   public:
-    using LaneD = typename detail::batch::LaneTypes<W>::LaneD;
-    using LaneI = typename detail::batch::LaneTypes<W>::LaneI;
-    using LaneIElem = typename detail::batch::LaneTypes<W>::LaneIElem;
+  struct Lanes : detail::batch::LaneForm<W> {
+    using typename detail::batch::LaneForm<W>::LaneD, typename detail::batch::LaneForm<W>::LaneI;
     Lanes(const SegmentParams& p, const SegmentCoefficients& c)
         : threshold_deg_(p.reset_threshold_deg), literal_(p.reset_rule == ResetRule::kLiteral),
           window_(static_cast<std::size_t>(c.reset_samples)), gd_(static_cast<std::size_t>(c.group_delay_samples)),
@@ -238,7 +222,7 @@ class BasicAutoResetter {
       if (!detail::batch::any(applied)) return;
       correction_deg = applied ? mean : LaneD{};
       tilt_deg = applied ? tilt_deg - correction_deg : tilt_deg;
-      flags |= applied & static_cast<LaneIElem>(kResetApplied);
+      detail::batch::set_flag_where(flags, applied, kResetApplied);
       if (literal_) return;
       // x − 0 is x exactly, so the lanes without a reset keep their history bit for bit.
       for (LaneD& v : gyro_tilt_.data()) v -= correction_deg;

@@ -2,16 +2,19 @@
 #pragma once
 /// @file detail/lanes.hpp
 /// The vector primitives of the lock-step batch path (batch.hpp): lanes of doubles (GCC/Clang vector
-/// extensions), their masks, the lane-wise Butterworth and history. Each policy's lane form (the
-/// `Lanes` class of nuller.hpp and resetter.hpp) is written with these, so batch.hpp never names a
-/// concrete policy. Not part of the public API.
+/// extensions), their masks, the lane-wise Butterworth and history, and the lane forms of the policies
+/// that do nothing per sample. Each policy's lane form (the `Lanes` member template of nuller.hpp and
+/// resetter.hpp) is written with these, so batch.hpp never names a concrete policy. Not part of the
+/// public API.
 
 #include "gyrogonio/butterworth.hpp"
+#include "gyrogonio/params.hpp"
 #include "gyrogonio/tilt.hpp"
 
 #include <algorithm>
 #include <array>
 #include <cstddef>
+#include <cstdint>
 #include <new>
 #include <type_traits>
 #include <vector>
@@ -56,29 +59,28 @@ namespace detail::batch {
 /// CPU has AVX2, a wider one chosen at run time (batch.hpp). A policy's `Lanes<W>` takes its names
 /// from here.
 template <std::size_t W>
-struct LaneTypes;
+struct LaneVectors;  // W doubles and W floats, spelled per width: GCC 12 drops a vector_size that depends on W
 template <>
-struct LaneTypes<2> {
-  static constexpr std::size_t kLanes = 2;
-  using LaneD = double __attribute__((vector_size(16)));
-  using LaneF = float __attribute__((vector_size(8)));
+struct LaneVectors<2> {
+  using D = double __attribute__((vector_size(16)));
+  using F = float __attribute__((vector_size(8)));
+};
+template <>
+struct LaneVectors<4> {
+  using D = double __attribute__((vector_size(32)));
+  using F = float __attribute__((vector_size(16)));
+};
+template <>
+struct LaneVectors<8> {
+  using D = double __attribute__((vector_size(64)));
+  using F = float __attribute__((vector_size(32)));
+};
+template <std::size_t W>
+struct LaneTypes {
+  static constexpr std::size_t kLanes = W;
+  using LaneD = typename LaneVectors<W>::D;
+  using LaneF = typename LaneVectors<W>::F;
   using LaneI = decltype(LaneD{} < LaneD{});  // 64-bit lane masks: all ones or zero
-  using LaneIElem = std::remove_cvref_t<decltype(LaneI{}[0])>;
-};
-template <>
-struct LaneTypes<4> {
-  static constexpr std::size_t kLanes = 4;
-  using LaneD = double __attribute__((vector_size(32)));
-  using LaneF = float __attribute__((vector_size(16)));
-  using LaneI = decltype(LaneD{} < LaneD{});
-  using LaneIElem = std::remove_cvref_t<decltype(LaneI{}[0])>;
-};
-template <>
-struct LaneTypes<8> {
-  static constexpr std::size_t kLanes = 8;
-  using LaneD = double __attribute__((vector_size(64)));
-  using LaneF = float __attribute__((vector_size(32)));
-  using LaneI = decltype(LaneD{} < LaneD{});
   using LaneIElem = std::remove_cvref_t<decltype(LaneI{}[0])>;
 };
 
@@ -119,6 +121,13 @@ template <class M>  // a template so that only the branch for this width is inst
   } else {
     return (m[0] | m[1]) != 0;
   }
+}
+
+/// Sets `flag` in the lanes of `flags` where `mask` is set (by reference: a wide vector's by-value ABI
+/// depends on the target).
+template <class M>
+[[gnu::always_inline]] inline void set_flag_where(M& flags, const M& mask, std::uint32_t flag) noexcept {
+  flags |= mask & static_cast<std::remove_cvref_t<decltype(mask[0])>>(flag);
 }
 
 /// Number of lanes of a lane vector.
@@ -200,6 +209,49 @@ class LaneRing {
   LaneVector<LaneD> buf_ = LaneVector<LaneD>(1);
   std::size_t head_{0};
   std::size_t size_{0};
+};
+
+/// The base of a policy's own lane form `Lanes<W>` (AutoNuller's, AutoResetter's): the alignment every
+/// lane form needs (see kLaneAlign) and the two lane types it declares its members with, which it
+/// brings in by one `using typename LaneForm<W>::LaneD, typename LaneForm<W>::LaneI;`.
+template <std::size_t W>
+struct alignas(kLaneAlign) LaneForm {
+  using LaneD = typename LaneTypes<W>::LaneD;
+  using LaneI = typename LaneTypes<W>::LaneI;
+};
+
+/// Where a lane form that keeps no window takes its null from, for the whole trial.
+enum class FixedNull : std::uint8_t {
+  kStored,       ///< each lane's stored (previous-day) null: PreviousDayNuller
+  kStartOfTrial  ///< the start-of-trial mean: StartOfTrialNuller
+};
+
+/// The lane form (concept LaneNuller) of a nuller that never re-estimates its null: push and check
+/// do nothing. PreviousDayNuller's and StartOfTrialNuller's `Lanes<W>` are this.
+template <std::size_t W, FixedNull From>
+class alignas(kLaneAlign) FixedNullLanes {
+ public:
+  using LaneD = typename LaneTypes<W>::LaneD;
+  using LaneI = typename LaneTypes<W>::LaneI;
+  FixedNullLanes(const SegmentParams&, const SegmentCoefficients&) noexcept {}
+  static void initial_null(const LaneD& start_mean_dps, const LaneD& stored_dps, LaneD& null_dps) noexcept {
+    null_dps = From == FixedNull::kStored ? stored_dps : start_mean_dps;
+  }
+  void push(const LaneD&, const LaneD&) noexcept {}
+  void check(LaneD&, LaneI&) noexcept {}
+  void reset() noexcept {}
+};
+
+/// The lane form (concept LaneResetter) of a resetter that never resets: NoResetter's `Lanes<W>`.
+template <std::size_t W>
+class alignas(kLaneAlign) NoResetLanes {
+ public:
+  using LaneD = typename LaneTypes<W>::LaneD;
+  using LaneI = typename LaneTypes<W>::LaneI;
+  NoResetLanes(const SegmentParams&, const SegmentCoefficients&) noexcept {}
+  void push(const LaneD&, const LaneD&, bool) noexcept {}
+  void check(std::size_t, LaneD&, LaneD&, LaneI&) noexcept {}
+  void reset() noexcept {}
 };
 
 }  // namespace detail::batch
