@@ -110,8 +110,7 @@ class AccelOnlySegmentEstimator {
   void set_state(const State& s) noexcept {
     filter_.set_state(s.filter);
     have_ = s.have;
-    seen_.reset();
-    if (s.seen) seen_.commit(s.t_seen_s);
+    seen_.restore(s.t_seen_s, s.seen);
     t_prev_s_ = s.t_prev_s;
     raw_prev_deg_ = s.raw_prev_deg;
     tilt_ = s.tilt_deg;

@@ -25,6 +25,7 @@
 #include "gyrogonio/butterworth.hpp"
 #include "gyrogonio/concepts.hpp"
 #include "gyrogonio/detail/lanes.hpp"
+#include "gyrogonio/detail/stillness.hpp"
 #include "gyrogonio/fast_math.hpp"
 #include "gyrogonio/knee.hpp"
 #include "gyrogonio/method_table.hpp"
@@ -114,7 +115,7 @@ class alignas(kLaneAlign) LaneSegment {
     stored_null_ = previous_null_dps;
     k_ = init_count_ = since_init_ = 0;
     acc_sum_ = gyro_sum_ = tilt_ = LaneD{};
-    ref_ax_ = ref_ay_ = ref_gz_ = sdx_ = sdy_ = sdg_ = sdx2_ = sdy2_ = sdg2_ = LaneD{};
+    still_ = {};
     in_motion_ = LaneI{};
     N::template Lanes<W>::initial_null(LaneD{}, stored_null_, null_);
     nuller_.reset();
@@ -158,19 +159,7 @@ class alignas(kLaneAlign) LaneSegment {
       flags |= static_cast<LaneIElem>(kInitialising);
       acc_sum_ += a;
       gyro_sum_ += gz;
-      // The stillness sums of detail::StillnessSums (segment.hpp), lane-wise, same order.
-      if (first) {
-        ref_ax_ = ax;
-        ref_ay_ = ay;
-        ref_gz_ = gz;
-      }
-      const LaneD x = ax - ref_ax_, y = ay - ref_ay_, g = gz - ref_gz_;
-      sdx_ += x;
-      sdy_ += y;
-      sdg_ += g;
-      sdx2_ += x * x;
-      sdy2_ += y * y;
-      sdg2_ += g * g;
+      still_.add(ax, ay, gz);  // the scalar path's stillness sums, lane-wise (detail/stillness.hpp)
       ++init_count_;
       const double n = static_cast<double>(init_count_);
       tilt_ = acc_sum_ / n;
@@ -178,9 +167,7 @@ class alignas(kLaneAlign) LaneSegment {
       rate = gz - null_;
       if (init_count_ == c_.init_samples) {
         for (std::size_t l = 0; l < W; ++l) {
-          const bool still = detail::StillnessSums::still(init_count_, sdx_[l], sdy_[l], sdg_[l], sdx2_[l], sdy2_[l],
-                                                          sdg2_[l], p_);
-          in_motion_[l] = still ? 0 : static_cast<LaneIElem>(kInitInMotion);
+          in_motion_[l] = still_.lane(l).still(p_) ? 0 : static_cast<LaneIElem>(kInitInMotion);
         }
       }
     } else {
@@ -216,7 +203,7 @@ class alignas(kLaneAlign) LaneSegment {
   std::size_t k_{0};
   long init_count_{0}, since_init_{0};
   alignas(kLaneAlign) LaneD t_prev_{}, acc_prev_{}, acc_sum_{}, gyro_sum_{}, tilt_{}, null_{}, stored_null_{};
-  LaneD ref_ax_{}, ref_ay_{}, ref_gz_{}, sdx_{}, sdy_{}, sdg_{}, sdx2_{}, sdy2_{}, sdg2_{};
+  alignas(kLaneAlign) detail::BasicStillnessSums<LaneD> still_{};
   LaneI in_motion_{};  // kInitInMotion per lane once the window has ended
 };
 

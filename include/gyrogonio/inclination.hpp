@@ -88,8 +88,7 @@ struct InclinationParams {
   void validate(double sample_rate_hz) const {
     using detail::require;
     const char* seg = "inclination";
-    require(std::isfinite(sample_rate_hz) && sample_rate_hz > 0.0 && sample_rate_hz <= 1e6, seg, "sample_rate_hz",
-            sample_rate_hz, "0 < sample_rate_hz <= 1e6");
+    detail::require_sample_rate(seg, sample_rate_hz);
     const double dt = 1.0 / sample_rate_hz;
     // A second-order low-pass of time constant τ has fc = √2/(2πτ); it must lie below Nyquist.
     const double min_tau = 2.0 * std::numbers::sqrt2 / (2.0 * std::numbers::pi) * dt * 1.01;

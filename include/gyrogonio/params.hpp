@@ -77,6 +77,12 @@ inline void require(bool ok, const char* segment, const char* name, double value
   throw std::invalid_argument(os.str());
 }
 
+/// The sample rate every estimator's parameters are validated at: finite, 0 < hz <= 1e6.
+inline void require_sample_rate(const char* segment, double sample_rate_hz) {
+  require(std::isfinite(sample_rate_hz) && sample_rate_hz > 0.0 && sample_rate_hz <= 1e6, segment, "sample_rate_hz",
+          sample_rate_hz, "0 < sample_rate_hz <= 1e6");
+}
+
 inline long samples_in(double seconds, double sample_rate_hz) noexcept {
   return std::lround(seconds * sample_rate_hz);
 }
@@ -87,8 +93,7 @@ inline constexpr long kMaxWindowSamples = 10'000'000;
 
 inline void SegmentParams::validate(double sample_rate_hz, const char* segment) const {
   using detail::require;
-  require(std::isfinite(sample_rate_hz) && sample_rate_hz > 0.0 && sample_rate_hz <= 1e6, segment,
-          "sample_rate_hz", sample_rate_hz, "0 < sample_rate_hz <= 1e6");
+  detail::require_sample_rate(segment, sample_rate_hz);
   const double min_s = 1.0 / sample_rate_hz;
   auto window = [&](const char* name, double v, double at_least_samples) {
     std::ostringstream range;

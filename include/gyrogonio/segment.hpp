@@ -6,6 +6,7 @@
 
 #include "gyrogonio/concepts.hpp"
 #include "gyrogonio/detail/prologue.hpp"
+#include "gyrogonio/detail/stillness.hpp"
 #include "gyrogonio/fast_math.hpp"
 #include "gyrogonio/nuller.hpp"
 #include "gyrogonio/params.hpp"
@@ -18,45 +19,6 @@
 #include <type_traits>
 
 namespace gyrogonio {
-
-namespace detail {
-/// Sums over the initialisation window for its stillness test (kInitInMotion), as deviations from
-/// the window's first sample so that the variances do not cancel. The batch path (batch.hpp) runs
-/// the same sums lane-wise and calls the same still(): the flags agree bit for bit.
-struct StillnessSums {
-  double ref_ax{0.0}, ref_ay{0.0}, ref_gz{0.0};
-  double dx{0.0}, dy{0.0}, dg{0.0}, dx2{0.0}, dy2{0.0}, dg2{0.0};
-  long n{0};
-
-  void add(double ax, double ay, double gz) noexcept {
-    if (n == 0) {
-      ref_ax = ax;
-      ref_ay = ay;
-      ref_gz = gz;
-    }
-    const double x = ax - ref_ax, y = ay - ref_ay, g = gz - ref_gz;
-    dx += x;
-    dy += y;
-    dg += g;
-    dx2 += x * x;
-    dy2 += y * y;
-    dg2 += g * g;
-    ++n;
-  }
-  /// Gyro SD and specific-force SD over the window within SegmentParams' init_still_* limits.
-  static bool still(long n, double dx, double dy, double dg, double dx2, double dy2, double dg2,
-                    const SegmentParams& p) noexcept {
-    if (n <= 0) return true;
-    const double k = static_cast<double>(n);
-    const double mx = dx / k, my = dy / k, mg = dg / k;
-    const double gyro_var = dg2 / k - mg * mg;
-    const double accel_var = dx2 / k - mx * mx + dy2 / k - my * my;
-    return gyro_var <= p.init_still_gyro_sd_dps * p.init_still_gyro_sd_dps &&
-           accel_var <= p.init_still_accel_sd_g * p.init_still_accel_sd_g;
-  }
-  bool still(const SegmentParams& p) const noexcept { return still(n, dx, dy, dg, dx2, dy2, dg2, p); }
-};
-}  // namespace detail
 
 /// Everything of a SegmentEstimator that changes, as plain data, with its policies' states.
 template <class NullerState, class ResetterState>
@@ -226,8 +188,7 @@ class SegmentEstimator {
   void set_state(const State& s) {
     nuller_.set_state(s.nuller);
     resetter_.set_state(s.resetter);
-    clock_.reset();
-    if (s.started) clock_.commit(s.t_prev_s);
+    clock_.restore(s.t_prev_s, s.started);
     have_acc_ = s.have_acc;
     acc_prev_deg_ = s.acc_prev_deg;
     acc_sum_ = s.acc_sum_deg;

@@ -52,6 +52,12 @@ class SampleClock {
     have_ = true;
   }
 
+  /// Back to a saved clock (a state's last_t_s() and started()): reset(), then commit(t_s) if started.
+  void restore(double t_s, bool started) noexcept {
+    t_prev_s_ = started ? t_s : 0.0;
+    have_ = started;
+  }
+
   bool started() const noexcept { return have_; }
   /// The last accepted time (0 before the first).
   double last_t_s() const noexcept { return t_prev_s_; }

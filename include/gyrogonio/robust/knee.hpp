@@ -103,8 +103,7 @@ class RobustKneeEstimator {
     shank_.set_state(s.shank);
     wt_.set_state(s.thigh_motion);
     ws_.set_state(s.shank_motion);
-    clock_.reset();
-    if (s.started) clock_.commit(s.t_prev_s);
+    clock_.restore(s.t_prev_s, s.started);
     combiner_.set_state(s.combiner);
   }
 

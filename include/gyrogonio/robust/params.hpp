@@ -65,8 +65,7 @@ struct RobustParams {
   void validate(double sample_rate_hz) const {
     using detail::require;
     const char* seg = "robust";
-    require(std::isfinite(sample_rate_hz) && sample_rate_hz > 0.0 && sample_rate_hz <= 1e6, seg, "sample_rate_hz",
-            sample_rate_hz, "0 < sample_rate_hz <= 1e6");
+    detail::require_sample_rate(seg, sample_rate_hz);
     const double min_s = 1.0 / sample_rate_hz;
     auto positive_time = [&](const char* name, double v, double samples) {
       std::ostringstream r;

@@ -6,6 +6,7 @@
 
 #include "gyrogonio/detail/prologue.hpp"
 #include "gyrogonio/detail/robust_rest.hpp"
+#include "gyrogonio/detail/stillness.hpp"
 #include "gyrogonio/params.hpp"
 #include "gyrogonio/robust/params.hpp"
 #include "gyrogonio/sample.hpp"
@@ -173,9 +174,8 @@ class RobustSegmentEstimator {
     clock_.reset();
     have_acc_ = false;
     acc_prev_deg_ = 0.0;
-    init_count_ = 0;
-    ref_ax_ = ref_ay_ = ref_gz_ = 0.0;
-    sum_ax_ = sum_ay_ = sum_gz_ = sum_dx_ = sum_dy_ = sum_ax2_ = sum_ay2_ = sum_gz2_ = 0.0;
+    init_ = {};
+    sum_ax_ = sum_ay_ = 0.0;
     converged_ = true;
     tracking_ = false;
     drift_lp_dps_ = 0.0;
@@ -197,7 +197,7 @@ class RobustSegmentEstimator {
     bridge_.reset();
   }
 
-  bool initialising() const noexcept { return init_count_ < init_samples_; }
+  bool initialising() const noexcept { return init_.n < init_samples_; }
   bool at_rest() const noexcept { return at_rest_; }
   /// Tilt before the mounting offset is removed, degrees.
   double raw_tilt_deg() const noexcept {
@@ -229,8 +229,8 @@ class RobustSegmentEstimator {
   }
   using State = RobustSegmentState;
   State get_state() const {
-    return {clock_.last_t_s(), clock_.started(), have_acc_, acc_prev_deg_, init_count_, ref_ax_, ref_ay_, ref_gz_,
-            sum_ax_, sum_ay_, sum_gz_, sum_dx_, sum_dy_, sum_ax2_, sum_ay2_, sum_gz2_, converged_, tracking_,
+    return {clock_.last_t_s(), clock_.started(), have_acc_, acc_prev_deg_, init_.n, init_.ref_ax, init_.ref_ay,
+            init_.ref_gz, sum_ax_, sum_ay_, init_.dg, init_.dx, init_.dy, init_.dx2, init_.dy2, init_.dg2, converged_, tracking_,
             prior_null_, unconverged_since_s_, drift_lp_dps_, settled_from_s_, theta_g_deg_, delta_deg_, lp_x_, lp_y_, null_,
             trusted_null_, gyro_noise_dps_, accel_noise_g_, at_rest_, rest_since_s_, rest_gyro_mean_, since_check_,
             recover_until_s_, offset_deg_, last_rate_, rest_.get_state(), bridge_.get_state()};
@@ -239,22 +239,12 @@ class RobustSegmentEstimator {
   void set_state(const State& s) {
     rest_.set_state(s.rest);
     bridge_.set_state(s.bridge);
-    clock_.reset();
-    if (s.started) clock_.commit(s.t_prev_s);
+    clock_.restore(s.t_prev_s, s.started);
     have_acc_ = s.have_acc;
     acc_prev_deg_ = s.acc_prev_deg;
-    init_count_ = s.init_count;
-    ref_ax_ = s.ref_ax;
-    ref_ay_ = s.ref_ay;
-    ref_gz_ = s.ref_gz;
+    init_ = {s.ref_ax, s.ref_ay, s.ref_gz, s.sum_dx, s.sum_dy, s.sum_gz, s.sum_ax2, s.sum_ay2, s.sum_gz2, s.init_count};
     sum_ax_ = s.sum_ax;
     sum_ay_ = s.sum_ay;
-    sum_gz_ = s.sum_gz;
-    sum_dx_ = s.sum_dx;
-    sum_dy_ = s.sum_dy;
-    sum_ax2_ = s.sum_ax2;
-    sum_ay2_ = s.sum_ay2;
-    sum_gz2_ = s.sum_gz2;
     converged_ = s.converged;
     tracking_ = s.tracking;
     prior_null_ = s.prior_null_dps;
@@ -297,7 +287,7 @@ class RobustSegmentEstimator {
   }
 
   double init_tilt_deg() const noexcept {
-    if (init_count_ == 0) return 0.0;
+    if (init_.n == 0) return 0.0;
     return std::atan2(-sum_ay_, sum_ax_) * kDegPerRad;
   }
 
@@ -358,29 +348,15 @@ class RobustSegmentEstimator {
   }
 
   void accumulate_init(double ax, double ay, double gz, double t_s) noexcept {
-    if (init_count_ == 0) {
-      ref_ax_ = ax;
-      ref_ay_ = ay;
-      ref_gz_ = gz;
-    }
-    // Sums of deviations from the first sample: the variances below do not cancel catastrophically.
-    const double dx = ax - ref_ax_, dy = ay - ref_ay_, dg = gz - ref_gz_;
     sum_ax_ += ax;
     sum_ay_ += ay;
-    sum_gz_ += dg;
-    sum_dx_ += dx;
-    sum_dy_ += dy;
-    sum_ax2_ += dx * dx;
-    sum_ay2_ += dy * dy;
-    sum_gz2_ += dg * dg;
-    ++init_count_;
-    const double n = static_cast<double>(init_count_);
-    null_ = trusted_null_ = ref_gz_ + sum_gz_ / n;
-    if (init_count_ < init_samples_) return;
+    init_.add(ax, ay, gz);
+    const double n = static_cast<double>(init_.n);
+    null_ = trusted_null_ = init_.ref_gz + init_.dg / n;
+    if (init_.n < init_samples_) return;
     // End of initialisation: tilt, null and the noise that the rest thresholds scale.
-    const double mg = sum_gz_ / n, mx = sum_dx_ / n, my = sum_dy_ / n;
-    gyro_noise_dps_ = std::sqrt(std::max(0.0, sum_gz2_ / n - mg * mg));
-    accel_noise_g_ = std::sqrt(std::max(0.0, sum_ax2_ / n - mx * mx + sum_ay2_ / n - my * my));
+    gyro_noise_dps_ = std::sqrt(std::max(0.0, init_.gyro_var()));
+    accel_noise_g_ = std::sqrt(std::max(0.0, init_.accel_var()));
     const bool still = gyro_noise_dps_ <= p_.rest_gyro_max_dps / p_.rest_noise_factor &&
                        accel_noise_g_ <= p_.rest_accel_max_g / p_.rest_noise_factor;
     if (!still && tracking_) {
@@ -482,10 +458,8 @@ class RobustSegmentEstimator {
   detail::SampleClock clock_{};
   bool have_acc_{false};
   double acc_prev_deg_{0.0};
-  long init_count_{0};
-  double ref_ax_{0.0}, ref_ay_{0.0}, ref_gz_{0.0};
-  double sum_ax_{0.0}, sum_ay_{0.0}, sum_gz_{0.0}, sum_dx_{0.0}, sum_dy_{0.0};
-  double sum_ax2_{0.0}, sum_ay2_{0.0}, sum_gz2_{0.0};
+  detail::StillnessSums init_{};     ///< the initialisation window's deviation sums (and its count, n)
+  double sum_ax_{0.0}, sum_ay_{0.0};  ///< and its raw specific-force sums, for the initial tilt
   bool converged_{true};        ///< false from a window in motion until converged (kUncertain)
   bool tracking_{false};        ///< tilt tracking started inside the initialisation window
   double prior_null_{0.0};      ///< the null a window in motion falls back to
