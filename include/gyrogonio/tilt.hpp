@@ -22,6 +22,45 @@ constexpr std::string_view trim_blanks(std::string_view s) noexcept {
   while (!s.empty() && (s.back() == ' ' || s.back() == '\t')) s.remove_suffix(1);
   return s;
 }
+
+/// The axis-map parsers' failure: a callable that throws std::invalid_argument "axis map '<text>'<kind>:
+/// <why...> (expected e.g. <example>)". Messages are built by append(): GCC 12 at -O3 warns falsely
+/// (-Wrestrict, PR 105329) on `"literal" + std::string`.
+inline auto axis_map_failure(std::string_view text, std::string_view kind, std::string_view example) {
+  return [text, kind, example](std::initializer_list<std::string_view> why) {
+    std::string msg = "axis map '";
+    msg.append(text).append("'").append(kind).append(": ");
+    for (std::string_view w : why) msg.append(w);
+    msg.append(" (expected e.g. ").append(example).append(")");
+    throw std::invalid_argument(msg);
+  };
+}
+
+/// One term "lhs=±rhs" of an axis map: both sides trimmed, the sign taken off rhs.
+struct AxisTerm {
+  std::string_view lhs, rhs;
+  double sign{1.0};
+};
+
+/// Calls on_term(AxisTerm) for each comma-separated term of `text` in order; a term without '='
+/// goes to fail (axis_map_failure).
+template <class Fail, class OnTerm>
+void for_each_axis_term(std::string_view text, const Fail& fail, OnTerm&& on_term) {
+  std::string_view rest = text;
+  while (!rest.empty()) {
+    const auto comma = rest.find(',');
+    const std::string_view term = trim_blanks(rest.substr(0, comma));
+    rest = comma == std::string_view::npos ? std::string_view{} : rest.substr(comma + 1);
+    const auto eq = term.find('=');
+    if (eq == std::string_view::npos) fail({"term '", term, "' has no '='"});
+    AxisTerm t{trim_blanks(term.substr(0, eq)), trim_blanks(term.substr(eq + 1))};
+    if (!t.rhs.empty() && (t.rhs.front() == '-' || t.rhs.front() == '+')) {
+      t.sign = t.rhs.front() == '-' ? -1.0 : 1.0;
+      t.rhs.remove_prefix(1);
+    }
+    on_term(t);
+  }
+}
 }  // namespace detail
 
 inline constexpr double kDegPerRad = 180.0 / std::numbers::pi;
@@ -63,44 +102,23 @@ struct AxisMap {
   static AxisMap parse(std::string_view text) {
     AxisMap m;
     bool seen_x = false, seen_y = false;
-    const auto trim = detail::trim_blanks;
-    // Messages are built by append(): GCC 12 at -O3 warns falsely (-Wrestrict, PR 105329) on
-    // `"literal" + std::string`.
-    auto fail = [&](std::initializer_list<std::string_view> why) {
-      std::string msg = "axis map '";
-      msg.append(text).append("': ");
-      for (std::string_view w : why) msg.append(w);
-      msg.append(" (expected e.g. x=-ay,y=ax,z=-gz)");
-      throw std::invalid_argument(msg);
-    };
-    std::string_view rest = text;
-    while (!rest.empty()) {
-      const auto comma = rest.find(',');
-      std::string_view term = trim(rest.substr(0, comma));
-      rest = comma == std::string_view::npos ? std::string_view{} : rest.substr(comma + 1);
-      const auto eq = term.find('=');
-      if (eq == std::string_view::npos) fail({"term '", term, "' has no '='"});
-      const std::string_view lhs = trim(term.substr(0, eq));
-      std::string_view rhs = trim(term.substr(eq + 1));
-      double sign = 1.0;
-      if (!rhs.empty() && (rhs.front() == '-' || rhs.front() == '+')) {
-        sign = rhs.front() == '-' ? -1.0 : 1.0;
-        rhs.remove_prefix(1);
-      }
+    const auto fail = detail::axis_map_failure(text, "", "x=-ay,y=ax,z=-gz");
+    detail::for_each_axis_term(text, fail, [&](const detail::AxisTerm& t) {
+      const std::string_view lhs = t.lhs, rhs = t.rhs;
       if (lhs == "x" || lhs == "y") {
         Source src{};
         if (rhs == "ax") src = Source::kAx;
         else if (rhs == "ay") src = Source::kAy;
         else fail({"'", lhs, "' must come from ax or ay, not '", rhs, "'"});
-        if (lhs == "x") { m.x_from = src; m.x_sign = sign; seen_x = true; }
-        else { m.y_from = src; m.y_sign = sign; seen_y = true; }
+        if (lhs == "x") { m.x_from = src; m.x_sign = t.sign; seen_x = true; }
+        else { m.y_from = src; m.y_sign = t.sign; seen_y = true; }
       } else if (lhs == "z") {
         if (rhs != "gz") fail({"'z' must come from gz, not '", rhs, "'"});
-        m.z_sign = sign;
+        m.z_sign = t.sign;
       } else {
         fail({"unknown axis '", lhs, "'"});
       }
-    }
+    });
     if (seen_x && seen_y && m.x_from == m.y_from) fail({"x and y come from the same sensor axis"});
     if (seen_x != seen_y && (seen_x ? m.x_from == Source::kAy : m.y_from == Source::kAx)) {
       fail({"x and y come from the same sensor axis"});
@@ -128,28 +146,10 @@ struct AxisMap3 {
   /// Parses "x=ay,y=-az,z=-ax" (any order; ax/gx, ay/gy, az/gz name the same sensor axis).
   static AxisMap3 parse(std::string_view text) {
     AxisMap3 m;
-    const auto trim = detail::trim_blanks;
-    auto fail = [&](std::initializer_list<std::string_view> why) {
-      std::string msg = "axis map '";
-      msg.append(text).append("' (6-axis): ");
-      for (std::string_view w : why) msg.append(w);
-      msg.append(" (expected e.g. x=ay,y=-az,z=-ax: each of x, y, z from one of ax, ay, az or gx, gy, gz)");
-      throw std::invalid_argument(msg);
-    };
-    std::string_view rest = text;
-    while (!rest.empty()) {
-      const auto comma = rest.find(',');
-      const std::string_view term = trim(rest.substr(0, comma));
-      rest = comma == std::string_view::npos ? std::string_view{} : rest.substr(comma + 1);
-      const auto eq = term.find('=');
-      if (eq == std::string_view::npos) fail({"term '", term, "' has no '='"});
-      const std::string_view lhs = trim(term.substr(0, eq));
-      std::string_view rhs = trim(term.substr(eq + 1));
-      double sg = 1.0;
-      if (!rhs.empty() && (rhs.front() == '-' || rhs.front() == '+')) {
-        sg = rhs.front() == '-' ? -1.0 : 1.0;
-        rhs.remove_prefix(1);
-      }
+    const auto fail = detail::axis_map_failure(
+        text, " (6-axis)", "x=ay,y=-az,z=-ax: each of x, y, z from one of ax, ay, az or gx, gy, gz");
+    detail::for_each_axis_term(text, fail, [&](const detail::AxisTerm& t) {
+      const std::string_view lhs = t.lhs, rhs = t.rhs;
       int out = -1;
       if (lhs == "x") out = 0;
       else if (lhs == "y") out = 1;
@@ -159,8 +159,8 @@ struct AxisMap3 {
         fail({"'", lhs, "' must come from ax, ay, az, gx, gy or gz, not '", rhs, "'"});
       }
       m.src[out] = rhs[1] - 'x';
-      m.sign[out] = sg;
-    }
+      m.sign[out] = t.sign;
+    });
     if (m.src[0] == m.src[1] || m.src[0] == m.src[2] || m.src[1] == m.src[2]) {
       fail({"two segment axes come from the same sensor axis"});
     }
