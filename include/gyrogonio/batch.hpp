@@ -21,6 +21,10 @@
 /// The lock-step speed comes from std::atan2 being replaced by fast_atan2 (fast_math.hpp) in
 /// vector form, so set SegmentParams::fast_atan2 for it; with the default (std::atan2) the lanes
 /// call std::atan2 one lane at a time and match the scalar paper-faithful mode exactly.
+///
+/// Kept as one header because its parts are one path: the lane segment and lane knee are instantiated
+/// only by estimate_batch, per method and lane width, together with the AVX2 dispatch around them;
+/// the vector primitives and the policies' lane forms are in detail/lanes.hpp, nuller.hpp and resetter.hpp.
 
 #include "gyrogonio/butterworth.hpp"
 #include "gyrogonio/concepts.hpp"

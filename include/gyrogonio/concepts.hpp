@@ -4,7 +4,7 @@
 /// The contracts the estimators are composed by, as C++20 concepts: a gyro-null policy (`Nuller`),
 /// an integrator-reset policy (`Resetter`), their lane forms for the batch path (`LaneNuller`,
 /// `LaneResetter`), a segment tilt estimator and a knee estimator. A class that satisfies `Nuller`
-/// and `Resetter` plugs into SegmentEstimator (segment.hpp); one that also carries a `Lanes<W>` template
+/// and `Resetter` plugs into SegmentEstimator (segment.hpp); one that also carries a `Lanes<W>` member template
 /// satisfying the lane concepts runs on the batch path (batch.hpp) too, with no edit elsewhere.
 
 #include "gyrogonio/detail/lanes.hpp"
@@ -61,7 +61,7 @@ concept Resetter = std::copy_constructible<R> &&
                    };
 
 #if GYROGONIO_HAS_LANES
-/// A Nuller whose nested class template `Lanes<W>` runs it on W clean trials at once (W = 2, 4, 8;
+/// A Nuller whose member template `Lanes<W>` (a class or an alias template) runs it on W clean trials at once (W = 2, 4, 8;
 /// batch.hpp instantiates kBatchLanes and, in a portable x86-64 build, 4 for its AVX2 dispatch):
 ///   Lanes<W>::initial_null(start_mean, stored, null&)   static; stored = each lane's previous-day null
 ///   push(acc_tilt, gyro)   check(null&, flags&)   reset()
@@ -79,7 +79,7 @@ concept LaneNullerOf =
 template <class N>
 concept LaneNuller = Nuller<N> && LaneNullerOf<N, kBatchLanes> && LaneNullerOf<N, 4>;
 
-/// A Resetter whose nested class template `Lanes<W>` runs it on W clean trials at once:
+/// A Resetter whose member template `Lanes<W>` runs it on W clean trials at once:
 ///   push(acc_tilt, gyro_tilt, first)   check(samples, tilt&, correction&, flags&)   reset()
 template <class R, std::size_t W>
 concept LaneResetterOf =

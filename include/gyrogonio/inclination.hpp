@@ -32,6 +32,9 @@
 ///
 /// update() is noexcept and allocation free; all state is double whatever Scalar is, in a plain,
 /// trivially copyable InclinationState (get_state(), set_state(), reset()).
+///
+/// Kept as one header because everything in it belongs to the one estimator: its sample, parameter,
+/// output and state types, the estimator, and the offline form that runs it forwards and backwards.
 
 #include "gyrogonio/detail/lowpass2.hpp"
 #include "gyrogonio/detail/quat.hpp"

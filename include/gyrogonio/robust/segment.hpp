@@ -3,6 +3,9 @@
 /// @file robust/segment.hpp
 /// One segment by the robust method (robust.hpp): continuous inclination correction in the
 /// near-inertial frame, rest detection, bias bound, saturation handling, alignment offset.
+/// Kept as one header because it is one class and its state: the steps of RobustSegmentEstimator
+/// (initialisation, correction, convergence, rest checks) share all of its members; the parts with a
+/// state of their own (the rest window, the clip bridge) are in detail/robust_rest.hpp.
 
 #include "gyrogonio/detail/prologue.hpp"
 #include "gyrogonio/detail/robust_rest.hpp"
