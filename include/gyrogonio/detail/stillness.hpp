@@ -22,7 +22,9 @@ struct BasicStillnessSums {
   V dx{}, dy{}, dg{}, dx2{}, dy2{}, dg2{};
   long n{0};
 
-  void add(const V& ax, const V& ay, const V& gz) noexcept {
+  // Always inlined: an out-of-line call in SegmentEstimator::update's initialisation branch cost
+  // method C 3 % more instructions per sample in its steady state (bench/compare_trees.sh).
+  [[gnu::always_inline]] void add(const V& ax, const V& ay, const V& gz) noexcept {
     if (n == 0) {
       ref_ax = ax;
       ref_ay = ay;
