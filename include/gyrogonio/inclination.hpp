@@ -32,6 +32,9 @@
 ///
 /// update() is noexcept and allocation free; all state is double whatever Scalar is, in a plain,
 /// trivially copyable InclinationState (get_state(), set_state(), reset()).
+///
+/// Kept as one header because everything in it belongs to the one estimator: its sample, parameter,
+/// output and state types, the estimator, and the offline form that runs it forwards and backwards.
 
 #include "gyrogonio/detail/lowpass2.hpp"
 #include "gyrogonio/detail/quat.hpp"
@@ -77,8 +80,7 @@ struct InclinationParams {
   void validate(double sample_rate_hz) const {
     using detail::require;
     const char* seg = "inclination";
-    require(std::isfinite(sample_rate_hz) && sample_rate_hz > 0.0 && sample_rate_hz <= 1e6, seg, "sample_rate_hz",
-            sample_rate_hz, "0 < sample_rate_hz <= 1e6");
+    detail::require_sample_rate(seg, sample_rate_hz);
     const double dt = 1.0 / sample_rate_hz;
     // A second-order low-pass of time constant τ has fc = √2/(2πτ); it must lie below Nyquist.
     const double min_tau = 2.0 * std::numbers::sqrt2 / (2.0 * std::numbers::pi) * dt * 1.01;
