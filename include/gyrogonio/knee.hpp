@@ -67,7 +67,7 @@ class KneeCombiner {
 
   /// Fills knee_deg, knee_vel_dps and flags of `o` from o.thigh and o.shank.
   template <class Scalar>
-  [[gnu::always_inline]] void combine(KneeOutput<Scalar>& o) noexcept {
+  void combine(KneeOutput<Scalar>& o) noexcept {
     o.knee_deg = static_cast<Scalar>(
         wrap_deg(static_cast<double>(o.shank.tilt_deg) - static_cast<double>(o.thigh.tilt_deg)));
     double vel = static_cast<double>(o.shank.rate_dps) - static_cast<double>(o.thigh.rate_dps);
@@ -122,8 +122,8 @@ class BasicKneeEstimator {
   BasicKneeEstimator(Segment thigh, Segment shank, double velocity_lowpass_hz, double sample_rate_hz)
       : thigh_(std::move(thigh)), shank_(std::move(shank)), combiner_(velocity_lowpass_hz, sample_rate_hz) {}
 
-  [[gnu::always_inline]] KneeOutput<Scalar> update(double t_s, const ClusterSample<Scalar>& thigh,
-                                                   const ClusterSample<Scalar>& shank) noexcept {
+  KneeOutput<Scalar> update(double t_s, const ClusterSample<Scalar>& thigh,
+                            const ClusterSample<Scalar>& shank) noexcept {
     KneeOutput<Scalar> o;
     o.t_s = t_s;
     o.thigh = thigh_.update(t_s, thigh);

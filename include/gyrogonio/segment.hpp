@@ -80,9 +80,7 @@ class SegmentEstimator {
     null_ = nuller_.initial_null(0.0);
   }
 
-  // Always inlined (with the knee's update and combine): out of line, method A cost 1.29x its time before
-  // the redesign (bench/time_trees.sh d892163); inlined, every method is at or under it.
-  [[gnu::always_inline]] SegmentOutput<Scalar> update(double t_s, const ClusterSample<Scalar>& s) noexcept {
+  SegmentOutput<Scalar> update(double t_s, const ClusterSample<Scalar>& s) noexcept {
     double dt = coeffs_.nominal_dt_s;
     const auto step = clock_.advance(t_s, params_.max_gap_s, coeffs_.nominal_dt_s, dt);
     if (step == detail::SampleClock::Step::kDrop) {
