@@ -71,8 +71,8 @@ class Command {
     return add_input().add_method().add_six_axis(six).add_config();
   }
 
-  /// The subcommand's callback: --config applied (when the options have a `std::string config`), then `fn(options)`
-  /// under run_guarded().
+  /// The subcommand's callback: --config applied (when the options have a `std::string config`), then
+  /// `fn(options)` under run_guarded().
   template <class Fn>
   void run(Fn fn) {
     app_->callback([app = app_, o = o_, fn = std::move(fn)] {

@@ -1,13 +1,9 @@
 // SPDX-License-Identifier: MIT
 #include "options/guard.hpp"
 
-#include "options/error.hpp"
-
 #include "io/trial.hpp"
 
 #include <fmt/format.h>
-
-#include <stdexcept>
 
 namespace gyrogonio::options {
 
@@ -16,11 +12,7 @@ void warn(const std::string& message) { fmt::print(stderr, "gyrogonio: warning: 
 void apply_guard(const std::function<void(io::FileGuard&)>& fill) {
   io::FileGuard g;
   fill(g);
-  try {
-    g.check();
-  } catch (const std::invalid_argument& e) {
-    throw Error{kUsage, e.what()};
-  }
+  g.check();  // std::invalid_argument: a usage error (run_guarded)
 }
 
 void guard_trials(io::FileGuard& g, const std::vector<std::string>& paths) {

@@ -13,8 +13,9 @@
 
 namespace gyrogonio::options {
 
-/// Fills an io::FileGuard with every file the command reads and writes, then refuses (Error{kUsage})
-/// an output that is one of the inputs, or two outputs that are one file (io/guard.hpp).
+/// Fills an io::FileGuard with every file the command reads and writes, then refuses
+/// (std::invalid_argument: exit 2 under run_guarded) an output that is one of the inputs, or two outputs
+/// that are one file (io/guard.hpp).
 void apply_guard(const std::function<void(io::FileGuard&)>& fill);
 /// Registers trials (after expand_inputs) and their `.nulls.csv` sidecars as inputs.
 void guard_trials(io::FileGuard& g, const std::vector<std::string>& paths);

@@ -1,9 +1,6 @@
 // SPDX-License-Identifier: MIT
 #include "options/resolve.hpp"
 
-#include "options/error.hpp"
-
-#include <stdexcept>
 
 namespace gyrogonio::options {
 
@@ -14,13 +11,7 @@ EstimatorConfig resolve_estimator(const MethodOptions& p, Method m, double rate_
   c.sample_rate_hz = rate_hz;
   c.knee = p.knee_params(thigh_sidecar, shank_sidecar, rate_hz);
   c.accel = p.accel;
-  if (m == Method::Acc) {
-    try {
-      p.accel.validate(rate_hz);
-    } catch (const std::invalid_argument& e) {
-      throw Error{kUsage, e.what()};
-    }
-  }
+  if (m == Method::Acc) p.accel.validate(rate_hz);  // std::invalid_argument: a usage error (run_guarded)
   if (m == Method::Robust) c.robust = p.robust_params(rate_hz);
   return c;
 }

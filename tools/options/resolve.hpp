@@ -2,9 +2,10 @@
 #pragma once
 /// @file resolve.hpp
 /// The one step from options to an estimator: the method, the nominal rate and the options resolve
-/// to the estimator's complete configuration, validated (a value out of range is Error{kUsage}
-/// naming its option). `estimate`, `eval`'s per-trial runs and the bridge build their estimators
-/// and their state files from it; no command copies a parameter by hand.
+/// to the estimator's complete configuration, validated (a value out of range is Error{kUsage}, or
+/// std::invalid_argument, which run_guarded makes one, naming its option). `estimate`, the 6-axis
+/// projections and the bridge build their estimators and their state files from it (`eval` resolves
+/// through cli::eval_params, for the library's evaluation); no command copies a parameter by hand.
 #include "options/method.hpp"
 #include "options/six_axis.hpp"
 
@@ -23,7 +24,8 @@ using EstimatorConfig = io::StateSpec;
 
 /// The configuration of method `m` at `rate_hz` from the options: methods A/D's previous-day nulls
 /// from the options, else the trial's sidecar (`thigh_sidecar`, `shank_sidecar`), else 0; the
-/// accelerometer low-pass validated for method acc, robust's parameters for robust. Error{kUsage} naming the parameter.
+/// accelerometer low-pass validated for method acc (std::invalid_argument), robust's parameters for
+/// robust (Error{kUsage}); each names the parameter.
 EstimatorConfig resolve_estimator(const MethodOptions& p, Method m, double rate_hz,
                                   std::optional<double> thigh_sidecar = std::nullopt,
                                   std::optional<double> shank_sidecar = std::nullopt);
