@@ -69,7 +69,8 @@ class AccelOnlySegmentEstimator {
     if (p.cutoff_hz > 0.0) filter_ = SosFilter<double>(butterworth_lowpass(p.order, p.cutoff_hz, sample_rate_hz));
   }
 
-  SegmentOutput<Scalar> update(double t_s, const ClusterSample<Scalar>& s) noexcept {
+  /// Always inlined, as SegmentEstimator::update (segment.hpp says why).
+  [[gnu::always_inline]] SegmentOutput<Scalar> update(double t_s, const ClusterSample<Scalar>& s) noexcept {
     if (!seen_.accepts(t_s)) return out(kTimeNonIncreasing | (have_ ? 0u : kInitialising), rate_);
     seen_.commit(t_s);
     const double ax = static_cast<double>(s.ax_g), ay = static_cast<double>(s.ay_g);

@@ -65,12 +65,14 @@ class KneeCombiner {
   KneeCombiner(double velocity_lowpass_hz, double sample_rate_hz)
       : velocity_lowpass_hz_(velocity_lowpass_hz), filter_(velocity_filter(velocity_lowpass_hz, sample_rate_hz)) {}
 
-  /// Fills knee_deg, knee_vel_dps and flags of `o` from o.thigh and o.shank.
+  /// The knee output of the two segments' outputs at `t_s`, built whole: filled in place, the output
+  /// was first zeroed (a `rep stos` of 104 bytes on every sample) and then overwritten.
   template <class Scalar>
-  void combine(KneeOutput<Scalar>& o) noexcept {
-    o.knee_deg = static_cast<Scalar>(
-        wrap_deg(static_cast<double>(o.shank.tilt_deg) - static_cast<double>(o.thigh.tilt_deg)));
-    double vel = static_cast<double>(o.shank.rate_dps) - static_cast<double>(o.thigh.rate_dps);
+  [[gnu::always_inline]] KneeOutput<Scalar> combine(double t_s, const SegmentOutput<Scalar>& thigh,
+                                                    const SegmentOutput<Scalar>& shank) noexcept {
+    const auto knee = static_cast<Scalar>(
+        wrap_deg(static_cast<double>(shank.tilt_deg) - static_cast<double>(thigh.tilt_deg)));
+    double vel = static_cast<double>(shank.rate_dps) - static_cast<double>(thigh.rate_dps);
     if (velocity_lowpass_hz_ > 0.0) {
       if (!started_) {
         filter_.reset(vel);
@@ -78,8 +80,12 @@ class KneeCombiner {
       }
       vel = filter_.update(vel);
     }
-    o.knee_vel_dps = static_cast<Scalar>(vel);
-    o.flags = o.thigh.flags | (o.shank.flags << kShankShift);
+    return {t_s, knee, static_cast<Scalar>(vel), thigh, shank, thigh.flags | (shank.flags << kShankShift)};
+  }
+  /// Fills knee_deg, knee_vel_dps and flags of `o` from o.t_s, o.thigh and o.shank.
+  template <class Scalar>
+  void combine(KneeOutput<Scalar>& o) noexcept {
+    o = combine(o.t_s, o.thigh, o.shank);
   }
 
   void reset() noexcept { started_ = false; }
@@ -122,14 +128,12 @@ class BasicKneeEstimator {
   BasicKneeEstimator(Segment thigh, Segment shank, double velocity_lowpass_hz, double sample_rate_hz)
       : thigh_(std::move(thigh)), shank_(std::move(shank)), combiner_(velocity_lowpass_hz, sample_rate_hz) {}
 
-  KneeOutput<Scalar> update(double t_s, const ClusterSample<Scalar>& thigh,
-                            const ClusterSample<Scalar>& shank) noexcept {
-    KneeOutput<Scalar> o;
-    o.t_s = t_s;
-    o.thigh = thigh_.update(t_s, thigh);
-    o.shank = shank_.update(t_s, shank);
-    combiner_.combine(o);
-    return o;
+  /// One sample of both segments. Always inlined with the segments' updates (segment.hpp says why).
+  [[gnu::always_inline]] KneeOutput<Scalar> update(double t_s, const ClusterSample<Scalar>& thigh,
+                                                   const ClusterSample<Scalar>& shank) noexcept {
+    const SegmentOutput<Scalar> a = thigh_.update(t_s, thigh);
+    const SegmentOutput<Scalar> b = shank_.update(t_s, shank);
+    return combiner_.combine(t_s, a, b);
   }
   /// The same, on one KneeSample (sample.hpp): a CSV row, a paired LCM message.
   KneeOutput<Scalar> update(const KneeSample<Scalar>& s) noexcept { return update(s.t_s, s.thigh, s.shank); }

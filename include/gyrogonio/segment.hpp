@@ -80,7 +80,10 @@ class SegmentEstimator {
     null_ = nuller_.initial_null(0.0);
   }
 
-  SegmentOutput<Scalar> update(double t_s, const ClusterSample<Scalar>& s) noexcept {
+  /// One sample. Always inlined (into the knee's update, with it into the caller's loop or
+  /// AnyKneeEstimator's dispatch): out of line, as GCC 12 left it once it had grown, methods A and B
+  /// took 1.25-1.30x their time before issue 11's redesign (bench/time_trees.sh, docs/speed.md).
+  [[gnu::always_inline]] SegmentOutput<Scalar> update(double t_s, const ClusterSample<Scalar>& s) noexcept {
     double dt = coeffs_.nominal_dt_s;
     const auto step = clock_.advance(t_s, params_.max_gap_s, coeffs_.nominal_dt_s, dt);
     if (step == detail::SampleClock::Step::kDrop) {

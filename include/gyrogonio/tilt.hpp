@@ -75,12 +75,19 @@ Scalar accel_tilt_deg(Scalar ax_g, Scalar ay_g) noexcept {
   return static_cast<Scalar>(std::atan2(-static_cast<double>(ay_g), static_cast<double>(ax_g)) * kDegPerRad);
 }
 
-/// Wraps an angle to [−180, 180).
-inline double wrap_deg(double a) noexcept {
-  if (a >= -180.0 && a < 180.0) return a;  // the common case costs one compare
+namespace detail {
+/// wrap_deg's rare case, out of line so that the common case inlines wherever it is called.
+[[gnu::cold, gnu::noinline]] inline double wrap_deg_outside(double a) noexcept {
   double w = std::fmod(a + 180.0, 360.0);
   if (w < 0.0) w += 360.0;
   return w - 180.0;
+}
+}  // namespace detail
+
+/// Wraps an angle to [−180, 180).
+inline double wrap_deg(double a) noexcept {
+  if (a >= -180.0 && a < 180.0) [[likely]] return a;  // the common case costs one compare
+  return detail::wrap_deg_outside(a);
 }
 
 /// Continues `a` (any branch) to the branch nearest `reference`: unwrapping one step.

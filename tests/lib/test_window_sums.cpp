@@ -156,11 +156,20 @@ void compare(const Stream& s, std::size_t& checks, std::size_t& nulls, std::size
              const KneeParams& p = {}) {
   KneeEstimator<Scalar, NF, RF> fast(p, 100.0);
   KneeEstimator<Scalar, NR, RR> ref(p, 100.0);
+  // The stream in Scalar first, in a loop of its own. Rounded in the loop that runs the estimators, GCC
+  // 12.2's SLP vectorizer (-O2 and -O3) dropped the double -> float -> double round trip of one
+  // estimator's input pair and not of the other's, and the float twins differed from the first sample
+  // (a compiler bug: docs/speed.md, "The redesign's cost", has the six-line reproducer).
+  std::vector<ClusterSample<Scalar>> th(s.t.size()), sh(s.t.size());
   for (std::size_t k = 0; k < s.t.size(); ++k) {
-    const ClusterSample<Scalar> a{static_cast<Scalar>(s.thigh[k].ax_g), static_cast<Scalar>(s.thigh[k].ay_g),
-                                  static_cast<Scalar>(s.thigh[k].gz_dps)};
-    const ClusterSample<Scalar> b{static_cast<Scalar>(s.shank[k].ax_g), static_cast<Scalar>(s.shank[k].ay_g),
-                                  static_cast<Scalar>(s.shank[k].gz_dps)};
+    th[k] = {static_cast<Scalar>(s.thigh[k].ax_g), static_cast<Scalar>(s.thigh[k].ay_g),
+             static_cast<Scalar>(s.thigh[k].gz_dps)};
+    sh[k] = {static_cast<Scalar>(s.shank[k].ax_g), static_cast<Scalar>(s.shank[k].ay_g),
+             static_cast<Scalar>(s.shank[k].gz_dps)};
+  }
+  for (std::size_t k = 0; k < s.t.size(); ++k) {
+    const ClusterSample<Scalar>& a = th[k];
+    const ClusterSample<Scalar>& b = sh[k];
     const auto o = fast.update(s.t[k], a, b);
     const auto r = ref.update(s.t[k], a, b);
     REQUIRE(o.flags == r.flags);  // every null and reset decision (and every other flag)
