@@ -90,8 +90,8 @@ void run(FuzzedDataProvider& in, lcm_t* lcm) {
     auto make = [&] {
       if constexpr (kSix) {
         // The 6-axis knee (hinge axes found online), or a planar method on the projections.
-        if (in.ConsumeBool()) return cli::SixAxisStepper(SixAxisKneeParams{}, bp.rate_hz);
-        return cli::SixAxisStepper(AnyKneeEstimator<double>(m, KneeParams{}, bp.rate_hz), {0.1, 0.2, 1.0}, {0.0, -0.3, 1.0});
+        if (in.ConsumeBool()) return SixAxisStepper(SixAxisKneeParams{}, bp.rate_hz);
+        return SixAxisStepper(AnyKneeEstimator<double>(m, KneeParams{}, bp.rate_hz), {0.1, 0.2, 1.0}, {0.0, -0.3, 1.0});
       } else {
         return AnyKneeEstimator<double>(m, KneeParams{}, bp.rate_hz);
       }

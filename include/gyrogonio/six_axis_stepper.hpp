@@ -1,21 +1,22 @@
 // SPDX-License-Identifier: MIT
 #pragma once
 /// @file six_axis_stepper.hpp
-/// The 6-axis knee of `gyrogonio estimate` on a 6-axis file, one sample at a time, so that the LCM
-/// bridge (raw_imu_t) runs what `estimate` runs, number for number. Header-only on the library alone
-/// (no options, no I/O): tools/cli/six_axis.hpp builds it from the command line, tests build it directly.
-#include <gyrogonio/hinge.hpp>
-#include <gyrogonio/inclination.hpp>
-#include <gyrogonio/knee.hpp>
-#include <gyrogonio/methods.hpp>
-#include <gyrogonio/six_axis_knee.hpp>
+/// Any method on two 6-axis boards, one sample at a time: `robust` as the 6-axis knee (SixAxisKnee),
+/// A-F and acc on each board's projection onto its hinge plane. What `gyrogonio estimate` runs on a
+/// 6-axis file, so that the LCM bridge (raw_imu_t) runs it number for number; the tools build it from
+/// their options (tools/cli/six_axis.hpp, tools/bridge/estimator_options.hpp).
+#include "gyrogonio/hinge.hpp"
+#include "gyrogonio/inclination.hpp"
+#include "gyrogonio/knee.hpp"
+#include "gyrogonio/methods.hpp"
+#include "gyrogonio/six_axis_knee.hpp"
 
 #include <array>
 #include <memory>
 #include <optional>
 #include <utility>
 
-namespace gyrogonio::cli {
+namespace gyrogonio {
 
 /// One board's sample projected onto its hinge plane: ax = f·a, ay = f·b, gz = ω·j (HingePlane: a, b,
 /// j right-handed as x, y, z), the planar sample that methods A-F and acc run on.
@@ -94,4 +95,4 @@ class SixAxisStepper {
   std::array<double, 3> last_t_{0.0, 0.0, 1.0}, last_s_{0.0, 0.0, 1.0};
 };
 
-}  // namespace gyrogonio::cli
+}  // namespace gyrogonio

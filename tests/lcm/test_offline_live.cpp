@@ -6,9 +6,9 @@
 // The same for a 6-axis session (raw_imu_t on RAW6_*, the 6-axis knee with its hinge axes found online).
 #include "bridge/lcm_bridge.hpp"
 #include "bridge/lcm_url.hpp"
-#include "cli/six_axis_stepper.hpp"
 
 #include <gyrogonio/methods.hpp>
+#include <gyrogonio/six_axis_stepper.hpp>
 #include <gyrogonio_lcm/knee2_t.hpp>
 #include <gyrogonio_lcm/raw_imu_t.hpp>
 #include <lcm/eventlog.h>
@@ -336,8 +336,8 @@ TEST_CASE("6-axis: estimate on a recorded raw_imu_t session equals the live brid
     lcm_subscription_set_queue_capacity(es, 100000);
     // -m robust on a 6-axis stream with the options' defaults: the hinge axes identified online, as
     // `estimate --hinge-online` identifies them.
-    LcmBridge<cli::SixAxisStepper, ImuSample<double>> bridge(bus.get(), bus.get(), ch, "robust",
-                                                             cli::SixAxisStepper(SixAxisKneeParams{}, 100.0),
+    LcmBridge<SixAxisStepper, ImuSample<double>> bridge(bus.get(), bus.get(), ch, "robust",
+                                                             SixAxisStepper(SixAxisKneeParams{}, 100.0),
                                                              BridgeParams{}, ClockMode::kWall);
     auto drain = [&] {
       while (bridge.step(0) > 0) {
@@ -447,7 +447,7 @@ TEST_CASE("6-axis: estimate on a recorded raw_imu_t session equals the live brid
   CHECK((knees[restart_row].flags & uncertain) == uncertain);
   CHECK((knees.back().flags & uncertain) == 0);
   // The restart matters: the knee run straight through (no REINIT) differs from the live bridge's.
-  cli::SixAxisStepper straight(SixAxisKneeParams{}, 100.0);
+  SixAxisStepper straight(SixAxisKneeParams{}, 100.0);
   double differs = 0.0;
   for (std::size_t j = 0; j < published.size(); ++j) {
     const auto [th, sh] = motion6(published[j]);

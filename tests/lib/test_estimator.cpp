@@ -353,3 +353,33 @@ TEST_CASE("unwrapping: a segment turning through ±180° stays continuous", "[se
   }
   CHECK(worst < 1e-6);
 }
+
+TEST_CASE("float: the knee is the wrap of the float tilts it outputs, with every method fully inlined", "[float]") {
+  // The float build rounds each segment's tilt to float and combines the rounded tilts. Inlined whole,
+  // GCC 12.2's SLP vectorizer can drop a double -> float -> double round trip of a pair of values
+  // (docs/speed.md, "The redesign's cost"); this holds the library's own float path to its rounding.
+  const std::size_t n = 20000;
+  std::vector<double> t(n);
+  std::vector<ClusterSample<float>> th(n), sh(n);
+  for (std::size_t k = 0; k < n; ++k) {
+    const double s = static_cast<double>(k) / 100.0;
+    const double a = 0.5 * std::sin(1.1 * s), b = a + 0.6 * std::sin(2.3 * s);
+    t[k] = s;
+    th[k] = {static_cast<float>(std::cos(a)), static_cast<float>(-std::sin(a)),
+             static_cast<float>(0.4 + 30 * std::cos(1.1 * s))};
+    sh[k] = {static_cast<float>(std::cos(b)), static_cast<float>(-std::sin(b)),
+             static_cast<float>(-0.2 + 80 * std::cos(2.3 * s))};
+  }
+  for (const Method m : kEveryMethod) {
+    CAPTURE(method_name(m));
+    AnyKneeEstimator<float> e(m, KneeParams{}, 100.0);
+    std::size_t differ = 0;
+    for (std::size_t k = 0; k < n; ++k) {
+      const auto o = e.update(t[k], th[k], sh[k]);
+      const double d = static_cast<double>(o.shank.tilt_deg) - static_cast<double>(o.thigh.tilt_deg);
+      const auto want = static_cast<float>(wrap_deg(d));
+      differ += want == o.knee_deg ? 0 : 1;
+    }
+    CHECK(differ == 0);
+  }
+}

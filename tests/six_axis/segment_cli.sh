@@ -44,6 +44,17 @@ for id in 10 21; do
   done
 done
 
+# eval --segment takes the inclination constants and limits as segment does (the options layer's one
+# resolve step): with non-default ones both agree, and differ from the defaults' figure.
+"$g" segment "$work/10.csv" --tau-acc-s 1.0 --bias-motion-tau-s 0 --output-lead-s 0.004 -o "$work/10.tau.csv"
+rms=$(score "$work/10.tau.csv" "$work/10.csv")
+ev=$("$g" eval --segment "$work/10.csv" --methods inclination --tau-acc-s 1.0 --bias-motion-tau-s 0 --output-lead-s 0.004 \
+  --format csv | awk -F, 'NR == 2 { print $4 }')
+def=$(score "$work/10.inclination.csv" "$work/10.csv")
+echo "BROAD 10 inclination, --tau-acc-s 1 --bias-motion-tau-s 0: segment $rms, eval --segment $ev (defaults $def)"
+awk -v a="$rms" -v b="$ev" 'BEGIN { d = a - b; exit !(d < 0.001 && d > -0.001) }' || fail "eval --segment $ev vs segment $rms with the constants"
+awk -v a="$rms" -v b="$def" 'BEGIN { d = a - b; exit !(d > 0.001 || d < -0.001) }' || fail "the constants changed nothing ($rms)"
+
 # planar input: up = (cos tilt, -sin tilt, 0)
 awk -F, 'BEGIN { OFS = ","; print "t_s,ax_g,ay_g,gz_dps" } NR > 1 { print $1, $2, $3, $7 }' "$work/10.csv" > "$work/planar.csv"
 "$g" segment "$work/planar.csv" -o "$work/planar.out.csv"

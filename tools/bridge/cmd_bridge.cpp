@@ -212,7 +212,7 @@ struct Session {
   const io::TrialOptions& topts;
 };
 
-/// The estimator of one prefix: planar (AnyKneeEstimator) or 6-axis (cli::SixAxisStepper).
+/// The estimator of one prefix: planar (AnyKneeEstimator) or 6-axis (SixAxisStepper).
 template <class Sample>
 auto make(const EstimatorOptions& o) {
   if constexpr (std::is_same_v<Sample, ImuSample<double>>) {

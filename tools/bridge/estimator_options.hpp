@@ -5,13 +5,13 @@
 /// the same options layer (tools/options), so a rig and an offline run are configured with the same
 /// words and resolved by the same step (options::resolve_estimator). One difference: a live stream
 /// has no "median dt of the trial", so --sample-rate-hz defaults to 100 Hz and must be positive.
-#include "cli/six_axis_stepper.hpp"
 #include "options/error.hpp"
 #include "options/method.hpp"
 #include "options/resolve.hpp"
 #include "options/six_axis.hpp"
 
 #include <gyrogonio/methods.hpp>
+#include <gyrogonio/six_axis_stepper.hpp>
 
 #include <CLI/CLI.hpp>
 
@@ -65,16 +65,16 @@ inline AnyKneeEstimator<double> make_estimator(const EstimatorOptions& o) {
 }
 
 /// The estimator of a 6-axis stream (raw_imu_t): what `estimate` runs on a 6-axis file, one sample at a
-/// time (cli::SixAxisStepper). -m robust: the 6-axis knee, hinge axes stated or identified online (a live
+/// time (SixAxisStepper). -m robust: the 6-axis knee, hinge axes stated or identified online (a live
 /// stream has no whole trial to identify them over: as `estimate --hinge-online`). Other methods: on the
 /// projections onto the stated hinge planes (--thigh-hinge-axis and --shank-hinge-axis needed; no
 /// --robust-align, which `estimate` applies over the start of a whole trial). Usage errors name the option.
-inline cli::SixAxisStepper make_six_axis_estimator(const EstimatorOptions& o) {
+inline SixAxisStepper make_six_axis_estimator(const EstimatorOptions& o) {
   const double rate = checked_rate_hz(o);
   const Method m = options::parse_methods({o.method}).front();
   const std::optional<options::HingeChoice> axes = options::stated_hinge_axes(o.params.six);
   // Parameters out of range throw std::invalid_argument: a usage error (run_guarded).
-  if (m == Method::Robust) return cli::SixAxisStepper(options::six_axis_knee_params(o.params, axes ? &*axes : nullptr), rate);
+  if (m == Method::Robust) return SixAxisStepper(options::six_axis_knee_params(o.params, axes ? &*axes : nullptr), rate);
   using options::Error;
   using options::kUsage;
   if (o.params.six.hinge_online)
@@ -87,7 +87,7 @@ inline cli::SixAxisStepper make_six_axis_estimator(const EstimatorOptions& o) {
   if (o.params.robust.align_at_start)
     throw Error{kUsage, "--robust-align on a 6-axis stream is for -m robust (methods A-F align over the "
                         "start of a whole trial, which a live stream does not have)"};
-  return cli::SixAxisStepper(make_estimator(o), axes->thigh, axes->shank);
+  return SixAxisStepper(make_estimator(o), axes->thigh, axes->shank);
 }
 
 }  // namespace gyrogonio::bridge

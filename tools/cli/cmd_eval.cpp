@@ -31,7 +31,6 @@ struct EvalOptions : CommonOptions {
   bool no_batch{false};
   bool keep_going{false};
   bool segment{false};          ///< single-segment trials, scored against ref_up_* or ref_tilt_deg
-  double output_lead_s{0.0};    ///< --segment: InclinationParams::output_lead_s
 };
 
 namespace {
@@ -73,14 +72,9 @@ void run_eval(const EvalOptions& o) {
                                    {o.ref_cutoff_hz, o.ref_order,
                                     o.velocity_diff == "central" ? VelocityDiff::kCentral : VelocityDiff::kBackward});
   const PAdjust p_adjust = parse_p_adjust(o.p_adjust);
-  io::TrialOptions topts = o.in.to_trial_options(true, o.params.seg);
-  const auto paths = expand_inputs(o.trials);
-  apply_guard([&](io::FileGuard& g) {
-    guard_trials(g, paths);
-    guard_common(g, o.in, o.config);
-    g.output(o.results, "--results");
-    g.output(o.output, "-o");
-  });
+  const TrialSet trial_set = guarded_trials(o, o.trials, true, {{o.results, "--results"}, {o.output, "-o"}});
+  const auto& paths = trial_set.paths;
+  const io::TrialOptions& topts = trial_set.options;
   std::vector<TrialResult> results(paths.size());
   std::vector<std::vector<std::string>> warnings(paths.size());
   std::vector<std::exception_ptr> trial_errors(paths.size());
@@ -222,15 +216,14 @@ void setup_eval(CLI::App& app) {
   sub->add_flag("--segment", o->segment,
                 "Single-segment trials (`gyrogonio segment` input) scored against ref_up_x,ref_up_y,ref_up_z "
                 "(angle between the up vectors) or ref_tilt_deg; methods inclination, inclination-offline, robust "
-                "(default: the first two for 6-axis files, robust for planar); RMS over rows with movement == 1 "
-                "and over all rows")
+                "(default: the first two for 6-axis files, robust for planar), with --tau-acc-s, --bias-motion-tau-s, "
+                "--output-lead-s, --max-gap-s and the sensor ranges; RMS over rows with movement == 1 and over all rows")
       ->group("Single segment (docs/six-axis.md)");
-  sub->add_option("--output-lead-s", o->output_lead_s,
+  sub->add_option("--output-lead-s", o->params.six.incl.output_lead_s,
                   "--segment and 6-axis knee files: carry the inclination output this far ahead (the sensor's delay; "
                   "BROAD's IMU: 0.004)")
       ->capture_default_str()->group("Single segment (docs/six-axis.md)");
   cmd.run([methods_opt](EvalOptions& e) {
-    e.params.six.incl.output_lead_s = e.output_lead_s;
     if (!e.segment) return run_eval(e);
     SegmentEvalOptions so;
     so.trials = e.trials;
@@ -238,8 +231,7 @@ void setup_eval(CLI::App& app) {
     so.format = e.format;
     so.output = e.output;
     so.sample_rate_hz = e.params.sample_rate_hz;
-    so.incl.output_lead_s = e.output_lead_s;
-    so.incl.max_gap_s = e.params.seg.max_gap_s;
+    so.incl = options::six_axis_inclination(e.params);  // the one resolve step: the lead, the gaps and ranges
     so.reading = e.in.reading;
     run_eval_segment(so);
   });

@@ -93,13 +93,9 @@ void run_noise(const NoiseOptions& o) {
   const Method gyro = parse_methods({o.method}).front();
   if (gyro == Method::Acc) throw Error{kUsage, "noise: --method must be a rate-gyro method (A-F)"};
   const auto cut = parse_cutoffs(o.cutoffs);
-  io::TrialOptions topts = o.in.to_trial_options(false, o.params.seg);
-  const auto paths = expand_inputs(o.trials);
-  apply_guard([&](io::FileGuard& g) {
-    guard_trials(g, paths);
-    guard_common(g, o.in, o.config);
-    g.output(o.output, "-o");
-  });
+  const TrialSet trial_set = guarded_trials(o, o.trials, false, {{o.output, "-o"}});
+  const auto& paths = trial_set.paths;
+  const io::TrialOptions& topts = trial_set.options;
   std::vector<NoiseResult> res(paths.size());
   parallel_for(paths.size(), o.jobs, true, [&](std::size_t i) {
     io::Trial t = io::load_trial(paths[i], topts);

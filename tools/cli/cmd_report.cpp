@@ -437,13 +437,9 @@ void run_report(const ReportOptions& o) {
   if (o.output == "-") throw Error{kUsage, "report: -o must name an .html file"};
   const EvalParams s = eval_params(parse_methods(o.methods), parse_cutoffs(o.cutoffs), o.params);
   // Trials without a reference (IMU only) are plotted without error panels and left out of the tables.
-  io::TrialOptions topts = o.in.to_trial_options(false, o.params.seg);
-  const auto paths = expand_inputs(o.trials);
-  apply_guard([&](io::FileGuard& g) {
-    guard_trials(g, paths);
-    guard_common(g, o.in, o.config);
-    g.output(o.output, "-o");
-  });
+  const TrialSet trial_set = guarded_trials(o, o.trials, false, {{o.output, "-o"}});
+  const auto& paths = trial_set.paths;
+  const io::TrialOptions& topts = trial_set.options;
   std::vector<TrialResult> results(paths.size());
   std::vector<char> has_ref(paths.size(), 0);
   std::vector<std::vector<std::string>> warnings(paths.size());

@@ -195,13 +195,9 @@ class OnlineSegment {
     if (method == "inclination") {
       est_.emplace<InclinationEstimator<double>>(p, rate);
     } else {
-      RobustLimits lim;
-      lim.gyro_range_dps = p.gyro_range_dps;
-      lim.accel_range_g = p.accel_range_g;
-      lim.max_gap_s = p.max_gap_s;
       RobustParams rp;
       rp.chain = ChainModel::kNone;  // one segment: no chain to compensate
-      est_.emplace<RobustSegmentEstimator<double>>(rp, rate, lim, "segment");
+      est_.emplace<RobustSegmentEstimator<double>>(rp, rate, RobustLimits::from(p), "segment");
     }
   }
   OutRow update(const Row& r) {

@@ -128,6 +128,19 @@ std::vector<std::string> expand_inputs(const std::vector<std::string>& args) {
   return unique;
 }
 
+TrialSet guarded_trials(const options::CommonOptions& o, const std::vector<std::string>& trials,
+                        bool require_reference,
+                        std::initializer_list<std::pair<std::string, const char*>> outputs) {
+  TrialSet set{{}, o.in.to_trial_options(require_reference, o.params.seg)};
+  set.paths = expand_inputs(trials);
+  apply_guard([&](io::FileGuard& g) {
+    guard_trials(g, set.paths);
+    guard_common(g, o.in, o.config);
+    for (const auto& [file, option] : outputs) g.output(file, option);
+  });
+  return set;
+}
+
 std::size_t job_threads(int jobs) {
   return jobs > 0 ? static_cast<std::size_t>(jobs) : std::max(1u, std::thread::hardware_concurrency());
 }

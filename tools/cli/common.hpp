@@ -23,7 +23,9 @@
 #include <fmt/format.h>
 
 #include <functional>
+#include <initializer_list>
 #include <string>
+#include <utility>
 #include <vector>
 
 namespace gyrogonio::cli {
@@ -67,6 +69,18 @@ inline double convert_rate(Convention c, double flexion_dps) noexcept {
 /// Expands directories (recursively, trial files only: *.csv except *.nulls.csv, plus extensions
 /// with a registered loader) and globs, sorted, duplicates removed. Error{kUsage} when empty.
 std::vector<std::string> expand_inputs(const std::vector<std::string>& args);
+
+/// The trials of a many-trial command (eval, report, noise), ready to load: expanded (expand_inputs),
+/// the reading options from the command's input and method options, and guarded (apply_guard): no
+/// output in `outputs` (a file and the option that names it) is a trial, a sidecar, --calibration or
+/// --config, and no two are one file.
+struct TrialSet {
+  std::vector<std::string> paths;
+  io::TrialOptions options;
+};
+TrialSet guarded_trials(const options::CommonOptions& o, const std::vector<std::string>& trials,
+                        bool require_reference,
+                        std::initializer_list<std::pair<std::string, const char*>> outputs);
 
 /// Calls fn(i) for every i in [0, n) on up to `jobs` threads (0 = hardware threads). Draws a
 /// progress bar on stderr when `progress` is set, stderr is a terminal and n >= 8. When calls

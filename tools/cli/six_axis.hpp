@@ -12,7 +12,7 @@
 #include <gyrogonio/hinge.hpp>
 #include <gyrogonio/inclination.hpp>
 #include <gyrogonio/knee.hpp>
-#include "cli/six_axis_stepper.hpp"
+#include <gyrogonio/six_axis_stepper.hpp>
 
 #include <gyrogonio/method_table.hpp>
 

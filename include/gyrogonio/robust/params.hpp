@@ -6,6 +6,7 @@
 
 #include "gyrogonio/params.hpp"
 #include <cmath>
+#include <concepts>
 #include <cstdint>
 #include <limits>
 #include <sstream>
@@ -135,7 +136,16 @@ struct RobustLimits {
   double gyro_range_dps{std::numeric_limits<double>::infinity()};
   double accel_range_g{std::numeric_limits<double>::infinity()};
   double max_gap_s{0.25};
-  static RobustLimits from(const SegmentParams& p) noexcept { return {p.gyro_range_dps, p.accel_range_g, p.max_gap_s}; }
+  /// The limits of any parameters that carry the three (SegmentParams, InclinationParams).
+  template <class P>
+    requires requires(const P& p) {
+      { p.gyro_range_dps } -> std::convertible_to<double>;
+      { p.accel_range_g } -> std::convertible_to<double>;
+      { p.max_gap_s } -> std::convertible_to<double>;
+    }
+  static RobustLimits from(const P& p) noexcept {
+    return {p.gyro_range_dps, p.accel_range_g, p.max_gap_s};
+  }
 };
 
 }  // namespace gyrogonio
