@@ -6,11 +6,11 @@
 // Checked: nothing crashes; every message of the wrong type counts as malformed; the received
 // counters equal the messages that decode; the status the bridge publishes decodes. Either kind of
 // bridge, chosen by the first byte: planar (raw_cluster_t, raw_pair_t) or 6-axis (raw_imu_t,
-// raw_imu_pair_t, the 6-axis knee of cli/six_axis_stepper.hpp).
+// raw_imu_pair_t, SixAxisStepper's 6-axis knee).
 #include "bridge/lcm_bridge.hpp"
-#include "cli/six_axis_stepper.hpp"
 
 #include <gyrogonio/methods.hpp>
+#include <gyrogonio/six_axis_stepper.hpp>
 
 #include <fuzzer/FuzzedDataProvider.h>
 
