@@ -88,6 +88,15 @@ template <class F>
 Setter dbl(F f) {
   return [f](Config& c, const std::string& n, const Value& v) { f(c) = as_double(n, v); };
 }
+/// A 6-axis option: `as` converts the value into the field `f` gives; the first such option given is
+/// remembered (KneeEstimator, which runs planar samples, refuses them by name).
+template <class F, class As>
+Setter six_axis(F f, As as) {
+  return [f, as](Config& c, const std::string& n, const Value& v) {
+    f(c.six) = as(n, v);
+    if (c.six_given.empty()) c.six_given = n;
+  };
+}
 template <class F>
 Setter both(F f) {  // a SegmentParams field set on thigh and shank alike, as the CLI does
   return [f](Config& c, const std::string& n, const Value& v) {
@@ -206,47 +215,26 @@ const std::vector<OptionInfo>& option_table() {
        "robust: shank tilt of that pose, deg"},
       // 6-axis trials (estimate() on data with the six axes per board; docs/six-axis.md)
       {"thigh_hinge_axis",
-       [](Config& c, const std::string& n, const Value& v) {
-         c.six.thigh_hinge_axis = as_string(n, v);
-         if (c.six_given.empty()) c.six_given = n;
-       },
+       six_axis([](cli::SixAxisOptions& o) -> auto& { return o.thigh_hinge_axis; }, as_string),
        "6-axis trials: the knee's hinge axis in the thigh board's axes, \"X,Y,Z\" or 3 numbers (with shank_hinge_axis; "
        "default: identified)"},
       {"shank_hinge_axis",
-       [](Config& c, const std::string& n, const Value& v) {
-         c.six.shank_hinge_axis = as_string(n, v);
-         if (c.six_given.empty()) c.six_given = n;
-       },
+       six_axis([](cli::SixAxisOptions& o) -> auto& { return o.shank_hinge_axis; }, as_string),
        "6-axis trials: as thigh_hinge_axis, in the shank board's axes"},
       {"hinge_online",
-       [](Config& c, const std::string& n, const Value& v) {
-         c.six.hinge_online = as_bool(n, v);
-         if (c.six_given.empty()) c.six_given = n;
-       },
+       six_axis([](cli::SixAxisOptions& o) -> auto& { return o.hinge_online; }, as_bool),
        "6-axis trials, method robust: identify the hinge axes online (as the live bridge does)"},
       {"tau_acc_s",
-       [](Config& c, const std::string& n, const Value& v) {
-         c.six.incl.tau_acc_s = as_double(n, v);
-         if (c.six_given.empty()) c.six_given = n;
-       },
+       six_axis([](cli::SixAxisOptions& o) -> auto& { return o.incl.tau_acc_s; }, as_double),
        "6-axis trials: inertial-frame accelerometer low-pass time constant, s"},
       {"bias_motion_tau_s",
-       [](Config& c, const std::string& n, const Value& v) {
-         c.six.incl.bias_motion_tau_s = as_double(n, v);
-         if (c.six_given.empty()) c.six_given = n;
-       },
+       six_axis([](cli::SixAxisOptions& o) -> auto& { return o.incl.bias_motion_tau_s; }, as_double),
        "6-axis trials: gyro bias from the correction in motion; 0 = off, s"},
       {"output_lead_s",
-       [](Config& c, const std::string& n, const Value& v) {
-         c.six.incl.output_lead_s = as_double(n, v);
-         if (c.six_given.empty()) c.six_given = n;
-       },
+       six_axis([](cli::SixAxisOptions& o) -> auto& { return o.incl.output_lead_s; }, as_double),
        "6-axis trials: carry each segment's inclination this far ahead (the sensor's delay), s"},
       {"align_window_s",
-       [](Config& c, const std::string& n, const Value& v) {
-         c.six.align_window_s = as_double(n, v);
-         if (c.six_given.empty()) c.six_given = n;
-       },
+       six_axis([](cli::SixAxisOptions& o) -> auto& { return o.align_window_s; }, as_double),
        "6-axis trials with robust_align: the static pose at the start lasts this long, s"},
   };
   return t;

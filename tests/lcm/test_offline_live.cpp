@@ -73,6 +73,19 @@ struct Logger {
   }
 };
 
+/// Subscribes `channel`, each message that decodes as a T appended to `out` (queue of 100 000).
+template <class T>
+void collect(lcm_t* lcm, const std::string& channel, std::vector<T>& out) {
+  auto* sub = lcm_subscribe(
+      lcm, channel.c_str(),
+      [](const lcm_recv_buf_t* rb, const char*, void* u) {
+        T m;
+        if (m.decode(rb->data, 0, static_cast<int>(rb->data_size)) >= 0) static_cast<std::vector<T>*>(u)->push_back(m);
+      },
+      &out);
+  lcm_subscription_set_queue_capacity(sub, 100000);
+}
+
 std::vector<std::string> split(const std::string& line) {
   std::vector<std::string> f;
   std::stringstream ss(line);
@@ -103,33 +116,9 @@ TEST_CASE("estimate on a recorded session equals the live bridge, restart and ma
     REQUIRE(logger.log != nullptr);
     auto* ls = lcm_subscribe(bus.get(), "OFFLIVE_RAW.*", &Logger::on, &logger);
     lcm_subscription_set_queue_capacity(ls, 100000);
-    auto* ks = lcm_subscribe(
-        bus.get(), ch.knee.c_str(),
-        [](const lcm_recv_buf_t* rb, const char*, void* u) {
-          gyrogonio_lcm::knee_t k;
-          if (k.decode(rb->data, 0, static_cast<int>(rb->data_size)) >= 0)
-            static_cast<std::vector<gyrogonio_lcm::knee_t>*>(u)->push_back(k);
-        },
-        &knees);
-    lcm_subscription_set_queue_capacity(ks, 100000);
-    auto* k2 = lcm_subscribe(
-        bus.get(), ch.knee2.c_str(),
-        [](const lcm_recv_buf_t* rb, const char*, void* u) {
-          gyrogonio_lcm::knee2_t k;
-          if (k.decode(rb->data, 0, static_cast<int>(rb->data_size)) >= 0)
-            static_cast<std::vector<gyrogonio_lcm::knee2_t>*>(u)->push_back(k);
-        },
-        &knees2);
-    lcm_subscription_set_queue_capacity(k2, 100000);
-    auto* es = lcm_subscribe(
-        bus.get(), ch.event.c_str(),
-        [](const lcm_recv_buf_t* rb, const char*, void* u) {
-          gyrogonio_lcm::knee_event_t e;
-          if (e.decode(rb->data, 0, static_cast<int>(rb->data_size)) >= 0)
-            static_cast<std::vector<gyrogonio_lcm::knee_event_t>*>(u)->push_back(e);
-        },
-        &events);
-    lcm_subscription_set_queue_capacity(es, 100000);
+    collect(bus.get(), ch.knee, knees);
+    collect(bus.get(), ch.knee2, knees2);
+    collect(bus.get(), ch.event, events);
     // The bridge's defaults (timeout 0.5 s of host time), as `estimate` assumes them.
     LcmBridge<AnyKneeEstimator<double>> bridge(bus.get(), bus.get(), ch, "F",
                                                AnyKneeEstimator<double>(Method::F, KneeParams{}, 100.0),
@@ -316,24 +305,8 @@ TEST_CASE("6-axis: estimate on a recorded raw_imu_t session equals the live brid
     REQUIRE(logger.log != nullptr);
     auto* ls = lcm_subscribe(bus.get(), "OFFLIVE6_RAW.*", &Logger::on, &logger);
     lcm_subscription_set_queue_capacity(ls, 100000);
-    auto* ks = lcm_subscribe(
-        bus.get(), ch.knee.c_str(),
-        [](const lcm_recv_buf_t* rb, const char*, void* u) {
-          gyrogonio_lcm::knee_t k;
-          if (k.decode(rb->data, 0, static_cast<int>(rb->data_size)) >= 0)
-            static_cast<std::vector<gyrogonio_lcm::knee_t>*>(u)->push_back(k);
-        },
-        &knees);
-    lcm_subscription_set_queue_capacity(ks, 100000);
-    auto* es = lcm_subscribe(
-        bus.get(), ch.event.c_str(),
-        [](const lcm_recv_buf_t* rb, const char*, void* u) {
-          gyrogonio_lcm::knee_event_t e;
-          if (e.decode(rb->data, 0, static_cast<int>(rb->data_size)) >= 0)
-            static_cast<std::vector<gyrogonio_lcm::knee_event_t>*>(u)->push_back(e);
-        },
-        &events);
-    lcm_subscription_set_queue_capacity(es, 100000);
+    collect(bus.get(), ch.knee, knees);
+    collect(bus.get(), ch.event, events);
     // -m robust on a 6-axis stream with the options' defaults: the hinge axes identified online, as
     // `estimate --hinge-online` identifies them.
     LcmBridge<SixAxisStepper, ImuSample<double>> bridge(bus.get(), bus.get(), ch, "robust",

@@ -19,6 +19,7 @@
 
 #include "../golden/eval_summary_vectors.hpp"
 #include "eval_trial_expected.hpp"
+#include "csv_columns.hpp"
 #include "support.hpp"
 
 namespace {
@@ -260,29 +261,23 @@ struct Shipped {
 
 Shipped read_shipped(const std::string& stem) {
   Shipped s;
-  std::ifstream in(stem + ".csv");
-  std::string line;
-  std::getline(in, line);
-  REQUIRE(line.rfind("t_s,thigh_ax_g,thigh_ay_g,thigh_gz_dps,shank_ax_g,shank_ay_g,shank_gz_dps,ref_knee_deg,fes,"
-                     "true_knee_deg,true_knee_vel_dps", 0) == 0);
-  std::size_t short_rows = 0;
-  while (std::getline(in, line)) {
-    std::vector<double> v;
-    std::stringstream ss(line);
-    std::string cell;
-    while (std::getline(ss, cell, ',')) v.push_back(std::strtod(cell.c_str(), nullptr));
-    if (v.size() < 11) {
-      ++short_rows;
-      continue;
-    }
-    s.t.push_back(v[0]);
-    s.thigh.push_back({v[1], v[2], v[3]});
-    s.shank.push_back({v[4], v[5], v[6]});
-    s.ref.push_back(v[7]);
-    s.truth.push_back(v[9]);
-    s.truth_vel.push_back(v[10]);
+  std::vector<std::string> names = gyrogonio::test::sensor_columns();
+  for (const char* n : {"ref_knee_deg", "true_knee_deg", "true_knee_vel_dps"}) names.emplace_back(n);
+  const auto cols = gyrogonio::test::read_columns(stem + ".csv", names);
+  REQUIRE(cols);
+  const auto& c = *cols;
+  std::size_t incomplete = 0;
+  for (std::size_t k = 0; k < c[0].size(); ++k) {
+    for (const auto& column : c) incomplete += std::isfinite(column[k]) ? 0 : 1;
+    s.t.push_back(c[0][k]);
+    s.thigh.push_back({c[1][k], c[2][k], c[3][k]});
+    s.shank.push_back({c[4][k], c[5][k], c[6][k]});
+    s.ref.push_back(c[7][k]);
+    s.truth.push_back(c[8][k]);
+    s.truth_vel.push_back(c[9][k]);
   }
-  REQUIRE(short_rows == 0);
+  REQUIRE(incomplete == 0);  // every row complete
+  std::string line;
   std::ifstream nulls(stem + ".nulls.csv");
   std::getline(nulls, line);
   while (std::getline(nulls, line)) {

@@ -3,6 +3,8 @@
 // bit for bit (every method of the table, float and double, concrete and through AnyKneeEstimator, on
 // shipped trials), and so is SixAxisKnee's update(KneeImuSample); the batch and evaluation views hand
 // out their samples as KneeSamples. (tools/io's TrialRow as the sample: tests/cli/test_io.cpp.)
+#include "csv_columns.hpp"
+
 #include <gyrogonio/batch.hpp>
 #include <gyrogonio/concepts.hpp>
 #include <gyrogonio/eval.hpp>
@@ -28,21 +30,12 @@ namespace {
 
 /// The seven sensor columns of a canonical trial under data/ (docs/conventions.md), as read.
 std::vector<KneeSample<double>> shipped_trial(const std::string& name) {
-  std::ifstream in(std::string(GYROGONIO_SOURCE_DIR) + "/data/" + name);
-  REQUIRE(in);
-  std::string line;
-  std::getline(in, line);
-  REQUIRE(line.rfind("t_s,thigh_ax_g,thigh_ay_g,thigh_gz_dps,shank_ax_g,shank_ay_g,shank_gz_dps", 0) == 0);
+  const auto cols = test::read_columns(std::string(GYROGONIO_SOURCE_DIR) + "/data/" + name, test::sensor_columns());
+  REQUIRE(cols);
+  const auto& c = *cols;
   std::vector<KneeSample<double>> rows;
-  while (std::getline(in, line)) {
-    double v[7];
-    const char* p = line.c_str();
-    for (double& x : v) {
-      char* end = nullptr;
-      x = std::strtod(p, &end);
-      p = *end == ',' ? end + 1 : end;
-    }
-    rows.push_back({v[0], {v[1], v[2], v[3]}, {v[4], v[5], v[6]}});
+  for (std::size_t k = 0; k < c[0].size(); ++k) {
+    rows.push_back({c[0][k], {c[1][k], c[2][k], c[3][k]}, {c[4][k], c[5][k], c[6][k]}});
   }
   REQUIRE(rows.size() > 500);  // the shortest shipped trial, model_sweep_01, has 604 rows
   return rows;

@@ -3,6 +3,7 @@
 // alternative) against the two-pass ones (kTwoPass) they screen: every null and reset decision, every output and every null the
 // same, the auto-nuller's last SD within 1e-9°, on every shipped trial (data/), every CSV of the
 // bad-input and fuzz corpora (tests/cli/bad, fuzz/corpus/csv_trial) and seeded hostile streams.
+#include "csv_columns.hpp"
 #include "support.hpp"
 
 #include "gyrogonio/knee.hpp"
@@ -39,51 +40,18 @@ struct Stream {
   std::vector<ClusterSampled> thigh, shank;
 };
 
-/// The canonical columns of a CSV by header name; a cell that is not a number becomes NaN (so the
-/// broken files of the corpora still drive the estimators through their invalid-input paths).
+/// The sensor columns of a CSV by header name (csv_columns.hpp: a cell that is not a number is NaN).
 bool read_csv(const std::filesystem::path& path, Stream& s) {
-  std::ifstream in(path, std::ios::binary);
-  std::string line;
-  if (!std::getline(in, line)) return false;
-  if (line.rfind("\xEF\xBB\xBF", 0) == 0) line.erase(0, 3);
-  auto split = [](const std::string& l) {
-    std::vector<std::string> out;
-    std::stringstream ss(l);
-    std::string cell;
-    while (std::getline(ss, cell, ',')) {
-      while (!cell.empty() && (cell.back() == '\r' || cell.back() == ' ' || cell.back() == '"')) cell.pop_back();
-      while (!cell.empty() && (cell.front() == ' ' || cell.front() == '"')) cell.erase(0, 1);
-      out.push_back(cell);
-    }
-    return out;
-  };
-  const std::vector<std::string> head = split(line);
-  const char* names[7] = {"t_s", "thigh_ax_g", "thigh_ay_g", "thigh_gz_dps", "shank_ax_g", "shank_ay_g", "shank_gz_dps"};
-  std::size_t col[7];
-  for (int j = 0; j < 7; ++j) {
-    col[j] = head.size();
-    for (std::size_t i = 0; i < head.size(); ++i) {
-      if (head[i] == names[j]) col[j] = i;
-    }
-    if (col[j] == head.size()) return false;
-  }
+  const auto cols = test::read_columns(path, test::sensor_columns());
+  if (!cols || (*cols)[0].empty()) return false;
+  const auto& c = *cols;
   s.name = path.filename().string();
-  while (std::getline(in, line)) {
-    const std::vector<std::string> cells = split(line);
-    double v[7];
-    for (int j = 0; j < 7; ++j) {
-      v[j] = std::numeric_limits<double>::quiet_NaN();
-      if (col[j] < cells.size() && !cells[col[j]].empty()) {
-        char* end = nullptr;
-        const double x = std::strtod(cells[col[j]].c_str(), &end);
-        if (end && *end == '\0') v[j] = x;
-      }
-    }
-    s.t.push_back(v[0]);
-    s.thigh.push_back({v[1], v[2], v[3]});
-    s.shank.push_back({v[4], v[5], v[6]});
+  for (std::size_t k = 0; k < c[0].size(); ++k) {
+    s.t.push_back(c[0][k]);
+    s.thigh.push_back({c[1][k], c[2][k], c[3][k]});
+    s.shank.push_back({c[4][k], c[5][k], c[6][k]});
   }
-  return !s.t.empty();
+  return true;
 }
 
 /// Hostile streams: still stretches whose tilt SD sits at the stillness threshold, near ±90° and
