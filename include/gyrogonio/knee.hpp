@@ -82,11 +82,6 @@ class KneeCombiner {
     }
     return {t_s, knee, static_cast<Scalar>(vel), thigh, shank, thigh.flags | (shank.flags << kShankShift)};
   }
-  /// Fills knee_deg, knee_vel_dps and flags of `o` from o.t_s, o.thigh and o.shank.
-  template <class Scalar>
-  void combine(KneeOutput<Scalar>& o) noexcept {
-    o = combine(o.t_s, o.thigh, o.shank);
-  }
 
   void reset() noexcept { started_ = false; }
 

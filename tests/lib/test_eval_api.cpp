@@ -13,7 +13,6 @@
 #include <cstdlib>
 #include <fstream>
 #include <numbers>
-#include <sstream>
 #include <string>
 #include <vector>
 

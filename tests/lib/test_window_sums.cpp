@@ -18,10 +18,8 @@
 #include <cstdlib>
 #include <cstring>
 #include <filesystem>
-#include <fstream>
 #include <limits>
 #include <random>
-#include <sstream>
 #include <string>
 #include <vector>
 
@@ -125,9 +123,9 @@ void compare(const Stream& s, std::size_t& checks, std::size_t& nulls, std::size
   KneeEstimator<Scalar, NF, RF> fast(p, 100.0);
   KneeEstimator<Scalar, NR, RR> ref(p, 100.0);
   // The stream in Scalar first, in a loop of its own. Rounded in the loop that runs the estimators, GCC
-  // 12.2's SLP vectorizer (-O2 and -O3) dropped the double -> float -> double round trip of one
-  // estimator's input pair and not of the other's, and the float twins differed from the first sample
-  // (a compiler bug: docs/speed.md, "The redesign's cost", has the six-line reproducer).
+  // 12.2's SLP vectorizer (here at -O3; its six-line reproducer fails at -O2 too) dropped the double ->
+  // float -> double round trip of one estimator's input pair and not of the other's, and the float twins
+  // differed from the first sample (a compiler bug: docs/speed.md, "The redesign's cost").
   std::vector<ClusterSample<Scalar>> th(s.t.size()), sh(s.t.size());
   for (std::size_t k = 0; k < s.t.size(); ++k) {
     th[k] = {static_cast<Scalar>(s.thigh[k].ax_g), static_cast<Scalar>(s.thigh[k].ay_g),

@@ -46,8 +46,6 @@ class RobustKneeEstimator {
         combiner_(kp.velocity_lowpass_hz, sample_rate_hz), wt_(rp.angular_accel_lowpass_hz, sample_rate_hz), ws_(rp.angular_accel_lowpass_hz, sample_rate_hz) {}
 
   KneeOutput<Scalar> update(double t_s, const ClusterSample<Scalar>& thigh, const ClusterSample<Scalar>& shank) noexcept {
-    KneeOutput<Scalar> o;
-    o.t_s = t_s;
     detail::ChainKinematics kin;
     const bool time_ok = clock_.accepts(t_s);
     if (time_ok) {
@@ -64,16 +62,15 @@ class RobustKneeEstimator {
       }
     }
     const bool was_init = thigh_.initialising() || shank_.initialising();
-    o.thigh = thigh_.update(t_s, thigh, kin.thigh_x_g, kin.thigh_y_g);
-    o.shank = shank_.update(t_s, shank, kin.shank_x_g, kin.shank_y_g);
+    SegmentOutput<Scalar> a = thigh_.update(t_s, thigh, kin.thigh_x_g, kin.thigh_y_g);
+    SegmentOutput<Scalar> b = shank_.update(t_s, shank, kin.shank_x_g, kin.shank_y_g);
     if (time_ok) clock_.commit(t_s);
     if (was_init && !thigh_.initialising() && !shank_.initialising() && rp_.align_at_start) {
       align(rp_.align_knee_deg, rp_.align_shank_tilt_deg);
-      o.thigh.tilt_deg = static_cast<Scalar>(thigh_.tilt_deg());
-      o.shank.tilt_deg = static_cast<Scalar>(shank_.tilt_deg());
+      a.tilt_deg = static_cast<Scalar>(thigh_.tilt_deg());
+      b.tilt_deg = static_cast<Scalar>(shank_.tilt_deg());
     }
-    combiner_.combine(o);
-    return o;
+    return combiner_.combine(t_s, a, b);
   }
   /// The same, on one KneeSample (sample.hpp): a CSV row, a paired LCM message.
   KneeOutput<Scalar> update(const KneeSample<Scalar>& s) noexcept { return update(s.t_s, s.thigh, s.shank); }
